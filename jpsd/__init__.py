@@ -1,0 +1,64 @@
+"""jpsd — every robot sensor that suffices to solve a planning problem.
+
+Data flows one way::
+
+    world file --load_world--> World --BeliefGraph--> belief graph
+      --Encoding--> clauses (solver-independent) --backend--> pysat / CP-SAT
+      --enumerate loop--> upper covers + witness plans --report--> JSON / text / pictures
+
+Glossary: the levels of identity
+--------------------------------
+world vertex
+    A name from the world file (``"pL"``); observation or action kind.
+belief
+    A non-empty set of world vertices of one kind: what the robot may be at.
+    Internally an ``int`` bitmask over vertices with a dense id in the
+    :class:`~jpsd.beliefs.BeliefGraph`.
+reading projection
+    ``S = G ∩ Y(B)``: what a reading with preimage ``G`` tells the robot at
+    observation belief ``B``. A Y-bitmask; each non-empty one is a transition.
+cover set
+    ``G ⊆ Y``, one preimage of a sensor reading; a cover is a family of them
+    whose union is Y. Internally a Y-bitmask; in output a list of labels in the
+    order of Y.
+solver literal
+    An ``int`` from the encoding's :class:`pysat.formula.IDPool`, always
+    obtained from a meaningful key such as ``("cover", frozenset({"a"}))``.
+
+Examples
+--------
+>>> import jpsd
+>>> from jpsd.examples import door
+>>> [c.sets for c in jpsd.enumerate(door())]
+[[['a'], ['b']]]
+"""
+
+from __future__ import annotations
+
+from .beliefs import BeliefGraph
+from .checker import CheckResult, check, suffices
+from .errors import InputError
+from .world import World, load_world, world_from_dict
+
+__all__ = [
+    "BeliefGraph",
+    "CheckResult",
+    "InputError",
+    "World",
+    "check",
+    "count",
+    "enumerate",
+    "load_world",
+    "suffices",
+    "world_from_dict",
+]
+__version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # the engine pulls in solver adapters; import it only when asked for
+    if name in ("enumerate", "count"):
+        from . import engine
+
+        return getattr(engine, "enumerate_covers" if name == "enumerate" else "count_covers")
+    raise AttributeError(name)

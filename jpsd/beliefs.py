@@ -1,0 +1,238 @@
+"""The reachable belief graph (SPEC sections 2 and 6).
+
+Every distinct belief appears once. Internally a belief is an ``int`` bitmask
+over world vertices and a set of observations is an ``int`` bitmask over Y (bit
+``i`` is ``world.observations[i]``); names appear only at the edges of the
+package. Observation beliefs get one transition per non-empty reading
+projection ``S ⊆ Y(B)``; action beliefs one per common action, or per non-empty
+set of common actions when the world has stipulations.
+
+Examples
+--------
+>>> from jpsd.examples import door
+>>> g = BeliefGraph(door())
+>>> g.names(g.initial)
+('pL', 'pR')
+>>> len(g)
+7
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from itertools import combinations
+
+import networkx as nx
+
+from .world import World
+
+OPEN = "open"
+GOAL = "goal"
+LOSE = "lose"
+
+
+def submasks(mask: int) -> Iterator[int]:
+    """Every non-empty submask of ``mask``."""
+    s = mask
+    while s:
+        yield s
+        s = (s - 1) & mask
+
+
+def bits(mask: int) -> Iterator[int]:
+    """Indices of the set bits of ``mask``, lowest first."""
+    while mask:
+        low = mask & -mask
+        yield low.bit_length() - 1
+        mask ^= low
+
+
+@dataclass
+class Belief:
+    """One node of the belief graph.
+
+    ``readings`` (observation beliefs) maps each non-empty projection ``S ⊆ Y(B)``
+    to the successor belief id; ``actions`` (action beliefs) lists
+    ``(action labels, successor id)``.
+    """
+
+    id: int
+    mask: int
+    is_obs: bool
+    status: str
+    reason: str = ""
+    ymask: int = 0
+    readings: dict[int, int] = field(default_factory=dict)
+    actions: list[tuple[tuple[str, ...], int]] = field(default_factory=list)
+
+    def successors(self) -> set[int]:
+        if self.is_obs:
+            return set(self.readings.values())
+        return {t for _, t in self.actions}
+
+
+class BeliefGraph:
+    """Every belief reachable from the initial belief under some sensor and plan."""
+
+    def __init__(self, world: World, max_beliefs: int | None = None) -> None:
+        self.world = world
+        self.vertex_names = world.vertices
+        self.vindex = {v: i for i, v in enumerate(self.vertex_names)}
+        self.yindex = {y: i for i, y in enumerate(world.observations)}
+        self.full_y = (1 << len(world.observations)) - 1
+        obs_set = set(world.observation_vertices)
+        self.obs_mask = sum(1 << self.vindex[v] for v in obs_set)
+        self.goal_mask = sum(1 << self.vindex[v] for v in world.goal)
+        # per vertex: observation -> target mask (observation vertices),
+        # action -> target mask (action vertices)
+        self._by_label: list[dict[str, int]] = []
+        for v in self.vertex_names:
+            d: dict[str, int] = {}
+            for labels, t in world.out_edges[v]:
+                for lab in labels:
+                    d[lab] = d.get(lab, 0) | (1 << self.vindex[t])
+            self._by_label.append(d)
+        self.beliefs: list[Belief] = []
+        self.index: dict[int, int] = {}
+        init = sum(1 << self.vindex[v] for v in world.initial)
+        self.initial = self._add(init)
+        todo = [self.initial]
+        while todo:
+            b = self.beliefs[todo.pop()]
+            if b.status != OPEN:
+                continue
+            for t in self._expand(b):
+                if t not in self.index:
+                    if max_beliefs is not None and len(self.beliefs) >= max_beliefs:
+                        raise MemoryError(f"more than {max_beliefs} beliefs")
+                    todo.append(self._add(t))
+            if b.is_obs:
+                b.readings = {s: self.index[t] for s, t in b.readings.items()}
+            else:
+                b.actions = [(a, self.index[t]) for a, t in b.actions]
+
+    # -- construction -------------------------------------------------------
+    def _add(self, mask: int) -> int:
+        bid = len(self.beliefs)
+        is_obs = bool(mask & self.obs_mask)
+        status, reason = self._classify(mask, is_obs)
+        self.beliefs.append(Belief(bid, mask, is_obs, status, reason))
+        self.index[mask] = bid
+        return bid
+
+    def _classify(self, mask: int, is_obs: bool) -> tuple[str, str]:
+        names = frozenset(self.names_of_mask(mask))
+        for st in self.world.stipulations:
+            if not st.holds(names):
+                return LOSE, f"breaks stipulation '{st}'"
+        if mask & ~self.goal_mask == 0:
+            return GOAL, ""
+        # name a non-goal dead end first: that is what makes the belief lose
+        for i in [*bits(mask & ~self.goal_mask), *bits(mask & self.goal_mask)]:
+            if not self._by_label[i]:
+                return LOSE, f"vertex {self.vertex_names[i]!r} has no out-edges"
+        if not is_obs and not self._common_actions(mask):
+            return LOSE, "no action is available at every vertex"
+        return OPEN, ""
+
+    def _common_actions(self, mask: int) -> list[str]:
+        common: set[str] | None = None
+        for i in bits(mask):
+            labs = set(self._by_label[i])
+            common = labs if common is None else common & labs
+        return sorted(common or ())
+
+    def _expand(self, b: Belief) -> list[int]:
+        """Fill ``b``'s transitions with successor *masks*; return them."""
+        if b.is_obs:
+            per_y: dict[int, int] = {}
+            for i in bits(b.mask):
+                for lab, tmask in self._by_label[i].items():
+                    y = self.yindex[lab]
+                    per_y[y] = per_y.get(y, 0) | tmask
+            b.ymask = sum(1 << y for y in per_y)
+            succ: dict[int, int] = {}
+            for s in sorted(submasks(b.ymask)):
+                low = s & -s
+                rest = s ^ low
+                single = per_y[low.bit_length() - 1]
+                succ[s] = single | succ[rest] if rest else single
+            b.readings = succ
+            return list(set(succ.values()))
+        common = self._common_actions(b.mask)
+        per_a: dict[str, int] = {}
+        for a in common:
+            per_a[a] = 0
+            for i in bits(b.mask):
+                per_a[a] |= self._by_label[i][a]
+        if self.world.stipulations:
+            choices = [c for r in range(1, len(common) + 1) for c in combinations(common, r)]
+        else:
+            choices = [(a,) for a in common]
+        acts = []
+        for c in choices:
+            t = 0
+            for a in c:
+                t |= per_a[a]
+            acts.append((c, t))
+        b.actions = acts
+        return [t for _, t in acts]
+
+    # -- access -------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.beliefs)
+
+    def __getitem__(self, bid: int) -> Belief:
+        return self.beliefs[bid]
+
+    def names_of_mask(self, mask: int) -> tuple[str, ...]:
+        return tuple(sorted(self.vertex_names[i] for i in bits(mask)))
+
+    def names(self, bid: int) -> tuple[str, ...]:
+        """The world vertices of belief ``bid``, sorted."""
+        return self.names_of_mask(self.beliefs[bid].mask)
+
+    def label(self, bid: int) -> str:
+        """A readable name for a belief, e.g. ``{pL,pR}``."""
+        return "{" + ",".join(self.names(bid)) + "}"
+
+    def labels_of(self, ymask: int) -> tuple[str, ...]:
+        """Observation labels of a Y-bitmask, in the order of Y."""
+        return tuple(self.world.observations[i] for i in bits(ymask))
+
+    def ymask_of(self, labels) -> int:
+        return sum(1 << self.yindex[y] for y in labels)
+
+    def open_beliefs(self) -> list[Belief]:
+        return [b for b in self.beliefs if b.status == OPEN]
+
+    def to_networkx(self) -> nx.DiGraph:
+        """The belief graph as a DiGraph.
+
+        Nodes carry ``vertices``, ``kind`` (observation/action), ``status``
+        (open/goal/lose) and ``reason``; edges carry ``readings`` (list of
+        observation tuples) or ``actions`` (list of action tuples).
+        """
+        g = nx.DiGraph()
+        for b in self.beliefs:
+            g.add_node(
+                b.id,
+                vertices=self.names(b.id),
+                kind="observation" if b.is_obs else "action",
+                status=b.status,
+                reason=b.reason,
+                label=self.label(b.id),
+            )
+        for b in self.beliefs:
+            if b.is_obs:
+                for s, t in b.readings.items():
+                    if not g.has_edge(b.id, t):
+                        g.add_edge(b.id, t, readings=[])
+                    g.edges[b.id, t]["readings"].append(self.labels_of(s))
+            else:
+                for a, t in b.actions:
+                    if not g.has_edge(b.id, t):
+                        g.add_edge(b.id, t, actions=[])
+                    g.edges[b.id, t]["actions"].append(a)
+        return g

@@ -1,0 +1,233 @@
+"""The solver-free sufficiency checker (SPEC section 4).
+
+Given a cover, compute the least fixpoint of winning beliefs by a backward
+attractor over the belief graph: goal beliefs win; an open action belief wins
+once some successor wins; an open observation belief wins once every successor
+its readings can lead to wins. Each belief wins at most once, so the check is
+linear in the number of belief-graph transitions the cover uses. Winning in
+attractor order gives every belief a rank, and the plan always steps to a
+strictly lower rank, so the plan is acyclic (every execution is finite).
+
+This module is the reference every engine answer is tested against.
+
+Examples
+--------
+>>> from jpsd.examples import door
+>>> from jpsd.covers import from_labels
+>>> w = door()
+>>> g = BeliefGraph(w)
+>>> check(g, from_labels([["a"], ["b"]], w.observations)).sufficient
+True
+>>> r = check(g, from_labels([["a", "b"]], w.observations))
+>>> r.sufficient, r.reason.splitlines()[-1]
+(False, "{G,T} is losing: vertex 'T' has no out-edges")
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph
+from .covers import Cover, normalize
+
+
+@dataclass
+class Plan:
+    """A witness plan: for each reached belief, what the robot does there.
+
+    ``steps[b]`` is ``("goal",)``, ``("action", actions, next)`` or
+    ``("observation", [(reading index, projection mask, next), ...])``.
+    """
+
+    graph: BeliefGraph
+    cover: Cover
+    initial: int
+    steps: dict[int, tuple] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        g = self.graph
+        beliefs: dict[str, Any] = {}
+        for b, step in self.steps.items():
+            key = g.label(b)
+            if step[0] == "goal":
+                beliefs[key] = {"kind": "goal"}
+            elif step[0] == "action":
+                beliefs[key] = {"kind": "action", "action": list(step[1]), "next": g.label(step[2])}
+            else:
+                beliefs[key] = {
+                    "kind": "observation",
+                    "readings": [
+                        {"reading": i, "sees": list(g.labels_of(s)), "next": g.label(t)}
+                        for i, s, t in step[1]
+                    ],
+                }
+        return {"initial": g.label(self.initial), "beliefs": beliefs}
+
+    def lines(self) -> list[str]:
+        """The plan as indented text, depth first from the initial belief."""
+        g = self.graph
+        out: list[str] = []
+        seen: set[int] = set()
+
+        def walk(b: int, depth: int, prefix: str) -> None:
+            pad = "  " * depth
+            step = self.steps[b]
+            head = f"{pad}{prefix}{g.label(b)}"
+            if b in seen and step[0] != "goal":
+                out.append(f"{head}  (as above)")
+                return
+            seen.add(b)
+            if step[0] == "goal":
+                out.append(f"{head}  goal")
+            elif step[0] == "action":
+                out.append(f"{head}  do {'+'.join(step[1])}")
+                walk(step[2], depth + 1, "-> ")
+            else:
+                out.append(f"{head}  observe")
+                for i, s, t in step[1]:
+                    walk(t, depth + 1, f"reading {i} ({','.join(g.labels_of(s))}) -> ")
+
+        walk(self.initial, 0, "")
+        return out
+
+
+@dataclass
+class CheckResult:
+    sufficient: bool
+    cover: Cover
+    plan: Plan | None = None
+    reason: str = ""
+    winning: frozenset[int] = frozenset()
+
+
+def required_successors(graph: BeliefGraph, cover: Sequence[int]) -> list[set[int] | None]:
+    """For every observation belief, the successors the cover's readings force."""
+    req: list[set[int] | None] = []
+    for b in graph.beliefs:
+        if b.is_obs and b.status == OPEN:
+            req.append({b.readings[m & b.ymask] for m in cover if m & b.ymask})
+        else:
+            req.append(None)
+    return req
+
+
+def winning_region(graph: BeliefGraph, cover: Sequence[int]) -> tuple[list[int], dict[int, int]]:
+    """Attractor ranks (-1: not winning) and, per winning action belief, its action index."""
+    n = len(graph)
+    req = required_successors(graph, cover)
+    preds: list[list[int]] = [[] for _ in range(n)]
+    missing = [0] * n
+    for b in graph.beliefs:
+        if b.status != OPEN:
+            continue
+        if b.is_obs:
+            succ = req[b.id]
+            missing[b.id] = len(succ)
+            for t in succ:
+                preds[t].append(b.id)
+        else:
+            for t in {t for _, t in b.actions}:
+                preds[t].append(b.id)
+    rank = [-1] * n
+    choice: dict[int, int] = {}
+    queue = deque()
+    for b in graph.beliefs:
+        if b.status == GOAL:
+            rank[b.id] = 0
+            queue.append(b.id)
+    while queue:
+        t = queue.popleft()
+        for p in preds[t]:
+            if rank[p] >= 0:
+                continue
+            pb = graph.beliefs[p]
+            if pb.is_obs:
+                missing[p] -= 1
+                if missing[p]:
+                    continue
+            else:
+                choice[p] = next(i for i, (_, s) in enumerate(pb.actions) if s == t)
+            rank[p] = rank[t] + 1
+            queue.append(p)
+    return rank, choice
+
+
+def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
+    """Does ``cover`` (Y-bitmasks covering Y) suffice? With a plan or a reason."""
+    cover = normalize(cover)
+    rank, choice = winning_region(graph, cover)
+    winning = frozenset(i for i, r in enumerate(rank) if r >= 0)
+    if rank[graph.initial] < 0:
+        return CheckResult(False, cover, reason=explain(graph, cover, rank), winning=winning)
+    plan = Plan(graph, cover, graph.initial)
+    todo = [graph.initial]
+    while todo:
+        b = todo.pop()
+        if b in plan.steps:
+            continue
+        node = graph.beliefs[b]
+        if node.status == GOAL:
+            plan.steps[b] = ("goal",)
+        elif not node.is_obs:
+            acts, t = node.actions[choice[b]]
+            plan.steps[b] = ("action", acts, t)
+            todo.append(t)
+        else:
+            branches = []
+            for i, m in enumerate(cover, start=1):
+                s = m & node.ymask
+                if s:
+                    t = node.readings[s]
+                    branches.append((i, s, t))
+                    todo.append(t)
+            plan.steps[b] = ("observation", branches)
+    return CheckResult(True, cover, plan=plan, winning=winning)
+
+
+def suffices(graph: BeliefGraph, cover: Sequence[int]) -> bool:
+    return winning_region(graph, cover)[0][graph.initial] >= 0
+
+
+def explain(graph: BeliefGraph, cover: Sequence[int], rank: list[int]) -> str:
+    """A path from the initial belief to where the goal cannot be forced."""
+    lines = []
+    b = graph.initial
+    on_path: list[int] = []
+    while True:
+        node = graph.beliefs[b]
+        if node.status == LOSE:
+            lines.append(f"{graph.label(b)} is losing: {node.reason}")
+            break
+        if b in on_path:
+            lines.append(
+                f"{graph.label(b)} repeats: from here the robot can only cycle, "
+                "never forcing the goal"
+            )
+            break
+        on_path.append(b)
+        if node.is_obs:
+            bad = [
+                (i, m & node.ymask)
+                for i, m in enumerate(normalize(cover), start=1)
+                if m & node.ymask and rank[node.readings[m & node.ymask]] < 0
+            ]
+            i, s = bad[0]
+            t = node.readings[s]
+            lines.append(
+                f"at {graph.label(b)}, reading {i} shows {{{','.join(graph.labels_of(s))}}} "
+                f"and leads to {graph.label(t)}"
+            )
+            b = t
+        else:
+            # every action loses; follow the first that does not revisit the path
+            nxt = [(a, t) for a, t in node.actions]
+            a, t = next(((a, t) for a, t in nxt if t not in on_path), nxt[0])
+            lines.append(
+                f"at {graph.label(b)}, no action forces the goal (e.g. {'+'.join(a)} "
+                f"leads to {graph.label(t)})"
+            )
+            b = t
+    return "\n".join(lines)

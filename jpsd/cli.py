@@ -1,0 +1,147 @@
+"""The ``jpsd`` command line (SPEC section 8).
+
+Exit codes: 0 success (``check``: the cover suffices), 1 ``check``: it does not,
+2 bad input (one line on stderr naming file, field and value), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from .errors import InputError
+
+
+def _add_constraint_flags(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("fabrication constraints (SPEC section 7)")
+    g.add_argument("--partition", action="store_true", help="sets are pairwise disjoint")
+    g.add_argument(
+        "--contiguous", action="store_true", help="every set is connected in the world's neighbors"
+    )
+    g.add_argument("--overlap", type=int, metavar="K", help="any two sets share at most K labels")
+    g.add_argument("--width", type=int, metavar="K", help="every set has exactly K labels")
+    g.add_argument("--outputs", type=int, metavar="K", help="exactly K sets (readings)")
+    g.add_argument(
+        "--constraint",
+        action="append",
+        default=[],
+        metavar="FILE.py",
+        help="custom constraint file (see encodings/); may be repeated",
+    )
+
+
+def _add_run_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--backend", choices=["sat", "cpsat"], default="sat")
+    p.add_argument("--solver", default=None, help="pysat solver name for --backend sat")
+    p.add_argument("--time-limit", type=float, metavar="S", default=None)
+    p.add_argument("--format", choices=["text", "json"], default="text")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="jpsd",
+        description="Find every sensor (cover of the observations) under which some plan "
+        "is guaranteed to reach the goal.",
+    )
+    from . import __version__
+
+    ap.add_argument("--version", action="version", version=f"jpsd {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("check", help="does this cover (or sensor map) suffice? with its plan")
+    p.add_argument("world")
+    p.add_argument("--cover", required=True, metavar="COVER.json")
+    p.add_argument("--format", choices=["text", "json"], default="text")
+
+    p = sub.add_parser("enumerate", help="every upper cover (maximal sufficient sensor)")
+    p.add_argument("world")
+    _add_constraint_flags(p)
+    _add_run_flags(p)
+    p.add_argument("--all", action="store_true", help="every sufficient cover, not only upper")
+    p.add_argument("--limit", type=int, metavar="N", default=None)
+    p.add_argument("--plans", action="store_true", help="print witness plans in text mode")
+
+    p = sub.add_parser("count", help="the exact number of sufficient covers")
+    p.add_argument("world")
+    _add_constraint_flags(p)
+    _add_run_flags(p)
+
+    p = sub.add_parser("encode", help="write the encoding in DIMACS with a variable table")
+    p.add_argument("world")
+    _add_constraint_flags(p)
+    p.add_argument("--dimacs", required=True, metavar="FILE")
+    return ap
+
+
+def _emit(obj: Any) -> None:
+    sys.stdout.write(json.dumps(obj) + "\n")
+    sys.stdout.flush()
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from .beliefs import BeliefGraph
+    from .checker import check
+    from .covers import parse_cover, sensor_map, to_labels
+    from .world import load_world, read_document
+
+    world = load_world(args.world)
+    cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
+    graph = BeliefGraph(world)
+    res = check(graph, cover)
+    if args.format == "json":
+        _emit(
+            {
+                "instance": world.name,
+                "observations": list(world.observations),
+                "cover": to_labels(res.cover, world.observations),
+                "sensor_map": sensor_map(res.cover, world.observations),
+                "sufficient": res.sufficient,
+                "plan": res.plan.to_json() if res.plan else None,
+                "reason": res.reason or None,
+                "stats": {"beliefs": len(graph)},
+            }
+        )
+    else:
+        sets = " ".join("{" + ",".join(s) + "}" for s in to_labels(res.cover, world.observations))
+        verdict = "suffices" if res.sufficient else "does NOT suffice"
+        print(f"{world.name}: cover {sets} {verdict} ({len(graph)} beliefs)")
+        if res.plan:
+            print("plan:")
+            for line in res.plan.lines():
+                print("  " + line)
+        else:
+            print("why:")
+            for line in res.reason.splitlines():
+                print("  " + line)
+    return 0 if res.sufficient else 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    if hasattr(signal, "SIGPIPE"):  # `jpsd ... | head` ends quietly
+        signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    handlers = {"check": cmd_check}
+    try:
+        from . import commands  # noqa: F401  (engine commands register themselves)
+
+        handlers.update(commands.HANDLERS)
+    except ImportError:
+        pass
+    try:
+        return handlers[args.command](args)
+    except InputError as err:
+        print(f"jpsd: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("jpsd: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,146 @@
+"""World generators: grid-world localisation problems and random p-graphs.
+
+Both are deterministic given ``seed=`` and return plain SPEC section 1
+documents (dicts), so they can be written to files or fed to
+:func:`jpsd.world.world_from_dict`.
+
+Examples
+--------
+>>> from jpsd.world import world_from_dict
+>>> doc = grid_world(["1.C", "2.S"], label=lambda x, y, ch: "top" if y == 0 else "bottom")
+>>> w = world_from_dict(doc)
+>>> w.observations
+('bottom', 'top')
+>>> len(random_world(6, 3, seed=1)["observation_vertices"])  # 6 + goal + trap
+8
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable, Sequence
+from typing import Any
+
+MOVES = {"N": (0, -1), "E": (1, 0), "S": (0, 1), "W": (-1, 0)}
+
+
+def grid_world(
+    rows: Sequence[str],
+    label: Callable[[int, int, str], str],
+    *,
+    name: str = "grid",
+    actions: str = "NESW",
+    harmful_walls: bool = True,
+    description: str = "",
+) -> dict[str, Any]:
+    """A robot on a grid, unsure which start cell it is in.
+
+    Map characters: ``.`` floor, ``#`` wall, ``S`` stairs (a dead end),
+    ``C`` charger (the goal), a digit a start cell (floor). Outside the map is
+    wall. Each floor cell ``(x, y)`` is an observation vertex emitting
+    ``label(x, y, ch)``, followed by an action vertex with one edge per move.
+    Moving into a wall crashes (a dead end) when ``harmful_walls``, else the
+    robot stays put. At a charger every move keeps the robot there, so a belief
+    that holds the charger and another cell can continue.
+    """
+    h = len(rows)
+    cells = {(x, y): ch for y, row in enumerate(rows) for x, ch in enumerate(row)}
+
+    def at(x: int, y: int) -> str:
+        return cells.get((x, y), "#") if 0 <= y < h else "#"
+
+    obs_v: list[str] = []
+    act_v: list[str] = []
+    edges: list[dict[str, Any]] = []
+    initial: list[str] = []
+    goal: list[str] = []
+    names: dict[tuple[int, int], str] = {}
+    for (x, y), ch in sorted(cells.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        if ch == "#":
+            continue
+        names[(x, y)] = f"c{x}_{y}"
+    need_crash = False
+    for (x, y), v in names.items():
+        ch = cells[(x, y)]
+        obs_v.append(v)
+        if ch == "S":  # falling down the stairs: a dead end
+            continue
+        a = f"t{x}_{y}"
+        act_v.append(a)
+        if ch == "C":
+            goal.append(v)
+            edges.append({"from": v, "to": a, "labels": [label(x, y, ch)]})
+            edges.append({"from": a, "to": v, "labels": list(actions)})
+            continue
+        if ch.isdigit():
+            initial.append(v)
+        edges.append({"from": v, "to": a, "labels": [label(x, y, ch)]})
+        for m in actions:
+            dx, dy = MOVES[m]
+            tgt = (x + dx, y + dy)
+            if at(*tgt) == "#":
+                if harmful_walls:
+                    need_crash = True
+                    edges.append({"from": a, "to": "crash", "labels": [m]})
+                else:
+                    edges.append({"from": a, "to": v, "labels": [m]})
+            else:
+                edges.append({"from": a, "to": names[tgt], "labels": [m]})
+    if need_crash:
+        obs_v.append("crash")
+    return {
+        "name": name,
+        "description": description,
+        "observation_vertices": obs_v,
+        "action_vertices": act_v,
+        "edges": edges,
+        "initial": initial,
+        "goal": goal,
+    }
+
+
+def random_world(
+    n_obs_vertices: int,
+    n_labels: int,
+    *,
+    seed: int | None = None,
+    n_actions: int = 2,
+    n_initial: int = 2,
+    branching: float = 0.3,
+    neighbors: bool = True,
+) -> dict[str, Any]:
+    """A random robot-like p-graph: every observation vertex emits one or two labels,
+    its action vertex has ``n_actions`` actions, each possibly non-deterministic.
+
+    One goal vertex and one trap; both are dead ends. ``neighbors`` adds a path
+    relation y0 - y1 - ... over the labels.
+    """
+    rng = random.Random(seed)
+    ys = [f"y{i}" for i in range(n_labels)]
+    acts = [chr(ord("a") + i) for i in range(n_actions)]
+    obs = [f"o{i}" for i in range(n_obs_vertices)]
+    goal, trap = "G", "T"
+    edges: list[dict[str, Any]] = []
+    act_v = []
+    for i, o in enumerate(obs):
+        a = f"u{i}"
+        act_v.append(a)
+        k = 1 if rng.random() > branching else 2
+        edges.append({"from": o, "to": a, "labels": rng.sample(ys, k)})
+        targets = [*obs, goal, trap]
+        for act in acts:
+            for _ in range(1 if rng.random() > branching else 2):
+                edges.append({"from": a, "to": rng.choice(targets), "labels": [act]})
+    initial = rng.sample(obs, min(n_initial, len(obs)))
+    doc: dict[str, Any] = {
+        "name": f"random-{n_obs_vertices}-{n_labels}-{seed}",
+        "observation_vertices": [*obs, goal, trap],
+        "action_vertices": act_v,
+        "edges": edges,
+        "initial": initial,
+        "goal": [goal],
+        "observations": ys,
+    }
+    if neighbors:
+        doc["neighbors"] = [[ys[i], ys[i + 1]] for i in range(n_labels - 1)]
+    return doc

@@ -1,0 +1,114 @@
+"""Independent test oracles: brute force over every cover, and plan simulation.
+
+Neither uses the attractor in jpsd.checker: brute force asks the checker only
+one yes/no question per cover, and the simulator walks the world itself.
+"""
+
+from __future__ import annotations
+
+import json
+from itertools import combinations
+from pathlib import Path
+
+from jpsd.beliefs import BeliefGraph
+from jpsd.checker import Plan, suffices
+
+REF = Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
+
+
+def canon(covers) -> set[frozenset[frozenset[str]]]:
+    return {frozenset(frozenset(s) for s in c) for c in covers}
+
+
+def reference_worlds():
+    """(path, answers) for every world under ../shared/reference."""
+    out = []
+    for exp in sorted(REF.rglob("expected.json")):
+        for name, answers in sorted(json.loads(exp.read_text()).items()):
+            out.append((exp.parent / name, answers))
+    return out
+
+
+def all_covers(n: int):
+    """Every family of non-empty subsets of an n-set whose union is the whole set."""
+    full = (1 << n) - 1
+    sets = list(range(1, full + 1))
+    for r in range(1, len(sets) + 1):
+        for fam in combinations(sets, r):
+            u = 0
+            for g in fam:
+                u |= g
+            if u == full:
+                yield fam
+
+
+def brute_force(graph: BeliefGraph, pred=lambda c: True):
+    """(solutions, upper covers) by checking every cover of Y."""
+    n = len(graph.world.observations)
+    sols = [frozenset(c) for c in all_covers(n) if pred(c) and suffices(graph, c)]
+    sset = set(sols)
+    upper = [c for c in sols if not any(c < d for d in sset)]
+    return sols, upper
+
+
+def simulate(plan: Plan) -> str | None:
+    """Walk every world execution under the plan; None if all reach the goal.
+
+    The sensor may return any reading whose set holds the emitted observation.
+    Fails on: a reading or action the plan does not handle, a world vertex
+    outside the plan's belief, a reached belief that breaks a stipulation, an
+    execution that can run forever, or one that stops outside the goal.
+    """
+    g = plan.graph
+    w = g.world
+    cover = plan.cover
+    yidx = g.yindex
+    names = {b: frozenset(g.names(b)) for b in plan.steps}
+    start = [(v, plan.initial) for v in w.initial]
+    state_color: dict[tuple[str, int], int] = {}
+
+    def visit(v: str, b: int, depth: int) -> str | None:
+        if v not in names[b]:
+            return f"world vertex {v} outside belief {g.label(b)}"
+        for st in w.stipulations:
+            if not st.holds(names[b]):
+                return f"belief {g.label(b)} breaks {st}"
+        key = (v, b)
+        if state_color.get(key) == 1:
+            return f"execution can cycle through {v} in {g.label(b)}"
+        if state_color.get(key) == 2:
+            return None
+        state_color[key] = 1
+        step = plan.steps[b]
+        err = None
+        if step[0] == "goal":
+            if v not in w.goal:
+                err = f"plan stops at {v}, not a goal"
+        elif step[0] == "action":
+            acts, nxt = step[1], step[2]
+            for a in acts:
+                targets = [t for labs, t in w.out_edges[v] if a in labs]
+                if not targets:
+                    err = err or f"action {a} unavailable at {v}"
+                for t in targets:
+                    err = err or visit(t, nxt, depth + 1)
+        else:
+            branches = {i: t for i, _s, t in step[1]}
+            for labs, t in w.out_edges[v]:
+                for y in labs:
+                    for i, m in enumerate(cover, start=1):
+                        if m >> yidx[y] & 1:
+                            if i not in branches:
+                                err = err or f"reading {i} unhandled at {g.label(b)}"
+                            else:
+                                err = err or visit(t, branches[i], depth + 1)
+            if not w.out_edges[v]:
+                err = err or f"dead end {v}"
+        state_color[key] = 2
+        return err
+
+    for v, b in start:
+        err = visit(v, b, 0)
+        if err:
+            return err
+    return None
