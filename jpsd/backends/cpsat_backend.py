@@ -1,0 +1,70 @@
+"""OR-Tools CP-SAT adapter: clauses as BoolOr, native sums and integer ranks."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from .base import Backend, Status
+
+
+class CpsatBackend(Backend):
+    name = "cpsat"
+
+    def __init__(self, enc, workers: int = 1) -> None:
+        from ortools.sat.python import cp_model
+
+        self.cp = cp_model
+        self.enc = enc
+        self.m = cp_model.CpModel()
+        self.vars: dict[int, object] = {}
+        for c in enc.clauses:
+            self.add_clause(c)
+        for card in enc.cards:
+            expr = sum(self._lit(v) for v in card.lits)
+            if card.kind == "<=":
+                self.m.Add(expr <= card.bound)
+            elif card.kind == ">=":
+                self.m.Add(expr >= card.bound)
+            else:
+                self.m.Add(expr == card.bound)
+        ranks: dict[int, object] = {}
+        for o in enc.orders:
+            for b in (o.a, o.b):
+                if b not in ranks:
+                    ranks[b] = self.m.NewIntVar(0, o.size - 1, f"rank{b}")
+            self.m.Add(ranks[o.a] > ranks[o.b]).OnlyEnforceIf(self._lit(o.lit))
+        self.user = enc.user_vars
+        for v in self.user:
+            self._var(v)
+        self.workers = workers
+        self.calls = 0
+
+    def _var(self, v: int):
+        if v not in self.vars:
+            self.vars[v] = self.m.NewBoolVar(f"x{v}")
+        return self.vars[v]
+
+    def _lit(self, lit: int):
+        x = self._var(abs(lit))
+        return x if lit > 0 else x.Not()
+
+    def add_clause(self, lits: Sequence[int]) -> None:
+        self.m.AddBoolOr([self._lit(v) for v in lits])
+
+    def solve(self, assumptions=(), time_limit=None):
+        self.calls += 1
+        if time_limit is not None and time_limit <= 0:
+            return Status.UNKNOWN, set()
+        solver = self.cp.CpSolver()
+        solver.parameters.num_workers = self.workers
+        if time_limit is not None:
+            solver.parameters.max_time_in_seconds = time_limit
+        self.m.ClearAssumptions()
+        if assumptions:
+            self.m.AddAssumptions([self._lit(v) for v in assumptions])
+        st = solver.Solve(self.m)
+        if st in (self.cp.OPTIMAL, self.cp.FEASIBLE):
+            return Status.SAT, {v for v in self.user if solver.BooleanValue(self.vars[v])}
+        if st == self.cp.INFEASIBLE:
+            return Status.UNSAT, set()
+        return Status.UNKNOWN, set()

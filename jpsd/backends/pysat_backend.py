@@ -1,0 +1,98 @@
+"""python-sat adapter: CNF, cardinalities via pysat.card, ranks as bit comparators."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Sequence
+
+from .base import Backend, Status
+
+DEFAULT_SOLVER = "cadical195"
+
+
+def _rank_bits(size: int) -> int:
+    return max(1, (size - 1).bit_length())
+
+
+def cnf_of(enc):
+    """Every constraint of ``enc`` as CNF; new variables come from ``enc.pool``."""
+    from pysat.card import CardEnc, EncType
+    from pysat.formula import CNF
+
+    cnf = CNF()
+    for c in enc.clauses:
+        cnf.append(c)
+    for card in enc.cards:
+        lits = list(card.lits)
+        if card.kind == "<=" and card.bound >= len(lits):
+            continue
+        fn = {"<=": CardEnc.atmost, ">=": CardEnc.atleast, "==": CardEnc.equals}[card.kind]
+        enc_type = EncType.pairwise if card.bound == 1 and len(lits) <= 6 else EncType.seqcounter
+        if not lits:
+            if card.kind != "<=" and card.bound > 0:
+                cnf.append([])
+            continue
+        part = fn(lits=lits, bound=card.bound, vpool=enc.pool, encoding=enc_type)
+        cnf.extend(part.clauses)
+    for o in enc.orders:
+        # lit -> bits(a) > bits(b), most significant bit first; g_i: "a > b on bits i.."
+        nb = _rank_bits(o.size)
+        xa = [enc.pool.id(("rankbit", o.a, i)) for i in range(nb)]
+        xb = [enc.pool.id(("rankbit", o.b, i)) for i in range(nb)]
+        gs = [o.lit] + [enc.pool.id(("gt", o.lit, i)) for i in range(1, nb)]
+        for i in range(nb):
+            g, a, b = gs[i], xa[i], xb[i]
+            cnf.append([-g, a, -b])  # not (a_i = 0 and b_i = 1)
+            if i + 1 < nb:
+                cnf.append([-g, -a, -b, gs[i + 1]])  # equal bits: decide lower
+                cnf.append([-g, a, b, gs[i + 1]])
+            else:
+                cnf.append([-g, -a, -b])  # last bit must be strictly greater
+                cnf.append([-g, a, b])
+    return cnf
+
+
+class PysatBackend(Backend):
+    def __init__(self, enc, solver: str | None = None) -> None:
+        from pysat.solvers import Solver
+
+        self.enc = enc
+        self.solver_name = solver or DEFAULT_SOLVER
+        self.name = f"pysat:{self.solver_name}"
+        cnf = cnf_of(enc)
+        self.n_clauses = len(cnf.clauses)
+        self.n_vars = enc.pool.top
+        try:
+            self.s = Solver(name=self.solver_name, bootstrap_with=cnf.clauses)
+        except Exception as err:  # pysat raises bare exceptions for unknown names
+            raise ValueError(f"pysat solver {self.solver_name!r}: {err}") from None
+        self.user = enc.user_vars
+        self.calls = 0
+
+    def add_clause(self, lits: Sequence[int]) -> None:
+        self.s.add_clause(list(lits))
+
+    def solve(self, assumptions=(), time_limit=None):
+        self.calls += 1
+        if time_limit is None:
+            ok = self.s.solve(assumptions=list(assumptions))
+        else:
+            if time_limit <= 0:
+                return Status.UNKNOWN, set()
+            timer = threading.Timer(time_limit, self.s.interrupt)
+            timer.start()
+            try:
+                ok = self.s.solve_limited(assumptions=list(assumptions), expect_interrupt=True)
+            finally:
+                timer.cancel()
+                self.s.clear_interrupt()
+        if ok is None:
+            return Status.UNKNOWN, set()
+        if not ok:
+            return Status.UNSAT, set()
+        model = self.s.get_model()
+        true = {v for v in self.user if v <= len(model) and model[v - 1] > 0}
+        return Status.SAT, true
+
+    def close(self) -> None:
+        self.s.delete()

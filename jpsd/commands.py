@@ -1,0 +1,204 @@
+"""Engine-backed CLI commands: enumerate, count, encode."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import sys
+import time
+from pathlib import Path
+
+from .encoding import Constraints, Encoding
+from .errors import InputError
+
+
+def constraints_of(args: argparse.Namespace) -> Constraints:
+    for flag in ("overlap", "width", "outputs"):
+        v = getattr(args, flag, None)
+        if v is not None and v < 0 or (flag != "overlap" and v == 0):
+            raise InputError("", f"--{flag}", f"must be a positive integer, got {v}")
+    return Constraints(
+        partition=args.partition,
+        contiguous=args.contiguous,
+        overlap=args.overlap,
+        width=args.width,
+        outputs=args.outputs,
+    )
+
+
+def load_custom(paths: list[str]):
+    """Each file defines ``constrain(enc)``; return those functions."""
+    fns = []
+    for p in paths:
+        path = Path(p)
+        if not path.is_file():
+            raise InputError(p, "--constraint", "no such file")
+        spec = importlib.util.spec_from_file_location(f"jpsd_custom_{path.stem}", path)
+        mod = importlib.util.module_from_spec(spec)
+        try:
+            spec.loader.exec_module(mod)
+        except Exception as err:  # user code: report, don't crash
+            raise InputError(
+                p, "--constraint", f"failed to load: {type(err).__name__}: {err}"
+            ) from None
+        fn = getattr(mod, "constrain", None)
+        if not callable(fn):
+            raise InputError(p, "--constraint", "defines no function constrain(enc)")
+        fns.append(_guard(fn, p))
+    return fns
+
+
+def _guard(fn, path):
+    def run(enc):
+        try:
+            fn(enc)
+        except (KeyError, ValueError, TypeError) as err:
+            raise InputError(path, "constrain", f"{type(err).__name__}: {err}") from None
+
+    return run
+
+
+def _progress(args, msg: str) -> None:
+    if not getattr(args, "quiet", False) and sys.stderr.isatty():
+        sys.stderr.write("\r" + msg[:100].ljust(100))
+        sys.stderr.flush()
+
+
+def _fmt_sets(sets) -> str:
+    return " ".join("{" + ",".join(s) + "}" for s in sets)
+
+
+def cmd_enumerate(args: argparse.Namespace) -> int:
+    from .engine import Enumeration
+    from .world import load_world
+
+    world = load_world(args.world)
+    cons = constraints_of(args)
+    custom = load_custom(args.constraint)
+    run = Enumeration(
+        world,
+        cons,
+        mode="all" if args.all else "upper",
+        backend=args.backend,
+        solver=args.solver,
+        limit=args.limit,
+        time_limit=args.time_limit,
+        custom=custom,
+    )
+    mode = "all" if args.all else "upper"
+    constraints = cons.as_dict()
+    if args.constraint:
+        constraints["custom"] = list(args.constraint)
+    ys = list(world.observations)
+    covers = []
+    t0 = time.perf_counter()
+    if args.format == "text":
+        print(
+            f"{world.name}: Y = {{{','.join(ys)}}}, {len(run.graph)} beliefs, "
+            f"{'every sufficient cover' if args.all else 'upper covers'}"
+            + (f" under {constraints}" if constraints else "")
+        )
+    for i, item in enumerate(run, start=1):
+        covers.append(item)
+        if args.format == "text":
+            p = item.properties
+            print(f"[{i}] {len(item.cover)} sets: {_fmt_sets(item.sets)}")
+            print(
+                f"    partition={p['partition']} max_overlap={p['max_overlap']} "
+                f"width={p['width']} outputs={p['outputs']}"
+                + (f" contiguous={p['contiguous']}" if "contiguous" in p else "")
+            )
+            if args.plans:
+                for line in item.plan.lines():
+                    print("    " + line)
+            sys.stdout.flush()
+        else:
+            _progress(args, f"{i} covers, {time.perf_counter() - t0:.1f}s")
+    if args.format == "json":
+        if not args.quiet and sys.stderr.isatty():
+            sys.stderr.write("\n")
+        out = {
+            "instance": world.name,
+            "observations": ys,
+            "mode": mode,
+            "constraints": constraints,
+            "complete": run.complete,
+            "covers": [c.to_json(ys) for c in covers],
+            "stats": run.stats,
+        }
+        if not run.complete:
+            out["stopped_by"] = run.stop_reason
+        sys.stdout.write(json.dumps(out) + "\n")
+    else:
+        state = "complete" if run.complete else f"INCOMPLETE (stopped by {run.stop_reason})"
+        print(
+            f"{len(covers)} {'covers' if args.all else 'upper covers'}, {state}, "
+            f"{run.stats['seconds']}s, {run.stats['solver_calls']} solver calls"
+        )
+    return 0 if run.complete else 3
+
+
+def cmd_count(args: argparse.Namespace) -> int:
+    from .engine import count_covers
+    from .world import load_world
+
+    world = load_world(args.world)
+    cons = constraints_of(args)
+    custom = load_custom(args.constraint)
+    res = count_covers(
+        world,
+        cons,
+        custom=custom,
+        backend=args.backend,
+        solver=args.solver,
+        time_limit=args.time_limit,
+    )
+    if args.format == "json":
+        out = {
+            "instance": world.name,
+            "count": res.count if res.complete else None,
+            "method": res.method,
+            "complete": res.complete,
+            "constraints": cons.as_dict(),
+            "upper_covers": res.upper_covers,
+            "stats": res.stats,
+        }
+        if not res.complete:
+            out["lower_bound"] = res.count
+        sys.stdout.write(json.dumps(out) + "\n")
+    else:
+        if res.complete:
+            print(f"{world.name}: {res.count} sufficient covers ({res.method})")
+        else:
+            print(
+                f"{world.name}: at least {res.count} sufficient covers "
+                f"(INCOMPLETE: time limit; {res.method})"
+            )
+    return 0 if res.complete else 3
+
+
+def cmd_encode(args: argparse.Namespace) -> int:
+    from .beliefs import BeliefGraph
+    from .world import load_world
+
+    world = load_world(args.world)
+    enc = Encoding(BeliefGraph(world), constraints_of(args))
+    for fn in load_custom(args.constraint):
+        fn(enc)
+    cnf = enc.to_cnf()
+    with open(args.dimacs, "w") as f:
+        f.write(f"c jpsd encoding of {world.name}; Y = {list(world.observations)}\n")
+        f.write("c a model's true 'cover set' variables form a sufficient cover\n")
+        for v in range(1, enc.pool.top + 1):
+            meaning = enc.describe(v)
+            if meaning != "auxiliary":
+                f.write(f"c var {v} = {meaning}\n")
+        f.write(f"p cnf {enc.pool.top} {len(cnf.clauses)}\n")
+        for c in cnf.clauses:
+            f.write(" ".join(map(str, c)) + " 0\n")
+    print(f"wrote {args.dimacs}: {enc.pool.top} variables, {len(cnf.clauses)} clauses")
+    return 0
+
+
+HANDLERS = {"enumerate": cmd_enumerate, "count": cmd_count, "encode": cmd_encode}

@@ -1,0 +1,356 @@
+"""The solver-independent encoding: "some plan wins under the chosen cover".
+
+Variables (all named through one :class:`pysat.formula.IDPool`, never by
+hand):
+
+``("cover", frozenset G)``
+    G is one of the cover's sets. Only sets that the per-set constraints allow
+    (``--width``, ``--contiguous``) get a variable at all.
+``("proj", frozenset M, frozenset S)``
+    some chosen set G has ``G ∩ M = S``: the robot may see S at any observation
+    belief whose available observations are M. Shared by all beliefs with the
+    same M, and derived from a smaller superset mask when one exists, so the
+    number of clauses stays near ``#masks × 2^|M|`` instead of
+    ``#beliefs × #candidate sets``.
+``("reached", b)``
+    belief b is reached by the plan (it must then win).
+``("act", b, i)``
+    at action belief b the plan takes its i-th action (or action set).
+``("step", b, t)``
+    the plan moves from b to t inside a cycle of the belief graph; such a step
+    forces ``rank(b) > rank(t)``, so a plan that only cycles (the ``waiting``
+    trap) has no model. Ranks exist only inside non-trivial strongly connected
+    components; steps that leave a component need no rank at all.
+
+Constraints are plain data — clauses, cardinality bounds and rank orders — so
+each backend translates them its own way (CNF for pysat, native integers and
+linear sums for CP-SAT). Custom constraints add to the same lists through
+:meth:`Encoding.add_clause`, :meth:`Encoding.at_most` and friends.
+
+Examples
+--------
+>>> from jpsd.examples import door
+>>> from jpsd.beliefs import BeliefGraph
+>>> enc = Encoding(BeliefGraph(door()))
+>>> sorted(len(k) for k in enc.cover_vars)
+[1, 1, 2]
+>>> enc.pool.obj(enc.cover(["a"]))
+('cover', frozenset({'a'}))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from itertools import combinations
+
+import networkx as nx
+from pysat.formula import IDPool
+
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph
+from .covers import adjacency_of, is_connected
+from .errors import InputError
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """The fabrication constraints of SPEC section 7 (None/False = not asked)."""
+
+    partition: bool = False
+    contiguous: bool = False
+    overlap: int | None = None
+    width: int | None = None
+    outputs: int | None = None
+
+    def as_dict(self) -> dict[str, object]:
+        d: dict[str, object] = {}
+        if self.partition:
+            d["partition"] = True
+        if self.contiguous:
+            d["contiguous"] = True
+        for k in ("overlap", "width", "outputs"):
+            if getattr(self, k) is not None:
+                d[k] = getattr(self, k)
+        return d
+
+    @property
+    def pairwise_overlap(self) -> int | None:
+        """The strictest pairwise intersection bound (partition is 0-overlap)."""
+        if self.partition:
+            return 0
+        return self.overlap
+
+    def closed_under_subcovers(self) -> bool:
+        return self.outputs is None
+
+
+@dataclass(frozen=True)
+class Card:
+    """``sum(lits) <kind> bound`` with kind one of ``<=``, ``>=``, ``==``."""
+
+    lits: tuple[int, ...]
+    kind: str
+    bound: int
+
+
+@dataclass(frozen=True)
+class Order:
+    """If ``lit`` holds then ``rank(a) > rank(b)``; ranks range over ``[0, size)``."""
+
+    lit: int
+    a: int
+    b: int
+    size: int
+
+
+@dataclass
+class Encoding:
+    """Clauses over cover membership and plan choice for one belief graph."""
+
+    graph: BeliefGraph
+    constraints: Constraints = field(default_factory=Constraints)
+    pool: IDPool = field(default_factory=IDPool)
+    clauses: list[list[int]] = field(default_factory=list)
+    cards: list[Card] = field(default_factory=list)
+    orders: list[Order] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        g = self.graph
+        self.observations = g.world.observations
+        self.full = g.full_y
+        self.candidates = self._candidates()
+        # cover_vars: frozenset of labels -> var; cover_mask: var -> Y-bitmask
+        self.cover_vars: dict[frozenset[str], int] = {}
+        self.mask_var: dict[int, int] = {}
+        for m in self.candidates:
+            key = frozenset(g.labels_of(m))
+            v = self.pool.id(("cover", key))
+            self.cover_vars[key] = v
+            self.mask_var[m] = v
+        self.var_mask = {v: m for m, v in self.mask_var.items()}
+        self._encode_cover()
+        self._encode_plan()
+        self._encode_fabrication()
+
+    # -- public helpers for custom constraints -------------------------------
+    def cover(self, labels: Iterable[str]) -> int:
+        """The variable of the set with these labels (KeyError if not a candidate)."""
+        key = frozenset(labels)
+        if key not in self.cover_vars:
+            raise KeyError(f"{sorted(key)} is not a candidate set under these constraints")
+        return self.cover_vars[key]
+
+    def var(self, key: object) -> int:
+        """A fresh or existing auxiliary variable named by ``key``."""
+        return self.pool.id(key)
+
+    def add_clause(self, lits: Iterable[int]) -> None:
+        self.clauses.append(list(lits))
+
+    def at_most(self, lits: Iterable[int], k: int) -> None:
+        self.cards.append(Card(tuple(lits), "<=", k))
+
+    def at_least(self, lits: Iterable[int], k: int) -> None:
+        self.cards.append(Card(tuple(lits), ">=", k))
+
+    def exactly(self, lits: Iterable[int], k: int) -> None:
+        self.cards.append(Card(tuple(lits), "==", k))
+
+    def sets_containing(self, label: str) -> list[int]:
+        """Cover variables of every candidate set that holds ``label``."""
+        bit = 1 << self.graph.yindex[label]
+        return [v for m, v in self.mask_var.items() if m & bit]
+
+    @property
+    def user_vars(self) -> list[int]:
+        """The variables enumeration blocks on: cover membership only."""
+        return list(self.mask_var.values())
+
+    def cover_of_model(self, true_vars: set[int] | Sequence[int]) -> tuple[int, ...]:
+        tv = set(true_vars)
+        return tuple(sorted(m for m, v in self.mask_var.items() if v in tv))
+
+    def size(self) -> dict[str, int]:
+        return {
+            "variables": self.pool.top,
+            "clauses": len(self.clauses),
+            "cardinality": len(self.cards),
+            "orders": len(self.orders),
+            "candidate_sets": len(self.candidates),
+        }
+
+    # -- construction --------------------------------------------------------
+    def _candidates(self) -> list[int]:
+        c = self.constraints
+        world = self.graph.world
+        adj = None
+        if c.contiguous:
+            if not world.neighbors:
+                raise InputError(
+                    world.source, "neighbors", "--contiguous needs the world's neighbor relation"
+                )
+            adj = adjacency_of(world.observations, world.neighbors)
+        out = []
+        for m in range(1, self.full + 1):
+            if c.width is not None and m.bit_count() != c.width:
+                continue
+            if adj is not None and not is_connected(m, adj):
+                continue
+            out.append(m)
+        return out
+
+    def _encode_cover(self) -> None:
+        for i in range(len(self.observations)):
+            bit = 1 << i
+            self.clauses.append([v for m, v in self.mask_var.items() if m & bit])
+
+    def _proj_var(self, mask: int, s: int) -> int:
+        g = self.graph
+        return self.pool.id(("proj", frozenset(g.labels_of(mask)), frozenset(g.labels_of(s))))
+
+    def _encode_plan(self) -> None:
+        g = self.graph
+        R = lambda b: self.pool.id(("reached", b))  # noqa: E731
+        self.clauses.append([R(g.initial)])
+        open_ids = [b.id for b in g.beliefs if b.status == OPEN]
+        for b in g.beliefs:
+            if b.status == LOSE:
+                self.clauses.append([-R(b.id)])
+
+        # strongly connected components of the open part: where ranks are needed
+        dg = nx.DiGraph()
+        dg.add_nodes_from(open_ids)
+        for b in open_ids:
+            for t in g[b].successors():
+                if g[t].status == OPEN:
+                    dg.add_edge(b, t)
+        comp: dict[int, int] = {}
+        comp_size: dict[int, int] = {}
+        for ci, nodes in enumerate(nx.strongly_connected_components(dg)):
+            if len(nodes) > 1:
+                for n in nodes:
+                    comp[n] = ci
+                comp_size[ci] = len(nodes)
+
+        def step(b: int, t: int) -> int | None:
+            """Literal that the plan may move b -> t, or None if t is a goal."""
+            tb = g[t]
+            if tb.status == GOAL:
+                return None
+            if comp.get(b) is not None and comp.get(b) == comp.get(t):
+                s = self.pool.id(("step", b, t))
+                self.clauses.append([-s, R(t)])
+                self.orders.append(Order(s, b, t, comp_size[comp[b]]))
+                return s
+            return R(t)
+
+        # projections: which S each available-observation mask can see
+        masks = sorted({g[b].ymask for b in open_ids if g[b].is_obs}, key=int.bit_count)
+        present = self._encode_projections(masks)
+
+        for b in open_ids:
+            node = g[b]
+            r = R(b)
+            if node.is_obs:
+                steps: dict[int, int | None] = {}
+                for s in present[node.ymask]:
+                    t = node.readings[s]
+                    p = (
+                        self._proj_var(node.ymask, s)
+                        if node.ymask != self.full
+                        else self.mask_var[s]
+                    )
+                    if g[t].status == LOSE:
+                        self.clauses.append([-r, -p])
+                        continue
+                    if t not in steps:
+                        steps[t] = step(b, t)
+                    if steps[t] is not None:
+                        self.clauses.append([-r, -p, steps[t]])
+            else:
+                choices = []
+                for i, (_acts, t) in enumerate(node.actions):
+                    if g[t].status == LOSE:
+                        continue
+                    a = self.pool.id(("act", b, i))
+                    choices.append(a)
+                    lit = step(b, t)
+                    if lit is not None:
+                        self.clauses.append([-a, lit])
+                self.clauses.append([-r, *choices])
+
+    def _encode_projections(self, masks: list[int]) -> dict[int, list[int]]:
+        """Define proj(M, S) <- cover choices; return the possible S per mask M.
+
+        Masks are processed from the largest down; each derives from the
+        smallest already-defined superset (Y itself: the cover variables).
+        """
+        present: dict[int, list[int]] = {self.full: list(self.candidates)}
+        done = [self.full]
+        for m in sorted(masks, key=int.bit_count, reverse=True):
+            if m in present:
+                continue
+            parent = min((p for p in done if p & m == m), key=int.bit_count)
+            seen: set[int] = set()
+            for sp in present[parent]:
+                s = sp & m
+                if not s:
+                    continue
+                seen.add(s)
+                src = self.mask_var[sp] if parent == self.full else self._proj_var(parent, sp)
+                self.clauses.append([-src, self._proj_var(m, s)])
+            present[m] = sorted(seen)
+            done.append(m)
+        return present
+
+    def _encode_fabrication(self) -> None:
+        c = self.constraints
+        k = c.pairwise_overlap
+        if k is not None:
+            # any (k+1) labels lie together in at most one chosen set
+            for combo in combinations(range(len(self.observations)), k + 1):
+                t = sum(1 << i for i in combo)
+                lits = [v for m, v in self.mask_var.items() if m & t == t]
+                if len(lits) > 1:
+                    self.at_most(lits, 1)
+        if c.outputs is not None:
+            self.exactly(self.user_vars, c.outputs)
+
+    # -- export ----------------------------------------------------------------
+    def to_cnf(self):
+        """All constraints as a :class:`pysat.formula.CNF` (ranks as bit comparators)."""
+        from .backends.pysat_backend import cnf_of
+
+        return cnf_of(self)
+
+    def describe(self, var: int) -> str:
+        """A readable meaning for a variable (for DIMACS comment tables)."""
+        key = self.pool.obj(var)
+        if key is None:
+            return "auxiliary"
+        kind, *rest = key
+        if kind == "cover":
+            return "cover set {" + ",".join(_ordered(rest[0], self.observations)) + "}"
+        if kind == "proj":
+            m, s = rest
+            return (
+                "sees {"
+                + ",".join(_ordered(s, self.observations))
+                + "} where {"
+                + ",".join(_ordered(m, self.observations))
+                + "} are possible"
+            )
+        if kind == "reached":
+            return f"belief {self.graph.label(rest[0])} reached"
+        if kind == "act":
+            b, i = rest
+            return f"at {self.graph.label(b)} do {'+'.join(self.graph[b].actions[i][0])}"
+        if kind == "step":
+            b, t = rest
+            return f"step {self.graph.label(b)} -> {self.graph.label(t)} (ranked)"
+        return repr(key)
+
+
+def _ordered(labels: frozenset[str], observations: Sequence[str]) -> list[str]:
+    return [y for y in observations if y in labels]

@@ -1,0 +1,365 @@
+"""The enumeration loop: every upper cover (or every solution), with plans.
+
+Loop (upper mode): ask the backend for a sufficient cover that lies below no
+upper cover found so far; grow it to a maximal one without a solver (adding
+one candidate set at a time, each tried once with the polynomial checker —
+sufficiency is closed under sub-covers, so a set that fails once fails for
+good); report it; block it with one clause over cover variables only
+(``OR_{G ∉ U} cover(G)``); repeat until the backend says UNSAT.
+
+Every cover the backend proposes is re-checked by :mod:`jpsd.checker`; a
+disagreement is an encoding bug and raises.
+
+Under ``outputs=k`` (not closed under sub-covers) every solution has k sets,
+so none contains another: "upper" then means every solution, and no growth
+happens. For custom constraints, which may not be closed under sub-covers,
+each grown cover is confirmed maximal by asking the backend for a strict
+superset that satisfies everything.
+
+Examples
+--------
+>>> from jpsd.examples import door
+>>> run = Enumeration(door())
+>>> [c.sets for c in run]
+[[['a'], ['b']]]
+>>> run.complete, run.stats["solver_calls"]
+(True, 2)
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from .backends import Status, make_backend
+from .beliefs import GOAL, OPEN, BeliefGraph
+from .checker import Plan, check
+from .covers import (
+    adjacency_of,
+    count_union,
+    is_contiguous,
+    max_overlap,
+    normalize,
+    sensor_map,
+    to_labels,
+    width,
+)
+from .encoding import Constraints, Encoding
+from .world import World
+
+CustomConstraint = Callable[[Encoding], None]
+
+
+@dataclass
+class CoverResult:
+    """One reported cover with its witness plan and fabrication properties."""
+
+    cover: tuple[int, ...]
+    sets: list[list[str]]
+    plan: Plan
+    properties: dict[str, Any]
+    seconds: float
+
+    def to_json(self, observations: Sequence[str], plans: bool = True) -> dict[str, Any]:
+        d: dict[str, Any] = {"sets": self.sets}
+        if plans:
+            d["plan"] = self.plan.to_json()
+        d["sensor_map"] = sensor_map(self.cover, observations)
+        d["properties"] = self.properties
+        return d
+
+
+def properties(cover: Sequence[int], world: World) -> dict[str, Any]:
+    c = normalize(cover)
+    props: dict[str, Any] = {
+        "outputs": len(c),
+        "partition": max_overlap(c) == 0,
+        "max_overlap": max_overlap(c),
+        "width": width(c),
+    }
+    if world.neighbors:
+        props["contiguous"] = is_contiguous(c, adjacency_of(world.observations, world.neighbors))
+    return props
+
+
+class _Grower:
+    """Adds candidate sets to a sufficient cover while it stays a solution.
+
+    Keeps, per open observation belief, the successors the current cover
+    already forces, so trying one more set costs one attractor pass over the
+    graph instead of rebuilding every requirement.
+    """
+
+    def __init__(self, graph: BeliefGraph, enc: Encoding) -> None:
+        self.g = graph
+        self.enc = enc
+        self.obs = [b for b in graph.beliefs if b.is_obs and b.status == OPEN]
+        self.acts = [b for b in graph.beliefs if not b.is_obs and b.status == OPEN]
+        self.act_preds: list[list[int]] = [[] for _ in graph.beliefs]
+        for b in self.acts:
+            for t in {t for _, t in b.actions}:
+                self.act_preds[t].append(b.id)
+        self.goals = [b.id for b in graph.beliefs if b.status == GOAL]
+        self.monotone = not graph.world.stipulations
+        self.pair_bound = enc.constraints.pairwise_overlap
+
+    def _wins(self, req: dict[int, set[int]]) -> bool:
+        g = self.g
+        n = len(g)
+        missing = [0] * n
+        obs_preds: list[list[int]] = [[] for _ in range(n)]
+        for bid, succ in req.items():
+            missing[bid] = len(succ)
+            for t in succ:
+                obs_preds[t].append(bid)
+        won = [False] * n
+        stack = list(self.goals)
+        for t in stack:
+            won[t] = True
+        init = g.initial
+        while stack:
+            t = stack.pop()
+            if t == init:
+                return True
+            for p in obs_preds[t]:
+                if not won[p]:
+                    missing[p] -= 1
+                    if missing[p] == 0:
+                        won[p] = True
+                        stack.append(p)
+            for p in self.act_preds[t]:
+                if not won[p]:
+                    won[p] = True
+                    stack.append(p)
+        return won[init]
+
+    def _compatible(self, cover: list[int], m: int) -> bool:
+        k = self.pair_bound
+        return k is None or all((m & h).bit_count() <= k for h in cover)
+
+    def grow(self, start: Sequence[int]) -> tuple[int, ...]:
+        cover = list(start)
+        inside = set(cover)
+        req = {b.id: {b.readings[m & b.ymask] for m in cover if m & b.ymask} for b in self.obs}
+        failed: set[int] = set()
+        for m in sorted(self.enc.candidates, key=lambda x: (x.bit_count(), x)):
+            if m in inside or not self._compatible(cover, m):
+                continue
+            # a superset of a set that already failed fails too (no stipulations)
+            if self.monotone and any(m & ~(1 << i) in failed for i in _bit_list(m)):
+                failed.add(m)
+                continue
+            extra = {}
+            for b in self.obs:
+                s = m & b.ymask
+                if s:
+                    t = b.readings[s]
+                    if t not in req[b.id]:
+                        extra[b.id] = t
+            if not extra:
+                ok = True
+            else:
+                for bid, t in extra.items():
+                    req[bid].add(t)
+                ok = self._wins(req)
+                if not ok:
+                    for bid, t in extra.items():
+                        req[bid].discard(t)
+            if ok:
+                cover.append(m)
+                inside.add(m)
+            else:
+                failed.add(m)
+        return normalize(cover)
+
+
+def _bit_list(m: int) -> list[int]:
+    out = []
+    i = 0
+    while m:
+        if m & 1:
+            out.append(i)
+        m >>= 1
+        i += 1
+    return out
+
+
+class Enumeration:
+    """Iterate the upper covers (``mode="upper"``) or every solution (``"all"``).
+
+    After iteration: ``complete`` (False when a limit, time limit or interrupt
+    stopped it) and ``stats``.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        constraints: Constraints | None = None,
+        *,
+        mode: str = "upper",
+        backend: str = "sat",
+        solver: str | None = None,
+        limit: int | None = None,
+        time_limit: float | None = None,
+        custom: Sequence[CustomConstraint] = (),
+        graph: BeliefGraph | None = None,
+    ) -> None:
+        if mode not in ("upper", "all"):
+            raise ValueError(f"mode must be 'upper' or 'all', not {mode!r}")
+        self.world = world
+        self.constraints = constraints or Constraints()
+        self.mode = mode
+        self.backend_name = backend
+        self.solver = solver
+        self.limit = limit
+        self.time_limit = time_limit
+        self.custom = list(custom)
+        self.t0 = time.perf_counter()
+        self.graph = graph or BeliefGraph(world)
+        self.enc = Encoding(self.graph, self.constraints)
+        for fn in self.custom:
+            fn(self.enc)
+        self.complete = False
+        self.stop_reason = ""
+        self.found: list[CoverResult] = []
+        self.stats: dict[str, Any] = {"beliefs": len(self.graph), **self.enc.size()}
+        self.stats["encode_seconds"] = round(time.perf_counter() - self.t0, 4)
+
+    def _left(self) -> float | None:
+        if self.time_limit is None:
+            return None
+        return self.time_limit - (time.perf_counter() - self.t0)
+
+    def __iter__(self) -> Iterator[CoverResult]:
+        enc = self.enc
+        be = make_backend(self.backend_name, enc, self.solver)
+        self.stats["backend"] = be.name
+        grower = _Grower(self.graph, enc)
+        grow = self.mode == "upper" and self.constraints.closed_under_subcovers()
+        confirm = grow and bool(self.custom)
+        interrupted = False
+        old = _install_sigint()
+        try:
+            while True:
+                if self.limit is not None and len(self.found) >= self.limit:
+                    self.stop_reason = "limit"
+                    break
+                st, true = be.solve(time_limit=self._left())
+                if st is Status.UNKNOWN:
+                    self.stop_reason = "time limit"
+                    break
+                if st is Status.UNSAT:
+                    self.complete = True
+                    break
+                cover = enc.cover_of_model(true)
+                res = check(self.graph, cover)
+                if not res.sufficient:
+                    raise RuntimeError(
+                        f"encoding bug: backend proposed an insufficient cover {cover}"
+                    )
+                if grow:
+                    cover = grower.grow(cover)
+                    if confirm:
+                        cover = self._confirm_maximal(be, grower, cover)
+                    res = check(self.graph, cover)
+                    assert res.sufficient
+                    block = [v for m, v in enc.mask_var.items() if m not in set(cover)]
+                else:
+                    cs = set(cover)
+                    block = [v if m not in cs else -v for m, v in enc.mask_var.items()]
+                item = CoverResult(
+                    cover=cover,
+                    sets=to_labels(cover, self.world.observations),
+                    plan=res.plan,
+                    properties=properties(cover, self.world),
+                    seconds=round(time.perf_counter() - self.t0, 4),
+                )
+                self.found.append(item)
+                if not block:  # every candidate is in it: nothing else can exist
+                    self.complete = True
+                    yield item
+                    break
+                be.add_clause(block)
+                yield item
+        except KeyboardInterrupt:
+            interrupted = True
+            self.stop_reason = "interrupted"
+        finally:
+            signal.signal(signal.SIGINT, old) if old is not None else None
+            self.stats["solver_calls"] = be.calls
+            self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
+            be.close()
+        if interrupted:
+            self.complete = False
+
+    def _confirm_maximal(self, be, grower: _Grower, cover: tuple[int, ...]) -> tuple[int, ...]:
+        """With custom clauses: ask the backend for a strict superset until none exists."""
+        enc = self.enc
+        while True:
+            inside = set(cover)
+            act = enc.var(("confirm", cover))
+            be.add_clause([-act] + [v for m, v in enc.mask_var.items() if m not in inside])
+            st, true = be.solve([act] + [enc.mask_var[m] for m in cover], self._left())
+            be.add_clause([-act])
+            if st is not Status.SAT:
+                return cover
+            cover = grower.grow(enc.cover_of_model(true))
+
+
+def _install_sigint():
+    """Make Ctrl-C raise KeyboardInterrupt even if an embedding app changed it."""
+    try:
+        return signal.signal(signal.SIGINT, signal.default_int_handler)
+    except ValueError:  # not the main thread
+        return None
+
+
+def enumerate_covers(world: World, constraints: Constraints | None = None, **kw) -> Enumeration:
+    """``jpsd.enumerate``: an iterable of :class:`CoverResult` (see :class:`Enumeration`)."""
+    return Enumeration(world, constraints, **kw)
+
+
+@dataclass
+class CountResult:
+    count: int
+    method: str
+    complete: bool
+    upper_covers: int | None = None
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+def count_covers(
+    world: World,
+    constraints: Constraints | None = None,
+    *,
+    custom: Sequence[CustomConstraint] = (),
+    **kw,
+) -> CountResult:
+    """Exact number of sufficient covers satisfying the constraints (SPEC section 5).
+
+    Closed constraints: enumerate upper covers, then count covering sub-families
+    of their union exactly (``covers.count_union``). ``outputs=k``: the same over
+    the upper covers without the size bound, counting k-element sub-families.
+    Custom constraints (not known to be closed): enumerate every solution.
+    """
+    c = constraints or Constraints()
+    t0 = time.perf_counter()
+    if custom:
+        run = Enumeration(world, c, mode="all", custom=custom, **kw)
+        n = sum(1 for _ in run)
+        return CountResult(n, "enumeration of every solution", run.complete, None, run.stats)
+    k = c.outputs
+    base = Constraints(c.partition, c.contiguous, c.overlap, c.width, None)
+    run = Enumeration(world, base, mode="upper", **kw)
+    uppers = [r.cover for r in run]
+    graph = run.graph
+    n = count_union(uppers, graph.full_y, k)
+    method = "inclusion-exclusion over upper covers"
+    if k is not None:
+        method += f" (sub-families of exactly {k} sets)"
+    stats = dict(run.stats)
+    stats["seconds"] = round(time.perf_counter() - t0, 4)
+    return CountResult(n, method, run.complete, len(uppers), stats)
