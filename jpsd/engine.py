@@ -12,9 +12,9 @@ disagreement is an encoding bug and raises.
 
 Under ``outputs=k`` (not closed under sub-covers) every solution has k sets,
 so none contains another: "upper" then means every solution, and no growth
-happens. For custom constraints, which may not be closed under sub-covers,
-each grown cover is confirmed maximal by asking the backend for a strict
-superset that satisfies everything.
+happens. Custom constraints are clauses the checker cannot see, and they
+need not be closed under sub-covers, so with them a cover grows by asking the
+backend for a strict superset that satisfies everything, until there is none.
 
 Examples
 --------
@@ -261,9 +261,8 @@ class Enumeration:
                         f"encoding bug: backend proposed an insufficient cover {cover}"
                     )
                 if grow:
-                    cover = grower.grow(cover)
-                    if confirm:
-                        cover = self._confirm_maximal(be, grower, cover)
+                    # custom clauses are invisible to the grower: grow with the solver
+                    cover = self._grow_by_solver(be, cover) if confirm else grower.grow(cover)
                     res = check(self.graph, cover)
                     assert res.sufficient
                     block = [v for m, v in enc.mask_var.items() if m not in set(cover)]
@@ -295,18 +294,18 @@ class Enumeration:
         if interrupted:
             self.complete = False
 
-    def _confirm_maximal(self, be, grower: _Grower, cover: tuple[int, ...]) -> tuple[int, ...]:
-        """With custom clauses: ask the backend for a strict superset until none exists."""
+    def _grow_by_solver(self, be, cover: tuple[int, ...]) -> tuple[int, ...]:
+        """Ask the backend for a strict superset solution until none exists."""
         enc = self.enc
         while True:
             inside = set(cover)
-            act = enc.var(("confirm", cover))
+            act = enc.var(("grow", cover))
             be.add_clause([-act] + [v for m, v in enc.mask_var.items() if m not in inside])
             st, true = be.solve([act] + [enc.mask_var[m] for m in cover], self._left())
             be.add_clause([-act])
             if st is not Status.SAT:
                 return cover
-            cover = grower.grow(enc.cover_of_model(true))
+            cover = enc.cover_of_model(true)
 
 
 def _install_sigint():
@@ -363,3 +362,43 @@ def count_covers(
     stats = dict(run.stats)
     stats["seconds"] = round(time.perf_counter() - t0, 4)
     return CountResult(n, method, run.complete, len(uppers), stats)
+
+
+def satisfies(cover: Sequence[int], c: Constraints, world: World) -> bool:
+    """Does ``cover`` meet the fabrication constraints ``c``? (solver-free)"""
+    cv = normalize(cover)
+    if c.partition and max_overlap(cv) != 0:
+        return False
+    if c.overlap is not None and max_overlap(cv) > c.overlap:
+        return False
+    if c.width is not None and any(m.bit_count() != c.width for m in cv):
+        return False
+    if c.outputs is not None and len(cv) != c.outputs:
+        return False
+    if c.contiguous and not is_contiguous(cv, adjacency_of(world.observations, world.neighbors)):
+        return False
+    return True
+
+
+def is_upper_cover(graph: BeliefGraph, cover: Sequence[int], c: Constraints | None = None) -> bool:
+    """Solver-free check (SPEC section 5): a solution no single extra set keeps a solution.
+
+    Exact for constraints closed under sub-covers; under ``outputs`` every
+    solution is upper, so only the solution test applies.
+    """
+    from .checker import suffices
+
+    c = c or Constraints()
+    world = graph.world
+    cv = normalize(cover)
+    if not (satisfies(cv, c, world) and suffices(graph, cv)):
+        return False
+    if c.outputs is not None:
+        return True
+    inside = set(cv)
+    for m in range(1, graph.full_y + 1):
+        if m not in inside:
+            bigger = cv + (m,)
+            if satisfies(bigger, c, world) and suffices(graph, bigger):
+                return False
+    return True

@@ -1,0 +1,174 @@
+import json
+import subprocess
+import sys
+
+import pytest
+from helpers import REF, brute_force, canon, reference_worlds
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from jpsd.beliefs import BeliefGraph
+from jpsd.covers import count_covering_subfamilies, from_labels
+from jpsd.encoding import Constraints
+from jpsd.engine import Enumeration, count_covers, is_upper_cover, satisfies
+from jpsd.generators import random_world
+from jpsd.world import load_world, world_from_dict
+
+VARIANTS = {
+    "none": Constraints(),
+    "partition": Constraints(partition=True),
+    "contiguous": Constraints(contiguous=True),
+    "overlap1": Constraints(overlap=1),
+    "width2": Constraints(width=2),
+    "outputs2": Constraints(outputs=2),
+}
+CASES = [
+    (path, variant, want)
+    for path, answers in reference_worlds()
+    for variant, want in sorted(answers.items())
+    if variant != "count"
+]
+IDS = [f"{p.parent.name}/{p.name}[{v}]" for p, v, _ in CASES]
+
+
+def _run(path, variant, backend):
+    w = load_world(path)
+    run = Enumeration(w, VARIANTS[variant], backend=backend)
+    found = list(run)
+    assert run.complete
+    return w, run, found
+
+
+@pytest.mark.parametrize("path,variant,want", CASES, ids=IDS)
+def test_sat_backend_reproduces_reference(path, variant, want):
+    w, run, found = _run(path, variant, "sat")
+    assert canon(f.sets for f in found) == canon(want)
+    assert len({frozenset(f.cover) for f in found}) == len(found)  # never a duplicate
+    for f in found:
+        assert is_upper_cover(run.graph, f.cover, VARIANTS[variant])
+
+
+# CP-SAT is slower to start; every fourth case by default, all of them with -m slow
+CPSAT_FAST = CASES[::4]
+
+
+@pytest.mark.parametrize("path,variant,want", CPSAT_FAST, ids=IDS[::4])
+def test_cpsat_backend_reproduces_reference(path, variant, want):
+    _, _, found = _run(path, variant, "cpsat")
+    assert canon(f.sets for f in found) == canon(want)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path,variant,want", CASES, ids=IDS)
+def test_cpsat_backend_reproduces_reference_all(path, variant, want):
+    _, _, found = _run(path, variant, "cpsat")
+    assert canon(f.sets for f in found) == canon(want)
+
+
+COUNTED = [(p, a["count"]) for p, a in reference_worlds() if a.get("count") is not None]
+
+
+@pytest.mark.parametrize(
+    "path,count", COUNTED, ids=[f"{p.parent.name}/{p.name}" for p, _ in COUNTED]
+)
+def test_counts_match_reference(path, count):
+    res = count_covers(load_world(path))
+    assert res.complete and res.count == count
+
+
+SMALL_RANDOM = sorted((REF / "random").glob("rand-*.json"))[:6]
+
+
+@pytest.mark.parametrize("path", SMALL_RANDOM, ids=[p.name for p in SMALL_RANDOM])
+@pytest.mark.parametrize("variant", ["none", "overlap1", "outputs2"])
+def test_all_mode_count_and_subcovers_agree(path, variant):
+    w = load_world(path)
+    c = VARIANTS[variant]
+    every = {frozenset(r.cover) for r in Enumeration(w, c, mode="all")}
+    uppers = [r.cover for r in Enumeration(w, c)]
+    assert count_covers(w, c).count == len(every)
+    full = (1 << len(w.observations)) - 1
+    below = {s for s in every if any(s <= set(u) for u in uppers)}
+    assert below == every  # every solution lies below an upper cover
+    if c.closed_under_subcovers() and len(uppers) == 1:
+        assert count_covering_subfamilies(uppers[0], full) == len(every)
+
+
+worlds = st.builds(
+    lambda n, k, seed: world_from_dict(random_world(n, k, seed=seed)),
+    st.integers(3, 7),
+    st.integers(2, 3),
+    st.integers(0, 10_000),
+)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(worlds, st.sampled_from(sorted(VARIANTS)), st.sampled_from(["sat", "cpsat"]))
+def test_engine_equals_brute_force_on_random_worlds(world, variant, backend):
+    c = VARIANTS[variant]
+    g = BeliefGraph(world)
+    sols, upper = brute_force(g, lambda cov: satisfies(cov, c, world))
+    run = Enumeration(world, c, backend=backend, graph=g)
+    got = {frozenset(r.cover) for r in run}
+    assert got == set(upper)
+    assert count_covers(world, c).count == len(sols)
+
+
+def test_waiting_trap_has_only_the_finest_cover():
+    path = REF / "waiting.json"
+    w = load_world(path)
+    assert [r.cover for r in Enumeration(w)] == [from_labels([["x"], ["y"]], w.observations)]
+
+
+def test_limit_and_time_limit_mark_incomplete():
+    w = load_world(REF / "two-routes.json")
+    run = Enumeration(w, limit=1)
+    assert len(list(run)) == 1 and not run.complete and run.stop_reason == "limit"
+    run = Enumeration(w, time_limit=0.0)
+    assert list(run) == [] and not run.complete
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "jpsd.cli", *args], capture_output=True, text=True)
+
+
+def test_enumerate_cli_json_matches_spec_shape():
+    p = _cli("enumerate", str(REF / "door.json"), "--format", "json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["mode"] == "upper" and out["complete"] is True and out["constraints"] == {}
+    assert out["covers"][0]["sets"] == [["a"], ["b"]]
+    assert out["covers"][0]["sensor_map"] == {"a": [1], "b": [2]}
+    assert "beliefs" in out["stats"] and "seconds" in out["stats"]
+
+
+def test_enumerate_cli_limit_is_partial_json():
+    p = _cli("enumerate", str(REF / "two-routes.json"), "--format", "json", "--limit", "1")
+    out = json.loads(p.stdout)
+    assert out["complete"] is False and len(out["covers"]) == 1
+
+
+def test_contiguous_without_neighbors_is_clear_error():
+    p = _cli("enumerate", str(REF / "door.json"), "--contiguous")
+    assert p.returncode == 2 and "neighbors" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_count_cli_json():
+    p = _cli("count", str(REF / "sensorless.json"), "--format", "json")
+    out = json.loads(p.stdout)
+    assert out["count"] == 5 and "method" in out
+
+
+def test_encode_dimacs(tmp_path):
+    f = tmp_path / "door.cnf"
+    p = _cli("encode", str(REF / "door.json"), "--dimacs", str(f))
+    assert p.returncode == 0, p.stderr
+    text = f.read_text()
+    assert "c var 1 = cover set {a}" in text and "\np cnf " in text
+    # any SAT solver can read it back: every model's cover sets suffice
+    from pysat.formula import CNF
+    from pysat.solvers import Solver
+
+    cnf = CNF(from_file=str(f))
+    with Solver(bootstrap_with=cnf.clauses) as s:
+        assert s.solve()
