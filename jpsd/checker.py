@@ -105,10 +105,13 @@ class CheckResult:
 
 def required_successors(graph: BeliefGraph, cover: Sequence[int]) -> list[set[int] | None]:
     """For every observation belief, the successors the cover's readings force."""
+    seen: dict[int, set[int]] = {}  # the projections depend only on Y(B)
     req: list[set[int] | None] = []
     for b in graph.beliefs:
         if b.is_obs and b.status == OPEN:
-            req.append({b.readings[m & b.ymask] for m in cover if m & b.ymask})
+            if b.ymask not in seen:
+                seen[b.ymask] = {m & b.ymask for m in cover} - {0}
+            req.append({b.readings[s] for s in seen[b.ymask]})
         else:
             req.append(None)
     return req
@@ -163,6 +166,7 @@ def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
     if rank[graph.initial] < 0:
         return CheckResult(False, cover, reason=explain(graph, cover, rank), winning=winning)
     plan = Plan(graph, cover, graph.initial)
+    by_mask: dict[int, list[tuple[int, int]]] = {}  # Y(B) -> [(reading, projection)]
     todo = [graph.initial]
     while todo:
         b = todo.pop()
@@ -176,13 +180,12 @@ def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
             plan.steps[b] = ("action", acts, t)
             todo.append(t)
         else:
-            branches = []
-            for i, m in enumerate(cover, start=1):
-                s = m & node.ymask
-                if s:
-                    t = node.readings[s]
-                    branches.append((i, s, t))
-                    todo.append(t)
+            if node.ymask not in by_mask:
+                by_mask[node.ymask] = [
+                    (i, m & node.ymask) for i, m in enumerate(cover, start=1) if m & node.ymask
+                ]
+            branches = [(i, s, node.readings[s]) for i, s in by_mask[node.ymask]]
+            todo.extend({t for _, _, t in branches})
             plan.steps[b] = ("observation", branches)
     return CheckResult(True, cover, plan=plan, winning=winning)
 

@@ -128,10 +128,18 @@ def is_partition(cover: Sequence[int]) -> bool:
 
 def max_overlap(cover: Sequence[int]) -> int:
     """Largest |G_i ∩ G_j| over distinct members (0 for a single set)."""
+    # largest sets first: once the best overlap reaches |b|, smaller b cannot beat it
+    sized = sorted(((m.bit_count(), m) for m in cover), reverse=True)
     best = 0
-    for i, a in enumerate(cover):
-        for b in cover[i + 1 :]:
-            best = max(best, (a & b).bit_count())
+    for i, (na, a) in enumerate(sized):
+        if na <= best:
+            break
+        for nb, b in sized[i + 1 :]:
+            if nb <= best:
+                break
+            o = (a & b).bit_count()
+            if o > best:
+                best = o
     return best
 
 

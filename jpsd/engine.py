@@ -74,10 +74,11 @@ class CoverResult:
 
 def properties(cover: Sequence[int], world: World) -> dict[str, Any]:
     c = normalize(cover)
+    overlap = max_overlap(c)
     props: dict[str, Any] = {
         "outputs": len(c),
-        "partition": max_overlap(c) == 0,
-        "max_overlap": max_overlap(c),
+        "partition": overlap == 0,
+        "max_overlap": overlap,
         "width": width(c),
     }
     if world.neighbors:
@@ -103,10 +104,18 @@ class _Grower:
             for t in {t for _, t in b.actions}:
                 self.act_preds[t].append(b.id)
         self.goals = [b.id for b in graph.beliefs if b.status == GOAL]
+        self._trans: dict[int, list[tuple[int, int]]] = {}
         self.monotone = not graph.world.stipulations
         self.pair_bound = enc.constraints.pairwise_overlap
 
-    def _wins(self, req: dict[int, set[int]]) -> bool:
+    def _wins(self, req: dict[int, set[int]]) -> list[int] | None:
+        """A winning certificate for the initial belief, or None if it loses.
+
+        The certificate ranks beliefs in the order they were won (−1: not
+        needed): every ranked belief's requirements are met by lower ranks, so
+        it stays valid when requirements are added only to unranked beliefs or
+        are met by lower-ranked ones — the grower's fast path.
+        """
         g = self.g
         n = len(g)
         missing = [0] * n
@@ -115,35 +124,53 @@ class _Grower:
             missing[bid] = len(succ)
             for t in succ:
                 obs_preds[t].append(bid)
-        won = [False] * n
+        rank = [-1] * n
         stack = list(self.goals)
+        clock = 0
         for t in stack:
-            won[t] = True
+            rank[t] = clock
         init = g.initial
         while stack:
             t = stack.pop()
             if t == init:
-                return True
+                return rank
             for p in obs_preds[t]:
-                if not won[p]:
+                if rank[p] < 0:
                     missing[p] -= 1
                     if missing[p] == 0:
-                        won[p] = True
+                        clock += 1
+                        rank[p] = clock
                         stack.append(p)
             for p in self.act_preds[t]:
-                if not won[p]:
-                    won[p] = True
+                if rank[p] < 0:
+                    clock += 1
+                    rank[p] = clock
                     stack.append(p)
-        return won[init]
+        return rank if rank[init] >= 0 else None
 
     def _compatible(self, cover: list[int], m: int) -> bool:
         k = self.pair_bound
         return k is None or all((m & h).bit_count() <= k for h in cover)
 
+    def transitions(self, m: int) -> list[tuple[int, int]]:
+        """(belief, successor) for every open observation belief set m is seen at."""
+        t = self._trans.get(m)
+        if t is None:
+            t = [(b.id, b.readings[m & b.ymask]) for b in self.obs if m & b.ymask]
+            if len(self._trans) < 200_000:  # bounded: |Y| = 16 has 65535 candidates
+                self._trans[m] = t
+        return t
+
     def grow(self, start: Sequence[int]) -> tuple[int, ...]:
         cover = list(start)
         inside = set(cover)
-        req = {b.id: {b.readings[m & b.ymask] for m in cover if m & b.ymask} for b in self.obs}
+        req: dict[int, set[int]] = {b.id: set() for b in self.obs}
+        for m in cover:
+            for bid, t in self.transitions(m):
+                req[bid].add(t)
+        rank = self._wins(req)
+        if rank is None:
+            raise RuntimeError(f"encoding bug: insufficient cover {normalize(cover)} from backend")
         failed: set[int] = set()
         for m in sorted(self.enc.candidates, key=lambda x: (x.bit_count(), x)):
             if m in inside or not self._compatible(cover, m):
@@ -152,20 +179,17 @@ class _Grower:
             if self.monotone and any(m & ~(1 << i) in failed for i in _bit_list(m)):
                 failed.add(m)
                 continue
-            extra = {}
-            for b in self.obs:
-                s = m & b.ymask
-                if s:
-                    t = b.readings[s]
-                    if t not in req[b.id]:
-                        extra[b.id] = t
-            if not extra:
-                ok = True
-            else:
-                for bid, t in extra.items():
-                    req[bid].add(t)
-                ok = self._wins(req)
-                if not ok:
+            extra = {bid: t for bid, t in self.transitions(m) if t not in req[bid]}
+            for bid, t in extra.items():
+                req[bid].add(t)
+            # fast path: the current certificate still proves the initial belief wins
+            ok = all(rank[b] < 0 or 0 <= rank[t] < rank[b] for b, t in extra.items())
+            if not ok:
+                new_rank = self._wins(req)
+                ok = new_rank is not None
+                if ok:
+                    rank = new_rank
+                else:
                     for bid, t in extra.items():
                         req[bid].discard(t)
             if ok:
@@ -255,17 +279,17 @@ class Enumeration:
                     self.complete = True
                     break
                 cover = enc.cover_of_model(true)
-                res = check(self.graph, cover)
-                if not res.sufficient:
-                    raise RuntimeError(
-                        f"encoding bug: backend proposed an insufficient cover {cover}"
-                    )
                 if grow:
                     # custom clauses are invisible to the grower: grow with the solver
                     cover = self._grow_by_solver(be, cover) if confirm else grower.grow(cover)
-                    res = check(self.graph, cover)
-                    assert res.sufficient
-                    block = [v for m, v in enc.mask_var.items() if m not in set(cover)]
+                # the checker re-decides every reported cover (a grown cover contains
+                # the model's, so its sufficiency implies the model's)
+                res = check(self.graph, cover)
+                if not res.sufficient:
+                    raise RuntimeError(f"encoding bug: insufficient cover {cover} from backend")
+                if grow:
+                    cs = set(cover)
+                    block = [v for m, v in enc.mask_var.items() if m not in cs]
                 else:
                     cs = set(cover)
                     block = [v if m not in cs else -v for m, v in enc.mask_var.items()]

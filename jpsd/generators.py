@@ -144,3 +144,52 @@ def random_world(
     if neighbors:
         doc["neighbors"] = [[ys[i], ys[i + 1]] for i in range(n_labels - 1)]
     return doc
+
+
+def grid_localisation(
+    n_colors: int,
+    *,
+    seed: int | None = None,
+    width: int = 6,
+    height: int = 5,
+    n_starts: int = 3,
+    n_stairs: int = 2,
+    wall_density: float = 0.15,
+) -> dict[str, Any]:
+    """A seeded grid-world localisation problem with ``n_colors`` observations.
+
+    Random interior walls, ``n_stairs`` stairs, one charger, ``n_starts`` start
+    cells, every floor cell painted one of ``n_colors`` colours (each colour
+    used at least once), walls harmful. Not guaranteed solvable: callers that
+    need solvable worlds check the finest sensor and try the next seed.
+    """
+    rng = random.Random(seed)
+    cells = [(x, y) for y in range(height) for x in range(width)]
+    grid = {c: "." for c in cells}
+    for c in cells:
+        if rng.random() < wall_density:
+            grid[c] = "#"
+    free = [c for c in cells if grid[c] == "."]
+    rng.shuffle(free)
+    charger, *rest = free
+    grid[charger] = "C"
+    for c in rest[:n_stairs]:
+        grid[c] = "S"
+    starts = rest[n_stairs : n_stairs + n_starts]
+    for i, c in enumerate(starts):
+        grid[c] = str(i + 1)
+    floor = [c for c in cells if grid[c] not in "#S"]
+    colors = [f"k{i}" for i in range(n_colors)]
+    paint = {c: colors[i] if i < n_colors else rng.choice(colors) for i, c in enumerate(floor)}
+    rows = ["".join(grid[(x, y)] for x in range(width)) for y in range(height)]
+    doc = grid_world(
+        rows,
+        lambda x, y, ch: paint[(x, y)],
+        name=f"grid-{n_colors}-{seed}",
+        actions="NESW",
+        harmful_walls=True,
+        description=f"seeded grid localisation world, map {rows}",
+    )
+    used = sorted({paint[c] for c in floor}, key=lambda s: int(s[1:]))
+    doc["observations"] = used
+    return doc

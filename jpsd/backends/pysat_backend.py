@@ -68,13 +68,17 @@ class PysatBackend(Backend):
             raise ValueError(f"pysat solver {self.solver_name!r}: {err}") from None
         self.user = enc.user_vars
         self.calls = 0
+        self.interruptible = not self.solver_name.startswith(("cadical", "cd"))
 
     def add_clause(self, lits: Sequence[int]) -> None:
         self.s.add_clause(list(lits))
 
     def solve(self, assumptions=(), time_limit=None):
         self.calls += 1
-        if time_limit is None:
+        if time_limit is None or not self.interruptible:
+            # CaDiCaL cannot be interrupted: the limit is then checked between calls
+            if time_limit is not None and time_limit <= 0:
+                return Status.UNKNOWN, set()
             ok = self.s.solve(assumptions=list(assumptions))
         else:
             if time_limit <= 0:
