@@ -39,7 +39,9 @@ class Plan:
     """A witness plan: for each reached belief, what the robot does there.
 
     ``steps[b]`` is ``("goal",)``, ``("action", actions, next)`` or
-    ``("observation", [(reading index, projection mask, next), ...])``.
+    ``("observation", [(projection mask, next, reading indices), ...])`` — one
+    branch per distinct projection S = G ∩ Y(B), listing the readings (1-based
+    positions in the cover) that show S.
     """
 
     graph: BeliefGraph
@@ -59,9 +61,9 @@ class Plan:
             else:
                 beliefs[key] = {
                     "kind": "observation",
-                    "readings": [
-                        {"reading": i, "sees": list(g.labels_of(s)), "next": g.label(t)}
-                        for i, s, t in step[1]
+                    "branches": [
+                        {"sees": list(g.labels_of(s)), "readings": list(idx), "next": g.label(t)}
+                        for s, t, idx in step[1]
                     ],
                 }
         return {"initial": g.label(self.initial), "beliefs": beliefs}
@@ -87,8 +89,9 @@ class Plan:
                 walk(step[2], depth + 1, "-> ")
             else:
                 out.append(f"{head}  observe")
-                for i, s, t in step[1]:
-                    walk(t, depth + 1, f"reading {i} ({','.join(g.labels_of(s))}) -> ")
+                for s, t, idx in step[1]:
+                    which = _ranges(idx)
+                    walk(t, depth + 1, f"sees {{{','.join(g.labels_of(s))}}} (reading {which}) -> ")
 
         walk(self.initial, 0, "")
         return out
@@ -166,7 +169,7 @@ def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
     if rank[graph.initial] < 0:
         return CheckResult(False, cover, reason=explain(graph, cover, rank), winning=winning)
     plan = Plan(graph, cover, graph.initial)
-    by_mask: dict[int, list[tuple[int, int]]] = {}  # Y(B) -> [(reading, projection)]
+    by_mask: dict[int, dict[int, list[int]]] = {}  # Y(B) -> projection -> readings
     todo = [graph.initial]
     while todo:
         b = todo.pop()
@@ -180,14 +183,29 @@ def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
             plan.steps[b] = ("action", acts, t)
             todo.append(t)
         else:
-            if node.ymask not in by_mask:
-                by_mask[node.ymask] = [
-                    (i, m & node.ymask) for i, m in enumerate(cover, start=1) if m & node.ymask
-                ]
-            branches = [(i, s, node.readings[s]) for i, s in by_mask[node.ymask]]
-            todo.extend({t for _, _, t in branches})
+            groups = by_mask.get(node.ymask)
+            if groups is None:
+                groups = by_mask[node.ymask] = {}
+                for i, m in enumerate(cover, start=1):
+                    if m & node.ymask:
+                        groups.setdefault(m & node.ymask, []).append(i)
+            branches = [(s, node.readings[s], tuple(idx)) for s, idx in groups.items()]
+            todo.extend(t for _, t, _ in branches)
             plan.steps[b] = ("observation", branches)
     return CheckResult(True, cover, plan=plan, winning=winning)
+
+
+def _ranges(idx: tuple[int, ...]) -> str:
+    """1,2,3,5 -> '1-3,5'."""
+    out, start, prev = [], None, None
+    for i in [*idx, None]:
+        if start is not None and (i is None or i != prev + 1):
+            out.append(str(start) if start == prev else f"{start}-{prev}")
+            start = None
+        if i is not None and start is None:
+            start = i
+        prev = i
+    return ",".join(out)
 
 
 def suffices(graph: BeliefGraph, cover: Sequence[int]) -> bool:

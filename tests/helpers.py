@@ -93,7 +93,7 @@ def simulate(plan: Plan) -> str | None:
                 for t in targets:
                     err = err or visit(t, nxt, depth + 1)
         else:
-            branches = {i: t for i, _s, t in step[1]}
+            branches = {i: t for _s, t, idx in step[1] for i in idx}
             for labs, t in w.out_edges[v]:
                 for y in labs:
                     for i, m in enumerate(cover, start=1):

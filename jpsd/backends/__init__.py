@@ -5,7 +5,7 @@
 >>> from jpsd.encoding import Encoding
 >>> be = make_backend("sat", Encoding(BeliefGraph(door())))
 >>> be.name, be.solve()[0]
-('pysat:cadical195', <Status.SAT: 'sat'>)
+('pysat:glucose3', <Status.SAT: 'sat'>)
 """
 
 from __future__ import annotations

@@ -7,7 +7,9 @@ from collections.abc import Sequence
 
 from .base import Backend, Status
 
-DEFAULT_SOLVER = "cadical195"
+# measured on the grid family (docs/benchmarks.md): Glucose 3 was fastest and,
+# unlike CaDiCaL, can be interrupted, so time limits hold inside a call
+DEFAULT_SOLVER = "glucose3"
 
 
 def _rank_bits(size: int) -> int:
@@ -68,7 +70,7 @@ class PysatBackend(Backend):
             raise ValueError(f"pysat solver {self.solver_name!r}: {err}") from None
         self.user = enc.user_vars
         self.calls = 0
-        self.interruptible = not self.solver_name.startswith(("cadical", "cd"))
+        self.interruptible = not self.solver_name.startswith(("cadical", "cd", "lingeling", "lgl"))
 
     def add_clause(self, lits: Sequence[int]) -> None:
         self.s.add_clause(list(lits))
@@ -87,8 +89,12 @@ class PysatBackend(Backend):
             timer.start()
             try:
                 ok = self.s.solve_limited(assumptions=list(assumptions), expect_interrupt=True)
+            except NotImplementedError:  # this solver cannot be interrupted
+                self.interruptible = False
+                ok = self.s.solve(assumptions=list(assumptions))
             finally:
                 timer.cancel()
+            if self.interruptible:
                 self.s.clear_interrupt()
         if ok is None:
             return Status.UNKNOWN, set()
