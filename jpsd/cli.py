@@ -71,6 +71,16 @@ def build_parser() -> argparse.ArgumentParser:
     _add_constraint_flags(p)
     _add_run_flags(p)
 
+    p = sub.add_parser("compare", help="the paper's explicit search beside the engine")
+    p.add_argument("world")
+    _add_constraint_flags(p)
+    p.add_argument("--backend", choices=["sat", "cpsat"], default="sat")
+    p.add_argument("--solver", default=None)
+    p.add_argument(
+        "--time-limit", type=float, metavar="S", default=60.0, help="for the baseline (default 60)"
+    )
+    p.add_argument("--format", choices=["text", "json"], default="text")
+
     p = sub.add_parser("encode", help="write the encoding in DIMACS with a variable table")
     p.add_argument("world")
     _add_constraint_flags(p)

@@ -201,4 +201,81 @@ def cmd_encode(args: argparse.Namespace) -> int:
     return 0
 
 
-HANDLERS = {"enumerate": cmd_enumerate, "count": cmd_count, "encode": cmd_encode}
+def cmd_compare(args: argparse.Namespace) -> int:
+    """Run the paper's explicit search and the engine; do they agree?"""
+    from .baseline import explicit_search
+    from .beliefs import BeliefGraph
+    from .covers import to_labels
+    from .engine import Enumeration
+    from .world import load_world
+
+    world = load_world(args.world)
+    cons = constraints_of(args)
+    graph = BeliefGraph(world)
+    t0 = time.perf_counter()
+    run = Enumeration(world, cons, backend=args.backend, solver=args.solver, graph=graph)
+    engine = {r.cover for r in run}
+    t_engine = time.perf_counter() - t0
+    base = explicit_search(world, cons, time_limit=args.time_limit, graph=graph)
+    ys = world.observations
+    out = {
+        "instance": world.name,
+        "constraints": cons.as_dict(),
+        "engine": {
+            "upper_covers": len(engine),
+            "seconds": round(t_engine, 4),
+            "backend": run.stats.get("backend"),
+        },
+        "baseline": {
+            "finished": base.complete,
+            "seconds": base.seconds,
+            "tree_vertices": base.tree_vertices,
+            "upper_covers": len(base.covers) if base.complete else None,
+        },
+    }
+    if base.complete:
+        b = set(base.covers)
+        out["agree"] = b == engine
+        only_e = sorted(engine - b)
+        only_b = sorted(b - engine)
+        if only_e or only_b:
+            side, cover = ("engine", only_e[0]) if only_e else ("baseline", only_b[0])
+            out["first_difference"] = {"only_in": side, "cover": to_labels(cover, ys)}
+        out["ratio_baseline_over_engine"] = round(base.seconds / max(t_engine, 1e-9), 2)
+    else:
+        out["agree"] = None
+    if args.format == "json":
+        sys.stdout.write(json.dumps(out) + "\n")
+    else:
+        e, bl = out["engine"], out["baseline"]
+        print(
+            f"{world.name}: engine {e['upper_covers']} upper covers in {e['seconds']}s ({e['backend']})"
+        )
+        if base.complete:
+            print(
+                f"  baseline {bl['upper_covers']} upper covers in {bl['seconds']}s "
+                f"({bl['tree_vertices']} tree vertices); ratio {out['ratio_baseline_over_engine']}x"
+            )
+            if out["agree"]:
+                print("  the answers agree")
+            else:
+                d = out["first_difference"]
+                print(
+                    f"  DISAGREE: first difference, only in {d['only_in']}: {_fmt_sets(d['cover'])}"
+                )
+        else:
+            print(
+                f"  baseline NOT FINISHED after {bl['seconds']}s "
+                f"({bl['tree_vertices']} tree vertices expanded)"
+            )
+    if out["agree"] is None:
+        return 3
+    return 0 if out["agree"] else 1
+
+
+HANDLERS = {
+    "enumerate": cmd_enumerate,
+    "count": cmd_count,
+    "encode": cmd_encode,
+    "compare": cmd_compare,
+}

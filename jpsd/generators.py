@@ -108,12 +108,15 @@ def random_world(
     n_initial: int = 2,
     branching: float = 0.3,
     neighbors: bool = True,
+    p_goal: float = 0.3,
+    p_trap: float = 0.05,
 ) -> dict[str, Any]:
     """A random robot-like p-graph: every observation vertex emits one or two labels,
     its action vertex has ``n_actions`` actions, each possibly non-deterministic.
 
-    One goal vertex and one trap; both are dead ends. ``neighbors`` adds a path
-    relation y0 - y1 - ... over the labels.
+    One goal vertex and one trap, both dead ends; an action edge leads to the
+    goal with probability ``p_goal``, to the trap with ``p_trap``, else to a
+    random observation vertex. ``neighbors`` adds a path relation y0 - y1 - ...
     """
     rng = random.Random(seed)
     ys = [f"y{i}" for i in range(n_labels)]
@@ -127,10 +130,11 @@ def random_world(
         act_v.append(a)
         k = 1 if rng.random() > branching else 2
         edges.append({"from": o, "to": a, "labels": rng.sample(ys, k)})
-        targets = [*obs, goal, trap]
         for act in acts:
             for _ in range(1 if rng.random() > branching else 2):
-                edges.append({"from": a, "to": rng.choice(targets), "labels": [act]})
+                r = rng.random()
+                t = goal if r < p_goal else trap if r < p_goal + p_trap else rng.choice(obs)
+                edges.append({"from": a, "to": t, "labels": [act]})
     initial = rng.sample(obs, min(n_initial, len(obs)))
     doc: dict[str, Any] = {
         "name": f"random-{n_obs_vertices}-{n_labels}-{seed}",
