@@ -248,9 +248,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
         sys.stdout.write(json.dumps(out) + "\n")
     else:
         e, bl = out["engine"], out["baseline"]
-        print(
-            f"{world.name}: engine {e['upper_covers']} upper covers in {e['seconds']}s ({e['backend']})"
-        )
+        head = f"{world.name}: engine {e['upper_covers']} upper covers"
+        print(f"{head} in {e['seconds']}s ({e['backend']})")
         if base.complete:
             print(
                 f"  baseline {bl['upper_covers']} upper covers in {bl['seconds']}s "
