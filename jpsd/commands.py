@@ -272,7 +272,47 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0 if out["agree"] else 1
 
 
+def cmd_batch(args: argparse.Namespace) -> int:
+    from .batch import run_batch
+
+    args.constraint = []
+    cons = constraints_of(args)
+    if args.workers is not None and args.workers < 1:
+        raise InputError("", "--workers", f"must be at least 1, got {args.workers}")
+    for p in args.paths:
+        if not Path(p).exists():
+            raise InputError(p, "PATH", "no such file or folder")
+    settings = {
+        "constraints": {
+            k: getattr(cons, k) for k in ("partition", "contiguous", "overlap", "width", "outputs")
+        },
+        "backend": args.backend,
+        "time_limit": args.time_limit,
+        "compare": args.compare,
+        "render": args.render,
+    }
+    out = Path(args.out)
+    results, finished = run_batch(
+        args.paths, out, settings, workers=args.workers, force=args.force, progress=not args.quiet
+    )
+    done = sum(1 for r in results if r.get("complete"))
+    bad = [r for r in results if not r.get("complete")]
+    print(
+        f"{len(results)} worlds: {done} complete, {len(bad)} not"
+        + ("" if finished else " (INTERRUPTED: unfinished worlds not recorded)")
+    )
+    for r in bad:
+        print(
+            f"  {r.get('world')}: {r.get('status')}" + (f": {r['error']}" if r.get("error") else "")
+        )
+    print(f"summary: {out / 'summary.md'}, {out / 'summary.csv'}")
+    if not finished:
+        return 130
+    return 0 if not bad else 3
+
+
 HANDLERS = {
+    "batch": cmd_batch,
     "enumerate": cmd_enumerate,
     "count": cmd_count,
     "encode": cmd_encode,

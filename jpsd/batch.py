@@ -1,0 +1,322 @@
+"""``jpsd batch``: run every world under some folders, one result file each.
+
+Each world runs in its own worker process (``python -m jpsd.batch WORLD
+SETTINGS OUT``), at most ``--workers`` at a time, so a crash, a hang or a bad
+file in one world is recorded and never stops or loses the others. A worker
+that outlives its time limit by a grace period is killed and recorded as a
+time-out. Results are written atomically (write, then rename); a rerun skips
+every world whose result is complete and whose world file and settings are
+unchanged (``--force`` reruns). Ctrl-C stops the workers and still writes the
+summary of everything finished.
+"""
+
+from __future__ import annotations
+
+import csv
+import fnmatch
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+WORLD_SUFFIXES = (".json", ".yaml", ".yml")
+DEFAULT_EXCLUDE = ("expected.json", "*/sensors/*", "MANIFEST.json")
+GRACE = 30.0
+
+
+def find_worlds(paths: list[str], exclude: tuple[str, ...] = DEFAULT_EXCLUDE) -> list[Path]:
+    out: list[Path] = []
+    for p in map(Path, paths):
+        files = [p] if p.is_file() else sorted(f for f in p.rglob("*") if f.is_file())
+        for f in files:
+            if f.suffix.lower() not in WORLD_SUFFIXES:
+                continue
+            s = f.as_posix()
+            if any(fnmatch.fnmatch(f.name, e) or fnmatch.fnmatch(s, e) for e in exclude):
+                continue
+            out.append(f)
+    return out
+
+
+def result_name(world: Path) -> str:
+    """A flat, unique, readable file name for a world's result."""
+    rel = world.resolve()
+    try:
+        rel = rel.relative_to(Path.cwd())
+    except ValueError:
+        pass
+    stem = "__".join(rel.with_suffix("").parts[-4:])
+    digest = hashlib.sha1(str(world.resolve()).encode()).hexdigest()[:6]
+    return f"{stem}-{digest}.json"
+
+
+def settings_key(world: Path, settings: dict[str, Any]) -> str:
+    h = hashlib.sha256()
+    try:
+        h.update(world.read_bytes())
+    except OSError:
+        h.update(b"<unreadable>")
+    h.update(json.dumps(settings, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+# -- the worker ------------------------------------------------------------------
+
+
+def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
+    """Everything batch records about one world (runs inside the worker)."""
+    from .beliefs import BeliefGraph
+    from .covers import count_union
+    from .encoding import Constraints
+    from .engine import Enumeration, count_covers
+    from .errors import InputError
+    from .world import load_world
+
+    t0 = time.perf_counter()
+    base: dict[str, Any] = {"world": world_path, "settings": settings}
+    try:
+        world = load_world(world_path)
+    except InputError as err:
+        return {**base, "status": "bad input", "error": str(err), "complete": False}
+    cons = Constraints(**settings["constraints"])
+    graph = BeliefGraph(world)
+    limit = settings.get("time_limit")
+    run = Enumeration(world, cons, backend=settings["backend"], time_limit=limit, graph=graph)
+    items = list(run)
+    uppers = [r.cover for r in items]
+    if run.complete and cons.outputs is None:
+        count: int | None = count_union(uppers, graph.full_y)
+        method = "inclusion-exclusion over upper covers"
+    elif run.complete:
+        left = None if limit is None else max(0.0, limit - (time.perf_counter() - t0))
+        res = count_covers(world, cons, backend=settings["backend"], time_limit=left)
+        count, method = (res.count if res.complete else None), res.method
+    else:
+        count, method = None, "not counted: enumeration incomplete"
+    out = {
+        **base,
+        "status": "ok" if run.complete else "time-out",
+        "instance": world.name,
+        "states": len(world.vertices),
+        "observations": list(world.observations),
+        "beliefs": len(graph),
+        "upper_covers": len(items),
+        "covers": [r.sets for r in items],
+        "first_plan": items[0].plan.to_json() if items else None,
+        "count": count,
+        "count_method": method,
+        "complete": run.complete,
+        "stats": run.stats,
+    }
+    if settings.get("compare"):
+        from .baseline import explicit_search
+
+        b = explicit_search(world, cons, time_limit=limit, graph=graph)
+        out["baseline"] = {
+            "finished": b.complete,
+            "seconds": b.seconds,
+            "tree_vertices": b.tree_vertices,
+            "agree": (set(b.covers) == set(uppers)) if b.complete and run.complete else None,
+        }
+    if settings.get("render") and items:
+        from .render import render_to_file
+
+        pic = {}
+        for what in ("world", "plan"):
+            target = Path(settings["out"]) / (Path(settings["name"]).stem + f".{what}.svg")
+            pic[what] = render_to_file(world, what, target, cover=uppers[0], graph=graph)
+        out["pictures"] = pic
+    out["seconds"] = round(time.perf_counter() - t0, 4)
+    return out
+
+
+def _worker_main(argv: list[str]) -> int:
+    world, settings_json, target = argv
+    settings = json.loads(settings_json)
+    try:
+        res = run_world(world, settings)
+    except Exception as err:  # recorded per world; batch goes on
+        res = {
+            "world": world,
+            "settings": settings,
+            "status": "crash",
+            "error": f"{type(err).__name__}: {err}",
+            "complete": False,
+        }
+    res["key"] = settings_key(Path(world), settings)
+    write_atomic(Path(target), json.dumps(res) + "\n")
+    return 0
+
+
+# -- the parent ----------------------------------------------------------------------
+
+COLUMNS = [
+    "world",
+    "status",
+    "states",
+    "|Y|",
+    "beliefs",
+    "upper covers",
+    "count",
+    "seconds",
+    "complete",
+]
+
+
+def _row(res: dict[str, Any]) -> list[Any]:
+    return [
+        res.get("world"),
+        res.get("status"),
+        res.get("states", ""),
+        len(res["observations"]) if "observations" in res else "",
+        res.get("beliefs", ""),
+        res.get("upper_covers", ""),
+        "" if res.get("count") is None else res["count"],
+        res.get("seconds", ""),
+        res.get("complete", False),
+    ]
+
+
+def write_summary(out: Path, results: list[dict[str, Any]]) -> None:
+    rows = [_row(r) for r in sorted(results, key=lambda r: str(r.get("world")))]
+    with open(out / ".summary.csv.tmp", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(COLUMNS)
+        w.writerows(rows)
+    os.replace(out / ".summary.csv.tmp", out / "summary.csv")
+    lines = [
+        "| " + " | ".join(c.replace("|", "\\|") for c in COLUMNS) + " |",
+        "|" + "---|" * len(COLUMNS),
+    ]
+    for r, res in zip(rows, sorted(results, key=lambda r: str(r.get("world"))), strict=True):
+        cells = [str(c) for c in r]
+        if res.get("error"):
+            cells[1] += f": {res['error']}"
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    write_atomic(out / "summary.md", "\n".join(lines) + "\n")
+
+
+def run_batch(
+    paths: list[str],
+    out: Path,
+    settings: dict[str, Any],
+    *,
+    workers: int | None = None,
+    force: bool = False,
+    progress: bool = True,
+) -> tuple[list[dict[str, Any]], bool]:
+    """Run every world; return (all results, finished without interruption)."""
+    out.mkdir(parents=True, exist_ok=True)
+    worlds = find_worlds(paths)
+    workers = workers or os.cpu_count() or 1
+    results: dict[str, dict[str, Any]] = {}
+    todo: list[tuple[Path, Path]] = []
+    for w in worlds:
+        target = out / result_name(w)
+        s = {**settings, "out": str(out), "name": target.name}
+        if not force and target.exists():
+            try:
+                old = json.loads(target.read_text())
+                if old.get("complete") and old.get("key") == settings_key(w, s):
+                    results[str(w)] = old
+                    continue
+            except (OSError, json.JSONDecodeError):
+                pass
+        todo.append((w, target))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(
+            total=len(worlds),
+            initial=len(results),
+            unit="world",
+            file=sys.stderr,
+            desc="jpsd batch",
+        )
+    running: list[tuple[subprocess.Popen, Path, Path, float]] = []
+    limit = settings.get("time_limit")
+    hard = None if limit is None else limit * (3 if settings.get("compare") else 2) + GRACE
+    finished = True
+
+    def collect(proc, w, target, t0, killed=False):
+        res = None
+        if not killed and target.exists():
+            try:
+                res = json.loads(target.read_text())
+                if res.get("key") != settings_key(
+                    w, {**settings, "out": str(out), "name": target.name}
+                ):
+                    res = None
+            except (OSError, json.JSONDecodeError):
+                res = None
+        if res is None:
+            err = (
+                proc.stderr.read().decode(errors="replace").strip().splitlines()
+                if proc.stderr
+                else []
+            )
+            status = "time-out (killed)" if killed else "crash"
+            res = {
+                "world": str(w),
+                "status": status,
+                "complete": False,
+                "error": err[-1] if err else f"exit code {proc.returncode}",
+                "seconds": round(time.perf_counter() - t0, 2),
+            }
+            write_atomic(target, json.dumps(res) + "\n")
+        results[str(w)] = res
+        if bar:
+            bar.update(1)
+
+    try:
+        queue = list(todo)
+        while queue or running:
+            while queue and len(running) < workers:
+                w, target = queue.pop(0)
+                s = {**settings, "out": str(out), "name": target.name}
+                if target.exists():
+                    target.unlink()
+                proc = subprocess.Popen(
+                    [sys.executable, "-m", "jpsd.batch", str(w), json.dumps(s), str(target)],
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.PIPE,
+                )
+                running.append((proc, w, target, time.perf_counter()))
+            time.sleep(0.05)
+            still = []
+            for proc, w, target, t0 in running:
+                if proc.poll() is not None:
+                    collect(proc, w, target, t0)
+                elif hard is not None and time.perf_counter() - t0 > hard:
+                    proc.kill()
+                    proc.wait()
+                    collect(proc, w, target, t0, killed=True)
+                else:
+                    still.append((proc, w, target, t0))
+            running = still
+    except KeyboardInterrupt:
+        finished = False
+        for proc, *_ in running:
+            proc.kill()
+        for proc, *_ in running:
+            proc.wait()
+    finally:
+        if bar:
+            bar.close()
+        write_summary(out, list(results.values()))
+    return list(results.values()), finished
+
+
+if __name__ == "__main__":
+    sys.exit(_worker_main(sys.argv[1:]))
