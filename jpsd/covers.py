@@ -20,7 +20,6 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from functools import cache
 from math import comb
 from typing import Any
 
@@ -184,79 +183,56 @@ def adjacency_of(observations: Sequence[str], neighbors: Iterable[Iterable[str]]
 
 
 def count_covering_subfamilies(family: Sequence[int], full: int, k: int | None = None) -> int:
-    """Sub-families of ``family`` whose union is ``full`` (of exactly ``k`` sets if given).
+    """Sub-families of ``family`` whose union contains ``full`` (exactly ``k`` sets if given).
 
-    Σ_{S ⊆ Y} (−1)^{|S|} · 2^{#{G ∈ A : G ∩ S = ∅}}, or C(#, k) for a fixed size.
-    Only the labels that some member covers matter: if ``family`` misses one, 0.
+    Σ_{S ⊆ Y} (−1)^{|S|} · 2^{a(S)}, or C(a(S), k) for a fixed size, where
+    a(S) = #{G ∈ family : G ∩ S = ∅}. a is a subset-sum (zeta) transform, so the
+    cost is O(|Y| · 2^|Y|) whatever the size of the family.
     """
-    return count_covering_subfamilies_partial(list(family), full, k)
+    n = full.bit_length()
+    u = 0
+    for g in family:
+        u |= g
+    if u & full != full:
+        return 0
+    # f[m]: members whose trace on `full` is m; zeta: a_sub[t] = #members with trace ⊆ t
+    size = 1 << n
+    z = [0] * size
+    for g in family:
+        z[g & full] += 1
+    for i in range(n):
+        bit = 1 << i
+        for m in range(size):
+            if m & bit:
+                z[m] += z[m ^ bit]
+    total = 0
+    s = full
+    while True:  # every S ⊆ full, including ∅
+        avoid = z[full & ~s]
+        term = (1 << avoid) if k is None else comb(avoid, k)
+        total += -term if s.bit_count() & 1 else term
+        if s == 0:
+            break
+        s = (s - 1) & full
+    return total
 
 
 def count_union(upper: Sequence[Sequence[int]], full: int, k: int | None = None) -> int:
     """Covers of ``full`` that lie below at least one of the families ``upper``.
 
-    Exact. Splits on one set at a time (a set is in the sub-family or not) and
-    memoises on the remaining families, so shared structure is counted once;
-    a single family left is counted in closed form.
+    Exact inclusion–exclusion, |∪ D(U_i)| = Σ_{∅≠I} (−1)^{|I|+1} |D(∩_{i∈I} U_i)|,
+    organised by *distinct* intersections: adding the families one at a time,
+    every intersection seen so far carries one integer coefficient, and equal
+    intersections merge, so the work grows with the number of distinct
+    intersections, not with 2^m.
     """
-    fams = [frozenset(u) for u in upper if u]
-
-    @cache
-    def go(families: frozenset[frozenset[int]], need: int, k: int | None) -> int:
-        fs = _maximal(families)
-        if k is not None and k < 0:
-            return 0
-        if not fs:
-            return 0
-        if need == 0 and k is not None and k == 0:
-            return 1
-        if len(fs) == 1:
-            (f,) = fs
-            return _count_one(f, need, k)
-        # split on the set that appears in the most (but not all) families
-        counts: dict[int, int] = {}
-        for f in fs:
-            for g in f:
-                counts[g] = counts.get(g, 0) + 1
-        g = max(counts, key=lambda x: (counts[x], -x))
-        without = frozenset(f - {g} for f in fs)
-        with_g = frozenset(f - {g} for f in fs if g in f)
-        return go(without, need, k) + go(with_g, need & ~g, None if k is None else k - 1)
-
-    return go(frozenset(fams), full, k)
-
-
-def _count_one(family: frozenset[int], need: int, k: int | None) -> int:
-    """Sub-families of ``family`` (size k if given) whose union contains ``need``."""
-    fam = list(family)
-    if need == 0:
-        return (1 << len(fam)) if k is None else comb(len(fam), k)
-    return count_covering_subfamilies_partial(fam, need, k)
-
-
-def count_covering_subfamilies_partial(fam: Sequence[int], need: int, k: int | None) -> int:
-    u = 0
-    for g in fam:
-        u |= g
-    if u & need != need:
-        return 0
-    labels = list(_order_key(need))
-    total = 0
-    for code in range(1 << len(labels)):
-        s = 0
-        for j, lab in enumerate(labels):
-            if code >> j & 1:
-                s |= 1 << lab
-        avoid = sum(1 for g in fam if not g & s)
-        term = (1 << avoid) if k is None else comb(avoid, k)
-        total += -term if code.bit_count() & 1 else term
-    return total
-
-
-def _maximal(families: frozenset[frozenset[int]]) -> frozenset[frozenset[int]]:
-    fs = sorted(families, key=len, reverse=True)
-    keep: list[frozenset[int]] = []
-    for f in fs:
-        if not any(f <= h for h in keep):
-            keep.append(f)
-    return frozenset(keep)
+    coef: dict[frozenset[int], int] = {}
+    for u in upper:
+        fu = frozenset(u)
+        nxt = dict(coef)
+        for inter, c in coef.items():
+            key = inter & fu
+            nxt[key] = nxt.get(key, 0) - c
+        nxt[fu] = nxt.get(fu, 0) + 1
+        coef = {key: c for key, c in nxt.items() if c}
+    return sum(c * count_covering_subfamilies(list(f), full, k) for f, c in coef.items())
