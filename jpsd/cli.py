@@ -98,6 +98,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="rerun worlds with complete results")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
+    p = sub.add_parser("render", help="draw the world, its beliefs, a plan or a sensor")
+    p.add_argument("world")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.{svg,png,dot}")
+    p.add_argument("--what", choices=["world", "beliefs", "plan", "sensor"], default="world")
+    p.add_argument("--cover", metavar="COVER.json", help="the cover for --what plan|sensor")
+    p.add_argument("--upper", type=int, metavar="N", help="use the N-th upper cover instead")
+    _add_constraint_flags(p)
+
     p = sub.add_parser("encode", help="write the encoding in DIMACS with a variable table")
     p.add_argument("world")
     _add_constraint_flags(p)

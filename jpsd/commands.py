@@ -311,7 +311,40 @@ def cmd_batch(args: argparse.Namespace) -> int:
     return 0 if not bad else 3
 
 
+def cmd_render(args: argparse.Namespace) -> int:
+    from .beliefs import BeliefGraph
+    from .covers import parse_cover
+    from .engine import Enumeration
+    from .render import render_to_file
+    from .world import load_world, read_document
+
+    world = load_world(args.world)
+    graph = BeliefGraph(world)
+    cover = None
+    if args.cover and args.upper:
+        raise InputError("", "--cover", "give --cover or --upper, not both")
+    if args.cover:
+        cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
+    elif args.what in ("plan", "sensor"):
+        n = args.upper or 1
+        if n < 1:
+            raise InputError("", "--upper", f"must be at least 1, got {n}")
+        run = Enumeration(
+            world, constraints_of(args), graph=graph, limit=n, custom=load_custom(args.constraint)
+        )
+        found = [r.cover for r in run]
+        if len(found) >= n:
+            cover = found[n - 1]
+        elif args.upper:
+            raise InputError(args.world, "--upper", f"there are only {len(found)} upper covers")
+        else:  # no sufficient sensor at all: draw why the finest one fails
+            cover = tuple(1 << i for i in range(len(world.observations)))
+    print(render_to_file(world, args.what, args.output, cover=cover, graph=graph))
+    return 0
+
+
 HANDLERS = {
+    "render": cmd_render,
     "batch": cmd_batch,
     "enumerate": cmd_enumerate,
     "count": cmd_count,

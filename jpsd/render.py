@@ -1,0 +1,213 @@
+"""Pictures: the world, its belief graph, a witness plan, and a sensor.
+
+Built as Graphviz DOT with the ``graphviz`` Python package and laid out by
+Graphviz's ``dot`` program. If ``dot`` is not installed, the ``.dot`` source is
+written instead and :func:`render_to_file` says so in its message.
+
+Conventions (all modes): observation vertices and beliefs are ellipses,
+action vertices and beliefs are boxes; initial ones have a bold border and an
+arrow from a small dot; goals are green (double border), losing beliefs red.
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Sequence
+from html import escape
+from pathlib import Path
+
+import graphviz
+
+from .beliefs import GOAL, LOSE, BeliefGraph
+from .checker import check
+from .covers import Cover, normalize, to_labels
+from .errors import InputError
+from .world import World
+
+MODES = ("world", "beliefs", "plan", "sensor")
+MAX_BELIEFS = 400
+_GOAL = {"color": "#1b7f3b", "fillcolor": "#d9f2e1", "style": "filled"}
+_LOSE = {"color": "#b22222", "fillcolor": "#f8dada", "style": "filled"}
+_FONT = {"fontname": "Helvetica", "fontsize": "11"}
+
+
+def _digraph(name: str, title: str) -> graphviz.Digraph:
+    g = graphviz.Digraph(name=name)
+    g.attr(label=title, labelloc="t", fontsize="14", fontname="Helvetica", rankdir="LR")
+    g.attr("node", **_FONT)
+    g.attr("edge", fontname="Helvetica", fontsize="10")
+    return g
+
+
+def _labels(labels, limit: int = 4) -> str:
+    labels = list(labels)
+    if len(labels) > limit:
+        return ",".join(labels[:limit]) + f",… ({len(labels)})"
+    return ",".join(labels)
+
+
+def world_dot(world: World) -> graphviz.Digraph:
+    g = _digraph(world.name, f"world {world.name}: p-graph")
+    obs = set(world.observation_vertices)
+    for v in world.vertices:
+        attrs: dict[str, str] = {"shape": "ellipse" if v in obs else "box"}
+        if v in world.goal:
+            attrs.update(_GOAL, peripheries="2")
+        if v in world.initial:
+            attrs["penwidth"] = "2.5"
+            g.node(f"__init_{v}", label="", shape="point", width="0.08")
+            g.edge(f"__init_{v}", v)
+        g.node(v, label=v, **attrs)
+    for v in world.vertices:
+        for labs, t in world.out_edges[v]:
+            style = {} if v in obs else {"style": "dashed"}
+            g.edge(v, t, label=_labels(sorted(labs)), **style)
+    return g
+
+
+def beliefs_dot(graph: BeliefGraph) -> graphviz.Digraph:
+    if len(graph) > MAX_BELIEFS:
+        raise InputError(
+            graph.world.source,
+            "--what",
+            f"beliefs: {len(graph)} beliefs, more than {MAX_BELIEFS} is not readable as a picture",
+        )
+    g = _digraph(graph.world.name, f"{graph.world.name}: belief graph ({len(graph)} beliefs)")
+    for b in graph.beliefs:
+        attrs: dict[str, str] = {"shape": "ellipse" if b.is_obs else "box"}
+        if b.status == GOAL:
+            attrs.update(_GOAL)
+        elif b.status == LOSE:
+            attrs.update(_LOSE, tooltip=b.reason)
+        if b.id == graph.initial:
+            attrs["penwidth"] = "2.5"
+        g.node(str(b.id), label=graph.label(b.id), **attrs)
+    for b in graph.beliefs:
+        if b.is_obs:
+            by_target: dict[int, list[str]] = {}
+            for s, t in b.readings.items():
+                by_target.setdefault(t, []).append("{" + ",".join(graph.labels_of(s)) + "}")
+            for t, ss in by_target.items():
+                g.edge(str(b.id), str(t), label=_labels(ss, 3))
+        else:
+            by_act: dict[int, list[str]] = {}
+            for acts, t in b.actions:
+                by_act.setdefault(t, []).append("+".join(acts))
+            for t, aa in by_act.items():
+                g.edge(str(b.id), str(t), label=_labels(aa, 3), style="dashed")
+    return g
+
+
+def plan_dot(graph: BeliefGraph, cover: Sequence[int]) -> graphviz.Digraph:
+    """The witness plan over beliefs, or the failing trail if the cover does not suffice."""
+    world = graph.world
+    res = check(graph, cover)
+    sets = " ".join("{" + ",".join(s) + "}" for s in to_labels(res.cover, world.observations))
+    if len(sets) > 80:
+        sets = f"of {len(res.cover)} sets"
+    if not res.sufficient:
+        g = _digraph(world.name, f"{world.name}: cover {sets} does NOT suffice")
+        g.attr(rankdir="TB")
+        prev = None
+        for i, line in enumerate(res.reason.splitlines()):
+            g.node(f"r{i}", label=line, shape="note", **(_LOSE if "losing" in line else {}))
+            if prev:
+                g.edge(prev, f"r{i}")
+            prev = f"r{i}"
+        return g
+    plan = res.plan
+    g = _digraph(world.name, f"{world.name}: plan for cover {sets}")
+    for b, step in plan.steps.items():
+        node = graph[b]
+        attrs: dict[str, str] = {"shape": "ellipse" if node.is_obs else "box"}
+        if step[0] == "goal":
+            attrs.update(_GOAL)
+        if b == graph.initial:
+            attrs["penwidth"] = "2.5"
+        g.node(str(b), label=graph.label(b), **attrs)
+    for b, step in plan.steps.items():
+        if step[0] == "action":
+            g.edge(str(b), str(step[2]), label="do " + "+".join(step[1]), style="dashed")
+        elif step[0] == "observation":
+            for s, t, idx in step[1]:
+                which = ",".join(map(str, idx)) if len(idx) <= 4 else f"{len(idx)} readings"
+                g.edge(str(b), str(t), label=f"sees {{{_labels(graph.labels_of(s))}}} [{which}]")
+    return g
+
+
+def sensor_dot(world: World, cover: Sequence[int]) -> graphviz.Digraph:
+    """Readings × observations grid: a filled cell means the reading can show it."""
+    c = normalize(cover)
+    ys = world.observations
+    sets = to_labels(c, ys)
+    overlap = any(a & b for i, a in enumerate(c) for b in c[i + 1 :])
+    kind = "an overlapping cover" if overlap else "a partition"
+    g = graphviz.Digraph(name="sensor")
+    g.attr(
+        label=f"{world.name}: sensor with {len(c)} readings ({kind})",
+        labelloc="t",
+        fontname="Helvetica",
+    )
+    rows = ["<TR><TD></TD>" + "".join(f"<TD><B>{escape(y)}</B></TD>" for y in ys) + "</TR>"]
+    for i, s in enumerate(sets, start=1):
+        cells = "".join(
+            f'<TD BGCOLOR="{"#2f6db5" if y in s else "white"}" WIDTH="18"> </TD>' for y in ys
+        )
+        rows.append(f'<TR><TD ALIGN="RIGHT">reading {i}</TD>{cells}</TR>')
+    table = '<<TABLE BORDER="0" CELLBORDER="1" CELLSPACING="0">' + "".join(rows) + "</TABLE>>"
+    g.node("grid", label=table, shape="plaintext", fontname="Helvetica", fontsize="11")
+    return g
+
+
+def dot_available() -> bool:
+    return shutil.which("dot") is not None
+
+
+def build(
+    world: World, what: str, *, cover: Cover | None = None, graph: BeliefGraph | None = None
+) -> graphviz.Digraph:
+    if what not in MODES:
+        raise InputError("", "--what", f"must be one of {', '.join(MODES)}, got {what!r}")
+    if what == "world":
+        return world_dot(world)
+    graph = graph or BeliefGraph(world)
+    if what == "beliefs":
+        return beliefs_dot(graph)
+    if cover is None:
+        raise InputError(world.source, "--cover", f"--what {what} needs a cover")
+    return plan_dot(graph, cover) if what == "plan" else sensor_dot(world, cover)
+
+
+def render_to_file(
+    world: World,
+    what: str,
+    target: str | Path,
+    *,
+    cover: Cover | None = None,
+    graph: BeliefGraph | None = None,
+) -> str:
+    """Write the picture; returns a one-line message saying what was written.
+
+    The format follows the suffix (.svg, .png, .pdf, .dot). Without Graphviz's
+    ``dot`` program the DOT source is written beside the target instead.
+    """
+    target = Path(target)
+    fmt = target.suffix.lstrip(".").lower() or "svg"
+    g = build(world, what, cover=cover, graph=graph)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    if fmt == "dot":
+        target.write_text(g.source)
+        return f"wrote {target}"
+    if not dot_available():
+        dot = target.with_suffix(".dot")
+        dot.write_text(g.source)
+        return f"Graphviz 'dot' not found: wrote {dot} instead of {target} (install graphviz)"
+    try:
+        data = g.pipe(format=fmt)
+    except (graphviz.ExecutableNotFound, graphviz.CalledProcessError) as err:
+        dot = target.with_suffix(".dot")
+        dot.write_text(g.source)
+        first = str(err).splitlines()[0][:200]
+        return f"Graphviz failed ({first}): wrote {dot} instead of {target}"
+    target.write_bytes(data)
+    return f"wrote {target}"

@@ -1,0 +1,57 @@
+import shutil
+import xml.etree.ElementTree as ET
+
+import pytest
+from helpers import reference_worlds
+
+from jpsd import render
+from jpsd.beliefs import BeliefGraph
+from jpsd.engine import Enumeration
+from jpsd.render import MODES, render_to_file
+from jpsd.world import load_world
+
+REFS = [p for p, _ in reference_worlds()][::5]  # hand-made worlds and a sample of random ones
+needs_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz dot not installed")
+
+
+def _cover(world, graph):
+    found = [r.cover for r in Enumeration(world, graph=graph, limit=1)]
+    return found[0] if found else tuple(1 << i for i in range(len(world.observations)))
+
+
+def _svg_text(path):
+    root = ET.parse(path).getroot()  # the SVG must parse
+    return " ".join("".join(t.itertext()) for t in root.iter("{http://www.w3.org/2000/svg}text"))
+
+
+@needs_dot
+@pytest.mark.parametrize("path", REFS, ids=[f"{p.parent.name}/{p.name}" for p in REFS])
+@pytest.mark.parametrize("what", MODES)
+def test_every_mode_renders_valid_svg(path, what, tmp_path):
+    w = load_world(path)
+    g = BeliefGraph(w)
+    out = tmp_path / f"{what}.svg"
+    msg = render_to_file(w, what, out, cover=_cover(w, g), graph=g)
+    assert msg == f"wrote {out}"
+    text = _svg_text(out)
+    if what == "world":
+        for v in w.vertices:
+            assert v in text
+    if what == "sensor":
+        for y in w.observations:
+            assert y in text
+
+
+def test_missing_dot_falls_back_to_dot_source(tmp_path, monkeypatch):
+    monkeypatch.setattr(render.shutil, "which", lambda name: None)
+    w = load_world(REFS[0])
+    msg = render_to_file(w, "world", tmp_path / "w.svg")
+    assert "not found" in msg and (tmp_path / "w.dot").exists()
+    assert not (tmp_path / "w.svg").exists()
+    assert "digraph" in (tmp_path / "w.dot").read_text()
+
+
+def test_dot_format_needs_no_graphviz(tmp_path, monkeypatch):
+    monkeypatch.setattr(render.shutil, "which", lambda name: None)
+    w = load_world(REFS[0])
+    assert render_to_file(w, "beliefs", tmp_path / "b.dot").startswith("wrote")
