@@ -340,9 +340,32 @@ def _install_sigint():
         return None
 
 
+_FLAGS = ("partition", "contiguous", "overlap", "width", "outputs")
+
+
+def _constraints(constraints: Constraints | None, kw: dict[str, Any]) -> Constraints:
+    flags = {k: kw.pop(k) for k in _FLAGS if k in kw}
+    if constraints is not None and flags:
+        raise TypeError("give a Constraints object or constraint keywords, not both")
+    return constraints or Constraints(**flags)
+
+
 def enumerate_covers(world: World, constraints: Constraints | None = None, **kw) -> Enumeration:
-    """``jpsd.enumerate``: an iterable of :class:`CoverResult` (see :class:`Enumeration`)."""
-    return Enumeration(world, constraints, **kw)
+    """``jpsd.enumerate``: iterate the upper covers (or every solution) with plans.
+
+    Constraints come as a :class:`~jpsd.encoding.Constraints` or as keywords
+    (``partition=True``, ``overlap=1``, ...); the rest goes to
+    :class:`Enumeration` (``mode``, ``backend``, ``limit``, ``time_limit``,
+    ``custom``).
+
+    Examples
+    --------
+    >>> from jpsd.examples import door
+    >>> run = enumerate_covers(door(), partition=True)
+    >>> [(c.sets, c.properties["partition"]) for c in run], run.complete
+    ([([['a'], ['b']], True)], True)
+    """
+    return Enumeration(world, _constraints(constraints, kw), **kw)
 
 
 @dataclass
@@ -367,8 +390,15 @@ def count_covers(
     of their union exactly (``covers.count_union``). ``outputs=k``: the same over
     the upper covers without the size bound, counting k-element sub-families.
     Custom constraints (not known to be closed): enumerate every solution.
+
+    Examples
+    --------
+    >>> from jpsd.examples import door
+    >>> r = count_covers(door())
+    >>> r.count, r.method
+    (1, 'inclusion-exclusion over upper covers')
     """
-    c = constraints or Constraints()
+    c = _constraints(constraints, kw)
     t0 = time.perf_counter()
     if custom:
         run = Enumeration(world, c, mode="all", custom=custom, **kw)

@@ -35,7 +35,28 @@ def solvable_grid(n_colors: int, seed: int, **kw):
         s += 1000
 
 
+def run_baseline(world, graph, time_limit):
+    from jpsd.baseline import explicit_search
+
+    r = explicit_search(world, time_limit=time_limit, graph=graph)
+    return {
+        "upper": len(r.covers) if r.complete else None,
+        "complete": r.complete,
+        "first_s": None,
+        "total_s": r.seconds,
+        "rate_after_first": None,
+        "rate": None,
+        "solver_calls": None,
+        "variables": None,
+        "clauses": None,
+        "encode_s": None,
+        "tree_vertices": r.tree_vertices,
+    }
+
+
 def run_one(world, graph, backend, time_limit, solver=None):
+    if backend == "baseline":
+        return run_baseline(world, graph, time_limit)
     t0 = time.perf_counter()
     run = Enumeration(world, backend=backend, solver=solver, time_limit=time_limit, graph=graph)
     first = None
@@ -65,7 +86,12 @@ def main() -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--sizes", type=int, nargs="+", default=list(range(3, 13)))
-    ap.add_argument("--backends", nargs="+", default=["sat", "cpsat"])
+    ap.add_argument(
+        "--backends",
+        nargs="+",
+        default=["sat", "cpsat", "baseline"],
+        help="sat, cpsat and/or baseline (the paper's explicit search)",
+    )
     ap.add_argument("--time-limit", type=float, default=60)
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--random", type=int, default=3, help="random worlds per size (|Y|<=6)")
