@@ -99,22 +99,20 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
             f"{'every sufficient cover' if args.all else 'upper covers'}"
             + (f" under {constraints}" if constraints else "")
         )
-    for i, item in enumerate(run, start=1):
-        covers.append(item)
-        if args.format == "text":
-            p = item.properties
-            print(f"[{i}] {len(item.cover)} sets: {_fmt_sets(item.sets)}")
-            print(
-                f"    partition={p['partition']} max_overlap={p['max_overlap']} "
-                f"width={p['width']} outputs={p['outputs']}"
-                + (f" contiguous={p['contiguous']}" if "contiguous" in p else "")
-            )
-            if args.plans:
-                for line in item.plan.lines():
-                    print("    " + line)
-            sys.stdout.flush()
-        else:
-            _progress(args, f"{i} covers, {time.perf_counter() - t0:.1f}s")
+    interrupted = False
+    try:
+        for i, item in enumerate(run, start=1):
+            covers.append(item)
+            if args.format == "text":
+                _print_cover(i, item, ys, args.plans)
+            else:
+                _progress(args, f"{i} covers, {time.perf_counter() - t0:.1f}s")
+    except KeyboardInterrupt:  # Ctrl-C outside a solver call: still report what was found
+        interrupted = True
+        run.complete = False
+        run.stop_reason = "interrupted"
+    if run.stop_reason == "interrupted":
+        interrupted = True
     if args.format == "json":
         if not args.quiet and sys.stderr.isatty():
             sys.stderr.write("\n")
@@ -136,7 +134,38 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
             f"{len(covers)} {'covers' if args.all else 'upper covers'}, {state}, "
             f"{run.stats['seconds']}s, {run.stats['solver_calls']} solver calls"
         )
+    if interrupted:
+        return 130
     return 0 if run.complete else 3
+
+
+def _print_cover(i: int, item, ys, plans: bool) -> None:
+    from .covers import down_closed_generators, sensor_map
+
+    p = item.properties
+    gens = down_closed_generators(item.cover)
+    if gens is not None and len(item.cover) > 8:
+        sets = " ".join(
+            "{" + ",".join(ys[j] for j in range(len(ys)) if g >> j & 1) + "}" for g in gens
+        )
+        print(f"[{i}] {len(item.cover)} sets: every non-empty subset of {sets}")
+    else:
+        print(f"[{i}] {len(item.cover)} sets: {_fmt_sets(item.sets)}")
+        if len(item.cover) <= 12:
+            sm = sensor_map(item.cover, ys)
+            print(
+                "    sensor map: "
+                + "  ".join(f"{y}->{','.join(map(str, r))}" for y, r in sm.items())
+            )
+    print(
+        f"    partition={p['partition']} max_overlap={p['max_overlap']} "
+        f"width={p['width']} outputs={p['outputs']}"
+        + (f" contiguous={p['contiguous']}" if "contiguous" in p else "")
+    )
+    if plans:
+        for line in item.plan.lines():
+            print("    " + line)
+    sys.stdout.flush()
 
 
 def cmd_count(args: argparse.Namespace) -> int:

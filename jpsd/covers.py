@@ -114,6 +114,28 @@ def sensor_map(cover: Cover, observations: Sequence[str]) -> dict[str, list[int]
     }
 
 
+def down_closed_generators(cover: Iterable[int]) -> list[int] | None:
+    """The maximal sets, if ``cover`` holds every non-empty subset of its members.
+
+    Upper covers of worlds without stipulations are down-closed (a smaller set
+    is never harder to serve), so their maximal sets describe them.
+
+    >>> down_closed_generators([0b01, 0b10, 0b11])
+    [3]
+    >>> down_closed_generators([0b01, 0b11]) is None
+    True
+    """
+    fam = set(cover)
+    for m in fam:
+        low = m
+        while low:
+            bit = low & -low
+            low ^= bit
+            if m ^ bit and (m ^ bit) not in fam:
+                return None
+    return sorted((m for m in fam if not any(m != o and m & o == m for o in fam)), key=_order_key)
+
+
 # -- fabrication properties (SPEC section 7) ------------------------------------
 
 

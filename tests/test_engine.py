@@ -172,3 +172,38 @@ def test_encode_dimacs(tmp_path):
     cnf = CNF(from_file=str(f))
     with Solver(bootstrap_with=cnf.clauses) as s:
         assert s.solve()
+
+
+def _slow_world(tmp_path):
+    from jpsd.generators import grid_localisation
+
+    p = tmp_path / "grid11.json"
+    p.write_text(json.dumps(grid_localisation(11, seed=0, width=7, height=6, n_starts=4)))
+    return p
+
+
+def test_ctrl_c_writes_partial_json_marked_incomplete(tmp_path):
+    import signal
+    import time
+
+    world = _slow_world(tmp_path)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "jpsd.cli", "enumerate", str(world), "--format", "json"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(4)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    doc = json.loads(out)
+    assert doc["complete"] is False and doc["stopped_by"] == "interrupted"
+    assert len(doc["covers"]) >= 1
+
+
+def test_time_limit_cli_streams_text_and_marks_incomplete(tmp_path):
+    world = _slow_world(tmp_path)
+    p = _cli("enumerate", str(world), "--time-limit", "3")
+    assert p.returncode == 3
+    assert "INCOMPLETE (stopped by time limit)" in p.stdout and "[1]" in p.stdout
