@@ -128,13 +128,15 @@ def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
             "tree_vertices": b.tree_vertices,
             "agree": (set(b.covers) == set(uppers)) if b.complete and run.complete else None,
         }
-    if settings.get("render") and items:
+    if settings.get("render"):
         from .render import render_to_file
 
         pic = {}
-        for what in ("world", "plan"):
+        # the world always; the plan of the first upper cover when there is one
+        for what in ("world", "plan") if items else ("world",):
             target = Path(settings["out"]) / (Path(settings["name"]).stem + f".{what}.svg")
-            pic[what] = render_to_file(world, what, target, cover=uppers[0], graph=graph)
+            cover = uppers[0] if items else None
+            pic[what] = render_to_file(world, what, target, cover=cover, graph=graph)
         out["pictures"] = pic
     out["seconds"] = round(time.perf_counter() - t0, 4)
     return out

@@ -110,3 +110,14 @@ def test_batch_cli(tmp_path):
     )
     assert p.returncode == 3  # one world not complete (the broken file)
     assert "4 worlds: 3 complete, 1 not" in p.stdout
+
+
+def test_batch_render_draws_world_and_first_plan(tmp_path):
+    s = {**SETTINGS, "render": True}
+    paths = [str(REF / "door.json"), str(REF / "hopeless.json")]
+    results, _ = run_batch(paths, tmp_path / "o", s, progress=False)
+    r = _by_name(results)
+    assert set(r["door.json"]["pictures"]) == {"world", "plan"}
+    assert set(r["hopeless.json"]["pictures"]) == {"world"}  # no sufficient sensor: no plan
+    for msg in r["door.json"]["pictures"].values():
+        assert msg.startswith("wrote") or "not found" in msg
