@@ -13,7 +13,25 @@ from pathlib import Path
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import Plan, suffices
 
-REF = Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
+def _find_reference() -> Path:
+    """The shared reference worlds: $JPSD_REFERENCE, ../shared/reference beside
+    the checkout (or beside any folder above it), else /work/shared/reference."""
+    import os
+
+    env = os.environ.get("JPSD_REFERENCE")
+    here = Path(__file__).resolve().parent.parent
+    candidates = [Path(env)] if env else []
+    candidates += [p / "shared" / "reference" for p in here.parents]
+    candidates.append(Path("/work/shared/reference"))
+    for c in candidates:
+        if (c / "expected.json").is_file():
+            return c
+    raise RuntimeError(
+        "reference worlds not found: set JPSD_REFERENCE to the shared/reference folder"
+    )
+
+
+REF = _find_reference()
 
 
 def canon(covers) -> set[frozenset[frozenset[str]]]:
