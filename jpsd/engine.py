@@ -105,6 +105,8 @@ class _Grower:
                 self.act_preds[t].append(b.id)
         self.goals = [b.id for b in graph.beliefs if b.status == GOAL]
         self._trans: dict[int, list[tuple[int, int]]] = {}
+        self._cached = 0
+        self.order = sorted(enc.candidates, key=lambda x: (x.bit_count(), x))  # small sets first
         self.monotone = not graph.world.stipulations
         self.pair_bound = enc.constraints.pairwise_overlap
 
@@ -157,8 +159,10 @@ class _Grower:
         t = self._trans.get(m)
         if t is None:
             t = [(b.id, b.readings[m & b.ymask]) for b in self.obs if m & b.ymask]
-            if len(self._trans) < 200_000:  # bounded: |Y| = 16 has 65535 candidates
+            # bounded by total size: |Y| = 16 has 65535 candidates x beliefs pairs
+            if self._cached + len(t) <= 4_000_000:
                 self._trans[m] = t
+                self._cached += len(t)
         return t
 
     def grow(self, start: Sequence[int]) -> tuple[int, ...]:
@@ -172,7 +176,7 @@ class _Grower:
         if rank is None:
             raise RuntimeError(f"encoding bug: insufficient cover {normalize(cover)} from backend")
         failed: set[int] = set()
-        for m in sorted(self.enc.candidates, key=lambda x: (x.bit_count(), x)):
+        for m in self.order:
             if m in inside or not self._compatible(cover, m):
                 continue
             # a superset of a set that already failed fails too (no stipulations)
