@@ -13,6 +13,7 @@ from pathlib import Path
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import Plan, suffices
 
+
 def _find_reference() -> Path:
     """The shared reference worlds: $JPSD_REFERENCE, ../shared/reference beside
     the checkout (or beside any folder above it), else /work/shared/reference."""
