@@ -49,8 +49,12 @@ class Plan:
     initial: int
     steps: dict[int, tuple] = field(default_factory=dict)
 
+    #: above this many sets, JSON branches omit their reading lists (see docs/semantics.md)
+    MAX_LISTED_READINGS = 64
+
     def to_json(self) -> dict[str, Any]:
         g = self.graph
+        listed = len(self.cover) <= self.MAX_LISTED_READINGS
         beliefs: dict[str, Any] = {}
         for b, step in self.steps.items():
             key = g.label(b)
@@ -59,14 +63,17 @@ class Plan:
             elif step[0] == "action":
                 beliefs[key] = {"kind": "action", "action": list(step[1]), "next": g.label(step[2])}
             else:
-                beliefs[key] = {
-                    "kind": "observation",
-                    "branches": [
-                        {"sees": list(g.labels_of(s)), "readings": list(idx), "next": g.label(t)}
-                        for s, t, idx in step[1]
-                    ],
-                }
-        return {"initial": g.label(self.initial), "beliefs": beliefs}
+                branches = []
+                for s, t, idx in step[1]:
+                    br: dict[str, Any] = {"sees": list(g.labels_of(s)), "next": g.label(t)}
+                    if listed:
+                        br["readings"] = list(idx)
+                    branches.append(br)
+                beliefs[key] = {"kind": "observation", "branches": branches}
+        out: dict[str, Any] = {"initial": g.label(self.initial), "beliefs": beliefs}
+        if not listed:
+            out["readings"] = "each branch serves every set G of the cover with G ∩ Y(B) = sees"
+        return out
 
     def lines(self) -> list[str]:
         """The plan as indented text, depth first from the initial belief."""
@@ -185,11 +192,13 @@ def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
         else:
             groups = by_mask.get(node.ymask)
             if groups is None:
-                groups = by_mask[node.ymask] = {}
+                acc: dict[int, list[int]] = {}
                 for i, m in enumerate(cover, start=1):
                     if m & node.ymask:
-                        groups.setdefault(m & node.ymask, []).append(i)
-            branches = [(s, node.readings[s], tuple(idx)) for s, idx in groups.items()]
+                        acc.setdefault(m & node.ymask, []).append(i)
+                # one tuple per (Y(B), S), shared by every belief with that Y(B)
+                groups = by_mask[node.ymask] = {s: tuple(v) for s, v in acc.items()}
+            branches = [(s, node.readings[s], idx) for s, idx in groups.items()]
             todo.extend(t for _, t, _ in branches)
             plan.steps[b] = ("observation", branches)
     return CheckResult(True, cover, plan=plan, winning=winning)

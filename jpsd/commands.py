@@ -91,7 +91,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     if args.constraint:
         constraints["custom"] = list(args.constraint)
     ys = list(world.observations)
-    covers = []
+    n = 0
     t0 = time.perf_counter()
     if args.format == "text":
         print(
@@ -99,14 +99,27 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
             f"{'every sufficient cover' if args.all else 'upper covers'}"
             + (f" under {constraints}" if constraints else "")
         )
+    else:
+        # one JSON object, streamed: covers are written as they are found, so a long
+        # run keeps memory flat and a killed one still leaves every finished cover
+        head = {
+            "instance": world.name,
+            "observations": ys,
+            "mode": mode,
+            "constraints": constraints,
+        }
+        sys.stdout.write(json.dumps(head)[:-1] + ', "covers": [')
+        sys.stdout.flush()
     interrupted = False
     try:
-        for i, item in enumerate(run, start=1):
-            covers.append(item)
+        for item in run:
+            n += 1
             if args.format == "text":
-                _print_cover(i, item, ys, args.plans)
+                _print_cover(n, item, ys, args.plans)
             else:
-                _progress(args, f"{i} covers, {time.perf_counter() - t0:.1f}s")
+                sys.stdout.write(("\n" if n == 1 else ",\n") + json.dumps(item.to_json(ys)))
+                sys.stdout.flush()
+                _progress(args, f"{n} covers, {time.perf_counter() - t0:.1f}s")
     except KeyboardInterrupt:  # Ctrl-C outside a solver call: still report what was found
         interrupted = True
         run.complete = False
@@ -116,22 +129,14 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     if args.format == "json":
         if not args.quiet and sys.stderr.isatty():
             sys.stderr.write("\n")
-        out = {
-            "instance": world.name,
-            "observations": ys,
-            "mode": mode,
-            "constraints": constraints,
-            "complete": run.complete,
-            "covers": [c.to_json(ys) for c in covers],
-            "stats": run.stats,
-        }
+        tail: dict = {"complete": run.complete, "stats": run.stats}
         if not run.complete:
-            out["stopped_by"] = run.stop_reason
-        sys.stdout.write(json.dumps(out) + "\n")
+            tail["stopped_by"] = run.stop_reason
+        sys.stdout.write("], " + json.dumps(tail)[1:] + "\n")
     else:
         state = "complete" if run.complete else f"INCOMPLETE (stopped by {run.stop_reason})"
         print(
-            f"{len(covers)} {'covers' if args.all else 'upper covers'}, {state}, "
+            f"{n} {'covers' if args.all else 'upper covers'}, {state}, "
             f"{run.stats['seconds']}s, {run.stats['solver_calls']} solver calls"
         )
     if interrupted:

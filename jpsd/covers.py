@@ -20,6 +20,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from functools import lru_cache
 from math import comb
 from typing import Any
 
@@ -28,6 +29,7 @@ from .errors import InputError
 Cover = tuple[int, ...]
 
 
+@lru_cache(maxsize=1 << 17)
 def _order_key(mask: int) -> tuple[int, ...]:
     """Sort sets by their label positions in Y (lexicographic on index lists)."""
     out, i = [], 0

@@ -252,7 +252,9 @@ class Enumeration:
             fn(self.enc)
         self.complete = False
         self.stop_reason = ""
-        self.found: list[CoverResult] = []
+        # covers only: plans of thousands-of-sets covers are big, so results keep
+        # theirs only while the caller holds them
+        self.covers: list[tuple[int, ...]] = []
         self.stats: dict[str, Any] = {"beliefs": len(self.graph), **self.enc.size()}
         self.stats["encode_seconds"] = round(time.perf_counter() - self.t0, 4)
 
@@ -272,7 +274,7 @@ class Enumeration:
         old = _install_sigint()
         try:
             while True:
-                if self.limit is not None and len(self.found) >= self.limit:
+                if self.limit is not None and len(self.covers) >= self.limit:
                     self.stop_reason = "limit"
                     break
                 st, true = be.solve(time_limit=self._left())
@@ -304,7 +306,7 @@ class Enumeration:
                     properties=properties(cover, self.world),
                     seconds=round(time.perf_counter() - self.t0, 4),
                 )
-                self.found.append(item)
+                self.covers.append(cover)
                 if not block:  # every candidate is in it: nothing else can exist
                     self.complete = True
                     yield item
