@@ -56,7 +56,7 @@ from itertools import combinations, product
 import networkx as nx
 
 from .beliefs import GOAL, LOSE, BeliefGraph, submasks
-from .covers import adjacency_of, is_connected, normalize
+from .covers import adjacency_of, is_connected, normalize, union
 from .encoding import Constraints
 from .world import World
 
@@ -94,10 +94,7 @@ def _compact(covers: list[PartialCover]) -> list[PartialCover]:
 def _covering_subsets(edges: list[int], target: int) -> Iterator[tuple[int, ...]]:
     for r in range(1, len(edges) + 1):
         for combo in combinations(edges, r):
-            u = 0
-            for s in combo:
-                u |= s
-            if u == target:
+            if union(combo) == target:
                 yield combo
 
 
@@ -167,10 +164,7 @@ class ExplicitSearch:
                     out.append((d, frozenset(blocks)))
             return out
         fam = [g for g in submasks(d) if all(self.allowed(g, pd, pc) for pd, pc in parts)]
-        u = 0
-        for g in fam:
-            u |= g
-        return [(d, frozenset(fam))] if u == d else []
+        return [(d, frozenset(fam))] if union(fam) == d else []
 
     def covers_at(self, bid: int, path: set[int]) -> list[PartialCover]:
         self._tick()
@@ -275,9 +269,9 @@ class ExplicitSearch:
             for fam in cands:
                 if c.outputs is not None:
                     for sub in combinations(sorted(fam), c.outputs):
-                        if _union(sub) == full:
+                        if union(sub) == full:
                             out.append(frozenset(sub))
-                elif _union(fam) == full:
+                elif union(fam) == full:
                     out.append(frozenset(fam))
         # compact again: the same solution may lie below several upper covers
         uniq = sorted(set(out), key=len, reverse=True)
@@ -288,13 +282,6 @@ class ExplicitSearch:
             if not any(f <= g for g in keep):
                 keep.append(f)
         return keep
-
-
-def _union(fam) -> int:
-    u = 0
-    for g in fam:
-        u |= g
-    return u
 
 
 def explicit_search(world: World, constraints: Constraints | None = None, **kw) -> BaselineResult:

@@ -61,6 +61,11 @@ def settings_key(world: Path, settings: dict[str, Any]) -> str:
     except OSError:
         h.update(b"<unreadable>")
     h.update(json.dumps(settings, sort_keys=True).encode())
+    for c in settings.get("custom", []):  # an edited constraint file reruns the world
+        try:
+            h.update(Path(c).read_bytes())
+        except OSError:
+            h.update(b"<unreadable>")
     return h.hexdigest()
 
 
@@ -76,6 +81,7 @@ def write_atomic(path: Path, text: str) -> None:
 def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
     """Everything batch records about one world (runs inside the worker)."""
     from .beliefs import BeliefGraph
+    from .commands import load_custom
     from .covers import count_union
     from .encoding import Constraints
     from .engine import Enumeration, count_covers
@@ -91,15 +97,18 @@ def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
     cons = Constraints(**settings["constraints"])
     graph = BeliefGraph(world)
     limit = settings.get("time_limit")
-    run = Enumeration(world, cons, backend=settings["backend"], time_limit=limit, graph=graph)
+    custom = load_custom(settings.get("custom", []))
+    run = Enumeration(
+        world, cons, backend=settings["backend"], time_limit=limit, graph=graph, custom=custom
+    )
     items = list(run)
     uppers = [r.cover for r in items]
-    if run.complete and cons.outputs is None:
+    if run.complete and cons.outputs is None and not custom:
         count: int | None = count_union(uppers, graph.full_y)
         method = "inclusion-exclusion over upper covers"
     elif run.complete:
         left = None if limit is None else max(0.0, limit - (time.perf_counter() - t0))
-        res = count_covers(world, cons, backend=settings["backend"], time_limit=left)
+        res = count_covers(world, cons, backend=settings["backend"], time_limit=left, custom=custom)
         count, method = (res.count if res.complete else None), res.method
     else:
         count, method = None, "not counted: enumeration incomplete"

@@ -309,8 +309,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def cmd_batch(args: argparse.Namespace) -> int:
     from .batch import run_batch
 
-    args.constraint = []
     cons = constraints_of(args)
+    load_custom(args.constraint)  # a bad constraint file fails here, once, not per world
     if args.workers is not None and args.workers < 1:
         raise InputError("", "--workers", f"must be at least 1, got {args.workers}")
     for p in args.paths:
@@ -324,6 +324,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
         "time_limit": args.time_limit,
         "compare": args.compare,
         "render": args.render,
+        "custom": [str(Path(c).resolve()) for c in args.constraint],
     }
     out = Path(args.out)
     results, finished = run_batch(

@@ -55,11 +55,15 @@ def from_labels(sets: Iterable[Iterable[str]], observations: Sequence[str]) -> C
     return normalize(sum(1 << idx[y] for y in s) for s in sets)
 
 
-def covers_all(cover: Iterable[int], full: int) -> bool:
+def union(sets: Iterable[int]) -> int:
     u = 0
-    for m in cover:
+    for m in sets:
         u |= m
-    return u == full
+    return u
+
+
+def covers_all(cover: Iterable[int], full: int) -> bool:
+    return union(cover) == full
 
 
 def parse_cover(doc: Any, observations: Sequence[str], source: str = "") -> Cover:
@@ -214,10 +218,7 @@ def count_covering_subfamilies(family: Sequence[int], full: int, k: int | None =
     cost is O(|Y| · 2^|Y|) whatever the size of the family.
     """
     n = full.bit_length()
-    u = 0
-    for g in family:
-        u |= g
-    if u & full != full:
+    if union(family) & full != full:
         return 0
     # f[m]: members whose trace on `full` is m; zeta: a_sub[t] = #members with trace ⊆ t
     size = 1 << n

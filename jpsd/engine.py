@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .backends import Status, make_backend
-from .beliefs import GOAL, OPEN, BeliefGraph
+from .beliefs import GOAL, OPEN, BeliefGraph, bits
 from .checker import Plan, check
 from .covers import (
     adjacency_of,
@@ -180,7 +180,7 @@ class _Grower:
             if m in inside or not self._compatible(cover, m):
                 continue
             # a superset of a set that already failed fails too (no stipulations)
-            if self.monotone and any(m & ~(1 << i) in failed for i in _bit_list(m)):
+            if self.monotone and any(m & ~(1 << i) in failed for i in bits(m)):
                 failed.add(m)
                 continue
             extra = {bid: t for bid, t in self.transitions(m) if t not in req[bid]}
@@ -202,17 +202,6 @@ class _Grower:
             else:
                 failed.add(m)
         return normalize(cover)
-
-
-def _bit_list(m: int) -> list[int]:
-    out = []
-    i = 0
-    while m:
-        if m & 1:
-            out.append(i)
-        m >>= 1
-        i += 1
-    return out
 
 
 class Enumeration:

@@ -121,3 +121,12 @@ def test_batch_render_draws_world_and_first_plan(tmp_path):
     assert set(r["hopeless.json"]["pictures"]) == {"world"}  # no sufficient sensor: no plan
     for msg in r["door.json"]["pictures"].values():
         assert msg.startswith("wrote") or "not found" in msg
+
+
+def test_batch_with_custom_constraint(tmp_path):
+    enc = Path(__file__).resolve().parent.parent / "encodings" / "at_most_k_readings.py"
+    s = {**SETTINGS, "custom": [str(enc)]}
+    results, _ = run_batch([str(REF / "two-routes.json")], tmp_path / "o", s, progress=False)
+    (r,) = results
+    assert r["complete"] and all(len(c) <= 3 for c in r["covers"])
+    assert r["count_method"] == "enumeration of every solution"
