@@ -35,9 +35,22 @@ def _add_constraint_flags(p: argparse.ArgumentParser) -> None:
 
 
 def _add_run_flags(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--backend", choices=["sat", "cpsat"], default="sat")
-    p.add_argument("--solver", default=None, help="pysat solver name for --backend sat")
-    p.add_argument("--time-limit", type=float, metavar="S", default=None)
+    p.add_argument(
+        "--backend",
+        choices=["sat", "cpsat"],
+        default="sat",
+        help="sat: python-sat (default), cpsat: OR-Tools CP-SAT",
+    )
+    p.add_argument(
+        "--solver", default=None, help="pysat solver for --backend sat (default glucose3)"
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="stop after S seconds; output is marked incomplete",
+    )
     p.add_argument("--format", choices=["text", "json"], default="text")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
@@ -59,11 +72,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=["text", "json"], default="text")
 
     p = sub.add_parser("enumerate", help="every upper cover (maximal sufficient sensor)")
-    p.add_argument("world")
+    p.add_argument("world", help="world file (SPEC section 1, JSON or YAML)")
     _add_constraint_flags(p)
     _add_run_flags(p)
     p.add_argument("--all", action="store_true", help="every sufficient cover, not only upper")
-    p.add_argument("--limit", type=int, metavar="N", default=None)
+    p.add_argument("--limit", type=int, metavar="N", default=None, help="stop after N covers")
     p.add_argument("--plans", action="store_true", help="print witness plans in text mode")
 
     p = sub.add_parser("count", help="the exact number of sufficient covers")

@@ -246,6 +246,9 @@ class Enumeration:
         self.covers: list[tuple[int, ...]] = []
         self.stats: dict[str, Any] = {"beliefs": len(self.graph), **self.enc.size()}
         self.stats["encode_seconds"] = round(time.perf_counter() - self.t0, 4)
+        # built here, not on first iteration, so a bad --solver fails before any output
+        self.backend = make_backend(backend, self.enc, solver)
+        self.stats["backend"] = self.backend.name
 
     def _left(self) -> float | None:
         if self.time_limit is None:
@@ -254,8 +257,7 @@ class Enumeration:
 
     def __iter__(self) -> Iterator[CoverResult]:
         enc = self.enc
-        be = make_backend(self.backend_name, enc, self.solver)
-        self.stats["backend"] = be.name
+        be = self.backend
         grower = _Grower(self.graph, enc)
         grow = self.mode == "upper" and self.constraints.closed_under_subcovers()
         confirm = grow and bool(self.custom)

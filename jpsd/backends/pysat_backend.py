@@ -67,7 +67,11 @@ class PysatBackend(Backend):
         try:
             self.s = Solver(name=self.solver_name, bootstrap_with=cnf.clauses)
         except Exception as err:  # pysat raises bare exceptions for unknown names
-            raise ValueError(f"pysat solver {self.solver_name!r}: {err}") from None
+            from ..errors import InputError
+
+            raise InputError(
+                "", "--solver", f"pysat cannot start {self.solver_name!r}: {err}"
+            ) from None
         self.user = enc.user_vars
         self.calls = 0
         self.interruptible = not self.solver_name.startswith(("cadical", "cd", "lingeling", "lgl"))
