@@ -406,10 +406,16 @@ def count_covers(
     run = Enumeration(world, base, mode="upper", **kw)
     uppers = [r.cover for r in run]
     graph = run.graph
-    n = count_union(uppers, graph.full_y, k)
-    method = "inclusion-exclusion over upper covers"
-    if k is not None:
-        method += f" (sub-families of exactly {k} sets)"
+    if c.partition:
+        # a partition has no smaller covering sub-family, and distinct partitions
+        # are distinct solutions: one solution per upper cover (of size k if asked)
+        n = sum(1 for u in uppers if k is None or len(u) == k)
+        method = "one solution per upper cover (partitions)"
+    else:
+        n = count_union(uppers, graph.full_y, k)
+        method = "inclusion-exclusion over upper covers"
+        if k is not None:
+            method += f" (sub-families of exactly {k} sets)"
     stats = dict(run.stats)
     stats["seconds"] = round(time.perf_counter() - t0, 4)
     return CountResult(n, method, run.complete, len(uppers), stats)
