@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -65,6 +67,42 @@ def _progress(args, msg: str) -> None:
         sys.stderr.flush()
 
 
+class _DeferredInterrupt:
+    """Ctrl-C raises KeyboardInterrupt, except while output is being written:
+    then it waits until the write is done, so streamed JSON is never cut mid-value."""
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.pending = False
+
+    def __call__(self, signum, frame) -> None:
+        if self.depth:
+            self.pending = True
+        else:
+            raise KeyboardInterrupt
+
+    def write(self, text: str) -> None:
+        self.depth += 1
+        try:
+            # os.write, not sys.stdout: a buffered text stream interrupted by a signal
+            # mid-write (a full pipe) silently drops the rest; os.write reports progress
+            sys.stdout.flush()
+            try:
+                fd = sys.stdout.fileno()
+            except (AttributeError, OSError, ValueError):  # captured stdout (in-process use)
+                sys.stdout.write(text)
+                sys.stdout.flush()
+                return
+            view = memoryview(text.encode("utf-8"))
+            while view:
+                view = view[os.write(fd, view) :]
+        finally:
+            self.depth -= 1
+        if self.pending and not self.depth:
+            self.pending = False
+            raise KeyboardInterrupt
+
+
 def _fmt_sets(sets) -> str:
     return " ".join("{" + ",".join(s) + "}" for s in sets)
 
@@ -93,6 +131,11 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     ys = list(world.observations)
     n = 0
     t0 = time.perf_counter()
+    out = _DeferredInterrupt()
+    try:
+        signal.signal(signal.SIGINT, out)
+    except ValueError:  # not the main thread (embedded use): plain Ctrl-C
+        pass
     if args.format == "text":
         print(
             f"{world.name}: Y = {{{','.join(ys)}}}, {len(run.graph)} beliefs, "
@@ -108,20 +151,21 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
             "mode": mode,
             "constraints": constraints,
         }
-        sys.stdout.write(json.dumps(head)[:-1] + ', "covers": [')
-        sys.stdout.flush()
     interrupted = False
+    it = iter(run)
     try:
-        for item in run:
+        if args.format == "json":
+            out.write(json.dumps(head)[:-1] + ', "covers": [')
+        for item in it:
             n += 1
             if args.format == "text":
                 _print_cover(n, item, ys, args.plans)
             else:
-                sys.stdout.write(("\n" if n == 1 else ",\n") + json.dumps(item.to_json(ys)))
-                sys.stdout.flush()
+                out.write(("\n" if n == 1 else ",\n") + json.dumps(item.to_json(ys)))
                 _progress(args, f"{n} covers, {time.perf_counter() - t0:.1f}s")
     except KeyboardInterrupt:  # Ctrl-C outside a solver call: still report what was found
         interrupted = True
+        it.close()  # finishes the run's bookkeeping (stats, solver cleanup)
         run.complete = False
         run.stop_reason = "interrupted"
     if run.stop_reason == "interrupted":
@@ -132,7 +176,9 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         tail: dict = {"complete": run.complete, "stats": run.stats}
         if not run.complete:
             tail["stopped_by"] = run.stop_reason
-        sys.stdout.write("], " + json.dumps(tail)[1:] + "\n")
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
+        out.pending = False
+        out.write("], " + json.dumps(tail)[1:] + "\n")
     else:
         state = "complete" if run.complete else f"INCOMPLETE (stopped by {run.stop_reason})"
         print(

@@ -98,19 +98,21 @@ class _Grower:
         self.g = graph
         self.enc = enc
         self.obs = [b for b in graph.beliefs if b.is_obs and b.status == OPEN]
-        self.acts = [b for b in graph.beliefs if not b.is_obs and b.status == OPEN]
+        # beliefs grouped by Y(B): a set's projection is computed once per mask
+        self.by_mask: dict[int, list] = {}
+        for b in self.obs:
+            self.by_mask.setdefault(b.ymask, []).append(b)
         self.act_preds: list[list[int]] = [[] for _ in graph.beliefs]
-        for b in self.acts:
-            for t in {t for _, t in b.actions}:
-                self.act_preds[t].append(b.id)
+        for b in graph.beliefs:
+            if not b.is_obs and b.status == OPEN:
+                for t in {t for _, t in b.actions}:
+                    self.act_preds[t].append(b.id)
         self.goals = [b.id for b in graph.beliefs if b.status == GOAL]
-        self._trans: dict[int, list[tuple[int, int]]] = {}
-        self._cached = 0
         self.order = sorted(enc.candidates, key=lambda x: (x.bit_count(), x))  # small sets first
         self.monotone = not graph.world.stipulations
         self.pair_bound = enc.constraints.pairwise_overlap
 
-    def _wins(self, req: dict[int, set[int]]) -> list[int] | None:
+    def _wins(self, req: list[set[int]], obs_preds: list[list[int]]) -> list[int] | None:
         """A winning certificate for the initial belief, or None if it loses.
 
         The certificate ranks beliefs in the order they were won (−1: not
@@ -118,20 +120,15 @@ class _Grower:
         it stays valid when requirements are added only to unranked beliefs or
         are met by lower-ranked ones — the grower's fast path.
         """
-        g = self.g
-        n = len(g)
-        missing = [0] * n
-        obs_preds: list[list[int]] = [[] for _ in range(n)]
-        for bid, succ in req.items():
-            missing[bid] = len(succ)
-            for t in succ:
-                obs_preds[t].append(bid)
+        n = len(self.g)
+        missing = [len(r) for r in req]
         rank = [-1] * n
         stack = list(self.goals)
         clock = 0
         for t in stack:
             rank[t] = clock
-        init = g.initial
+        init = self.g.initial
+        act_preds = self.act_preds
         while stack:
             t = stack.pop()
             if t == init:
@@ -143,7 +140,7 @@ class _Grower:
                         clock += 1
                         rank[p] = clock
                         stack.append(p)
-            for p in self.act_preds[t]:
+            for p in act_preds[t]:
                 if rank[p] < 0:
                     clock += 1
                     rank[p] = clock
@@ -154,25 +151,36 @@ class _Grower:
         k = self.pair_bound
         return k is None or all((m & h).bit_count() <= k for h in cover)
 
-    def transitions(self, m: int) -> list[tuple[int, int]]:
-        """(belief, successor) for every open observation belief set m is seen at."""
-        t = self._trans.get(m)
-        if t is None:
-            t = [(b.id, b.readings[m & b.ymask]) for b in self.obs if m & b.ymask]
-            # bounded by total size: |Y| = 16 has 65535 candidates x beliefs pairs
-            if self._cached + len(t) <= 4_000_000:
-                self._trans[m] = t
-                self._cached += len(t)
-        return t
-
     def grow(self, start: Sequence[int]) -> tuple[int, ...]:
         cover = list(start)
         inside = set(cover)
-        req: dict[int, set[int]] = {b.id: set() for b in self.obs}
+        n = len(self.g)
+        # req[b]: successors b's readings force; obs_preds[t]: beliefs that require t;
+        # seen[M]: projections on mask M the cover already produces
+        req: list[set[int]] = [set() for _ in range(n)]
+        obs_preds: list[list[int]] = [[] for _ in range(n)]
+        seen: dict[int, set[int]] = {mask: set() for mask in self.by_mask}
+
+        def add(m: int) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
+            """Record set m; return the (belief, successor) and (mask, projection) it adds."""
+            pairs, marked = [], []
+            for mask, beliefs in self.by_mask.items():
+                s = m & mask
+                if not s or s in seen[mask]:
+                    continue  # the same projection forces the same successors
+                seen[mask].add(s)
+                marked.append((mask, s))
+                for b in beliefs:
+                    t = b.readings[s]
+                    if t not in req[b.id]:
+                        req[b.id].add(t)
+                        obs_preds[t].append(b.id)
+                        pairs.append((b.id, t))
+            return pairs, marked
+
         for m in cover:
-            for bid, t in self.transitions(m):
-                req[bid].add(t)
-        rank = self._wins(req)
+            add(m)
+        rank = self._wins(req, obs_preds)
         if rank is None:
             raise RuntimeError(f"encoding bug: insufficient cover {normalize(cover)} from backend")
         failed: set[int] = set()
@@ -183,19 +191,20 @@ class _Grower:
             if self.monotone and any(m & ~(1 << i) in failed for i in bits(m)):
                 failed.add(m)
                 continue
-            extra = {bid: t for bid, t in self.transitions(m) if t not in req[bid]}
-            for bid, t in extra.items():
-                req[bid].add(t)
+            extra, marked = add(m)
             # fast path: the current certificate still proves the initial belief wins
-            ok = all(rank[b] < 0 or 0 <= rank[t] < rank[b] for b, t in extra.items())
+            ok = all(rank[b] < 0 or 0 <= rank[t] < rank[b] for b, t in extra)
             if not ok:
-                new_rank = self._wins(req)
+                new_rank = self._wins(req, obs_preds)
                 ok = new_rank is not None
                 if ok:
                     rank = new_rank
                 else:
-                    for bid, t in extra.items():
-                        req[bid].discard(t)
+                    for b, t in extra:
+                        req[b].discard(t)
+                        obs_preds[t].remove(b)
+                    for mask, proj in marked:
+                        seen[mask].discard(proj)
             if ok:
                 cover.append(m)
                 inside.add(m)
@@ -330,11 +339,13 @@ class Enumeration:
 
 
 def _install_sigint():
-    """Make Ctrl-C raise KeyboardInterrupt even if an embedding app changed it."""
+    """Make Ctrl-C raise KeyboardInterrupt if it was disabled; keep a caller's own handler."""
     try:
-        return signal.signal(signal.SIGINT, signal.default_int_handler)
+        if signal.getsignal(signal.SIGINT) in (signal.SIG_DFL, signal.SIG_IGN, None):
+            return signal.signal(signal.SIGINT, signal.default_int_handler)
     except ValueError:  # not the main thread
-        return None
+        pass
+    return None
 
 
 _FLAGS = ("partition", "contiguous", "overlap", "width", "outputs")
