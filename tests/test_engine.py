@@ -48,19 +48,8 @@ def test_sat_backend_reproduces_reference(path, variant, want):
         assert is_upper_cover(run.graph, f.cover, VARIANTS[variant])
 
 
-# CP-SAT is slower to start; every fourth case by default, all of them with -m slow
-CPSAT_FAST = CASES[::4]
-
-
-@pytest.mark.parametrize("path,variant,want", CPSAT_FAST, ids=IDS[::4])
-def test_cpsat_backend_reproduces_reference(path, variant, want):
-    _, _, found = _run(path, variant, "cpsat")
-    assert canon(f.sets for f in found) == canon(want)
-
-
-@pytest.mark.slow
 @pytest.mark.parametrize("path,variant,want", CASES, ids=IDS)
-def test_cpsat_backend_reproduces_reference_all(path, variant, want):
+def test_cpsat_backend_reproduces_reference(path, variant, want):
     _, _, found = _run(path, variant, "cpsat")
     assert canon(f.sets for f in found) == canon(want)
 
