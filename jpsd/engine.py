@@ -111,6 +111,14 @@ class _Grower:
         self.order = sorted(enc.candidates, key=lambda x: (x.bit_count(), x))  # small sets first
         self.monotone = not graph.world.stipulations
         self.pair_bound = enc.constraints.pairwise_overlap
+        # With no constraints (and no stipulations) every proper subset of a tried set
+        # is already in the cover (smaller sets go first; a failed subset means the set
+        # is skipped), so only masks M ⊇ m can see a new projection of m: index them.
+        self.only_supersets = self.monotone and enc.constraints == Constraints()
+        nbits = graph.full_y.bit_length()
+        self.masks_with_bit = [
+            frozenset(mk for mk in self.by_mask if mk >> i & 1) for i in range(nbits)
+        ]
 
     def _wins(self, req: list[set[int]], obs_preds: list[list[int]]) -> list[int] | None:
         """A winning certificate for the initial belief, or None if it loses.
@@ -161,10 +169,21 @@ class _Grower:
         obs_preds: list[list[int]] = [[] for _ in range(n)]
         seen: dict[int, set[int]] = {mask: set() for mask in self.by_mask}
 
-        def add(m: int) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
+        def add(m: int, every_mask: bool = False) -> tuple[list, list]:
             """Record set m; return the (belief, successor) and (mask, projection) it adds."""
             pairs, marked = [], []
-            for mask, beliefs in self.by_mask.items():
+            if self.only_supersets and not every_mask:
+                masks = None
+                for i in bits(m):
+                    masks = (
+                        self.masks_with_bit[i] if masks is None else masks & self.masks_with_bit[i]
+                    )
+                    if not masks:
+                        break
+                todo = [(mk, self.by_mask[mk]) for mk in masks or ()]
+            else:
+                todo = list(self.by_mask.items())
+            for mask, beliefs in todo:
                 s = m & mask
                 if not s or s in seen[mask]:
                     continue  # the same projection forces the same successors
@@ -179,7 +198,7 @@ class _Grower:
             return pairs, marked
 
         for m in cover:
-            add(m)
+            add(m, every_mask=True)  # the model's sets: their subsets need not be inside
         rank = self._wins(req, obs_preds)
         if rank is None:
             raise RuntimeError(f"encoding bug: insufficient cover {normalize(cover)} from backend")
