@@ -201,12 +201,6 @@ class BeliefGraph:
         """Observation labels of a Y-bitmask, in the order of Y."""
         return tuple(self.world.observations[i] for i in bits(ymask))
 
-    def ymask_of(self, labels) -> int:
-        return sum(1 << self.yindex[y] for y in labels)
-
-    def open_beliefs(self) -> list[Belief]:
-        return [b for b in self.beliefs if b.status == OPEN]
-
     def to_networkx(self) -> nx.DiGraph:
         """The belief graph as a DiGraph.
 

@@ -145,10 +145,6 @@ def down_closed_generators(cover: Iterable[int]) -> list[int] | None:
 # -- fabrication properties (SPEC section 7) ------------------------------------
 
 
-def popcount(m: int) -> int:
-    return m.bit_count()
-
-
 def is_partition(cover: Sequence[int]) -> bool:
     return max_overlap(cover) == 0
 

@@ -28,9 +28,6 @@ from typing import Any
 from .errors import InputError
 from .stipulations import Formula, StipulationSyntaxError, parse
 
-OBS = "observation"
-ACT = "action"
-
 
 @dataclass(frozen=True)
 class World:
@@ -56,23 +53,12 @@ class World:
     def vertices(self) -> tuple[str, ...]:
         return self.observation_vertices + self.action_vertices
 
-    def kind(self, v: str) -> str:
-        return OBS if v in self._obs_set else ACT
-
-    @property
-    def _obs_set(self) -> frozenset[str]:
-        return frozenset(self.observation_vertices)
-
     @property
     def actions(self) -> tuple[str, ...]:
         labels = {
             lab for v in self.action_vertices for labs, _ in self.out_edges[v] for lab in labs
         }
         return tuple(sorted(labels))
-
-    @property
-    def has_neighbors(self) -> bool:
-        return bool(self.neighbors)
 
     def to_dict(self) -> dict[str, Any]:
         """The world as a SPEC section 1 document (round-trips through ``world_from_dict``)."""
