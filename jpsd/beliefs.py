@@ -19,12 +19,14 @@ Examples
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from itertools import combinations
 
 import networkx as nx
 
+from .errors import TimeLimit
 from .world import World
 
 OPEN = "open"
@@ -75,7 +77,9 @@ class Belief:
 class BeliefGraph:
     """Every belief reachable from the initial belief under some sensor and plan."""
 
-    def __init__(self, world: World, max_beliefs: int | None = None) -> None:
+    def __init__(
+        self, world: World, max_beliefs: int | None = None, deadline: float | None = None
+    ) -> None:
         self.world = world
         self.vertex_names = world.vertices
         self.vindex = {v: i for i, v in enumerate(self.vertex_names)}
@@ -102,6 +106,8 @@ class BeliefGraph:
             b = self.beliefs[todo.pop()]
             if b.status != OPEN:
                 continue
+            if deadline is not None and not b.id & 0x3F and time.monotonic() > deadline:
+                raise TimeLimit("belief-graph construction")
             for t in self._expand(b):
                 if t not in self.index:
                     if max_beliefs is not None and len(self.beliefs) >= max_beliefs:

@@ -49,12 +49,16 @@ class Plan:
     initial: int
     steps: dict[int, tuple] = field(default_factory=dict)
 
+    #: False when ``cover`` is not the reported explicit cover (the local engine's
+    #: local part): reading numbers would then name the wrong sets
+    list_readings: bool = True
+
     #: above this many sets, JSON branches omit their reading lists (see docs/semantics.md)
     MAX_LISTED_READINGS = 64
 
     def to_json(self) -> dict[str, Any]:
         g = self.graph
-        listed = len(self.cover) <= self.MAX_LISTED_READINGS
+        listed = self.list_readings and len(self.cover) <= self.MAX_LISTED_READINGS
         beliefs: dict[str, Any] = {}
         for b, step in self.steps.items():
             key = g.label(b)
@@ -75,8 +79,13 @@ class Plan:
             out["readings"] = "each branch serves every set G of the cover with G ∩ Y(B) = sees"
         return out
 
-    def lines(self) -> list[str]:
-        """The plan as indented text, depth first from the initial belief."""
+    def lines(self, readings: bool = False) -> list[str]:
+        """The plan as indented text, depth first from the initial belief.
+
+        ``readings`` adds which readings (1-based positions in the cover) show
+        each projection.
+        """
+        readings = readings and self.list_readings
         g = self.graph
         out: list[str] = []
         seen: set[int] = set()
@@ -97,8 +106,8 @@ class Plan:
             else:
                 out.append(f"{head}  observe")
                 for s, t, idx in step[1]:
-                    which = _ranges(idx)
-                    walk(t, depth + 1, f"sees {{{','.join(g.labels_of(s))}}} (reading {which}) -> ")
+                    which = f" (reading {_ranges(idx)})" if readings else ""
+                    walk(t, depth + 1, f"sees {{{','.join(g.labels_of(s))}}}{which} -> ")
 
         walk(self.initial, 0, "")
         return out

@@ -40,6 +40,7 @@ Examples
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
@@ -47,9 +48,12 @@ from itertools import combinations
 import networkx as nx
 from pysat.formula import IDPool
 
-from .beliefs import GOAL, LOSE, OPEN, BeliefGraph
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits, submasks
 from .covers import adjacency_of, is_connected
-from .errors import InputError
+from .errors import InputError, TimeLimit
+
+#: the general encoding has a variable per subset of Y; past this |Y| it refuses
+MAX_EXPLICIT_Y = 16
 
 
 @dataclass(frozen=True)
@@ -114,9 +118,14 @@ class Encoding:
     cards: list[Card] = field(default_factory=list)
     orders: list[Order] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    #: ``time.monotonic()`` past which construction raises :class:`~jpsd.errors.TimeLimit`
+    deadline: float | None = None
+    #: the flag that asked for explicit sets (for the size guard's message)
+    needs_explicit: str = ""
 
     def __post_init__(self) -> None:
         g = self.graph
+        self._guard_size()
         self.observations = g.world.observations
         self.full = g.full_y
         self.candidates = self._candidates()
@@ -181,6 +190,22 @@ class Encoding:
         }
 
     # -- construction --------------------------------------------------------
+    def _guard_size(self) -> None:
+        n = len(self.graph.world.observations)
+        if n > MAX_EXPLICIT_Y:
+            raise InputError(
+                self.graph.world.source,
+                "observations",
+                f"{n} observations: the general encoding needs one variable per subset of Y "
+                f"(2^{n}), past its bound of 2^{MAX_EXPLICIT_Y}; {self.needs_explicit or 'this run'}"
+                " needs explicit sets. Without it (and without stipulations) the local engine "
+                "runs at any |Y|",
+            )
+
+    def _tick(self) -> None:
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            raise TimeLimit("encoding")
+
     def _candidates(self) -> list[int]:
         c = self.constraints
         world = self.graph.world
@@ -193,6 +218,8 @@ class Encoding:
             adj = adjacency_of(world.observations, world.neighbors)
         out = []
         for m in range(1, self.full + 1):
+            if not m & 0x3FF:
+                self._tick()
             if c.width is not None and m.bit_count() != c.width:
                 continue
             if adj is not None and not is_connected(m, adj):
@@ -204,6 +231,10 @@ class Encoding:
         for i in range(len(self.observations)):
             bit = 1 << i
             self.clauses.append([v for m, v in self.mask_var.items() if m & bit])
+
+    def _proj_lit(self, mask: int, s: int) -> int:
+        """The literal "the robot may see S where M is possible"."""
+        return self.mask_var[s] if mask == self.full else self._proj_var(mask, s)
 
     def _proj_var(self, mask: int, s: int) -> int:
         g = self.graph
@@ -250,17 +281,15 @@ class Encoding:
         present = self._encode_projections(masks)
 
         for b in open_ids:
+            if not b & 0xFF:
+                self._tick()
             node = g[b]
             r = R(b)
             if node.is_obs:
                 steps: dict[int, int | None] = {}
                 for s in present[node.ymask]:
                     t = node.readings[s]
-                    p = (
-                        self._proj_var(node.ymask, s)
-                        if node.ymask != self.full
-                        else self.mask_var[s]
-                    )
+                    p = self._proj_lit(node.ymask, s)
                     if g[t].status == LOSE:
                         self.clauses.append([-r, -p])
                         continue
@@ -291,6 +320,7 @@ class Encoding:
         for m in sorted(masks, key=int.bit_count, reverse=True):
             if m in present:
                 continue
+            self._tick()
             parent = min((p for p in done if p & m == m), key=int.bit_count)
             seen: set[int] = set()
             for sp in present[parent]:
@@ -354,3 +384,60 @@ class Encoding:
 
 def _ordered(labels: frozenset[str], observations: Sequence[str]) -> list[str]:
     return [y for y in observations if y in labels]
+
+
+@dataclass
+class LocalEncoding(Encoding):
+    """The encoding of SPEC section 9: cover variables only for the local sets L.
+
+    ``("cover", G)`` now ranges over G ∈ L and still means "G is a member of the
+    cover"; the cover is down-closed (``x(G) → x(G − y)``) and holds every local
+    singleton, and its projection at a mask M is exactly its members inside M,
+    so no ``proj`` variables are needed. Worlds without stipulations only, and
+    no fabrication constraint (they need explicit sets; see the engine).
+
+    >>> from jpsd.examples import door
+    >>> from jpsd.beliefs import BeliefGraph
+    >>> enc = LocalEncoding(BeliefGraph(door()))
+    >>> len(enc.candidates), enc.size()["clauses"] > 0
+    (3, True)
+    """
+
+    def __post_init__(self) -> None:
+        from .local import LocalSets
+
+        if self.graph.world.stipulations:
+            raise ValueError("the local encoding needs a world without stipulations")
+        if self.constraints != Constraints():
+            raise ValueError("the local encoding takes no fabrication constraints")
+        self.local_sets = LocalSets(self.graph)
+        super().__post_init__()
+
+    def _guard_size(self) -> None:
+        pass  # L, not 2^|Y|: LocalSets has its own bound
+
+    def _candidates(self) -> list[int]:
+        return list(self.local_sets.sets)
+
+    def _encode_cover(self) -> None:
+        for y in self.local_sets.singletons:
+            self.clauses.append([self.mask_var[y]])
+        for m, v in self.mask_var.items():
+            if m.bit_count() > 1:
+                for i in bits(m):
+                    self.clauses.append([-v, self.mask_var[m ^ (1 << i)]])
+
+    def _proj_lit(self, mask: int, s: int) -> int:
+        return self.mask_var[s]
+
+    def _encode_projections(self, masks: list[int]) -> dict[int, list[int]]:
+        return {m: sorted(submasks(m)) for m in masks}
+
+    def _encode_fabrication(self) -> None:
+        pass
+
+    def cover_of_model(self, true_vars: set[int] | Sequence[int]) -> tuple[int, ...]:
+        from .local import order
+
+        tv = set(true_vars)
+        return order(m for m, v in self.mask_var.items() if v in tv)

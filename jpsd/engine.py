@@ -47,29 +47,141 @@ from .covers import (
     to_labels,
     width,
 )
-from .encoding import Constraints, Encoding
+from .covers import union
+from .encoding import Constraints, Encoding, LocalEncoding
+from .errors import TimeLimit
+from .local import LocalCover, LocalSets, order
 from .world import World
 
 CustomConstraint = Callable[[Encoding], None]
 
 
-@dataclass
 class CoverResult:
-    """One reported cover with its witness plan and fabrication properties."""
+    """One reported cover: its witness plan, fabrication properties and conflicts.
 
-    cover: tuple[int, ...]
-    sets: list[list[str]]
-    plan: Plan
-    properties: dict[str, Any]
-    seconds: float
+    From the general engine it holds the explicit cover; from the local engine
+    (SPEC section 9) a :class:`~jpsd.local.LocalCover`, and the explicit sets
+    are expanded only when asked for (``cover``, ``sets``) and only while
+    |Y| <= :data:`EXPLICIT_Y`.
+    """
 
-    def to_json(self, observations: Sequence[str], plans: bool = True) -> dict[str, Any]:
-        d: dict[str, Any] = {"sets": self.sets}
+    def __init__(
+        self,
+        graph: BeliefGraph,
+        *,
+        cover: tuple[int, ...] | None = None,
+        local: LocalCover | None = None,
+        plan: Plan,
+        seconds: float,
+    ) -> None:
+        self.graph = graph
+        self.local = local
+        self._cover = cover
+        self.plan = plan
+        self.seconds = seconds
+        self._props: dict[str, Any] | None = None
+
+    @property
+    def observations(self) -> tuple[str, ...]:
+        return self.graph.world.observations
+
+    @property
+    def cover(self) -> tuple[int, ...]:
+        """The explicit cover (every set); refused past |Y| = EXPLICIT_Y on the local engine."""
+        if self._cover is None:
+            assert self.local is not None
+            if self.local.n > EXPLICIT_Y:
+                raise ValueError(
+                    f"|Y| = {self.local.n}: the explicit sets are not listed past "
+                    f"|Y| = {EXPLICIT_Y}; use .conflicts or .local"
+                )
+            self._cover = self.local.expand()
+        return self._cover
+
+    @property
+    def sets(self) -> list[list[str]]:
+        return to_labels(self.cover, self.observations)
+
+    @property
+    def conflicts(self) -> tuple[int, ...]:
+        """Minimal sets of observations outside the cover (what it must tell apart)."""
+        if self.local is not None:
+            return self.local.conflicts
+        return minimal_nonmembers(self.cover)
+
+    def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
+        """Maximal sets of the cover, or None when there are more than ``limit``."""
+        if self.local is not None:
+            return self.local.maximal(limit)
+        found = maximal_members(self.cover)
+        return found if len(found) <= limit else None
+
+    @property
+    def properties(self) -> dict[str, Any]:
+        if self._props is None:
+            w = self.graph.world
+            if self.local is not None:
+                self._props = self.local.properties(w.neighbors, w.observations)
+            else:
+                self._props = properties(self.cover, w)
+        return self._props
+
+    def to_json(
+        self, observations: Sequence[str] | None = None, plans: bool = True, sets: bool | None = None
+    ) -> dict[str, Any]:
+        """The JSON cover of SPEC section 8, with ``conflicts`` and ``maximal``.
+
+        ``sets`` (and the sensor map) default to |Y| <= 16, as in every contract
+        before the local engine.
+        """
+        ys = list(observations or self.observations)
+        if sets is None:
+            sets = len(ys) <= 16
+        d: dict[str, Any] = {}
+        if sets:
+            d["sets"] = self.sets
         if plans:
             d["plan"] = self.plan.to_json()
-        d["sensor_map"] = sensor_map(self.cover, observations)
+        d["conflicts"] = to_labels(self.conflicts, ys)
+        mx = self.maximal()
+        if mx is not None:
+            d["maximal"] = to_labels(mx, ys)
+        if sets:
+            d["sensor_map"] = sensor_map(self.cover, ys)
         d["properties"] = self.properties
         return d
+
+
+#: above this |Y| a local cover is never expanded to explicit sets
+EXPLICIT_Y = 20
+
+
+def minimal_nonmembers(cover: Sequence[int]) -> tuple[int, ...]:
+    """Minimal G ⊆ Y not in the explicit ``cover`` (O(|cover| · |Y|²)).
+
+    >>> minimal_nonmembers([0b01, 0b10])
+    (3,)
+    """
+    inside = set(cover)
+    full = union(inside)
+    out = {1 << i for i in bits(full) if (1 << i) not in inside}
+    for s in inside:
+        for i in bits(full & ~s):
+            g = s | 1 << i
+            if g not in inside and all(g ^ (1 << j) in inside for j in bits(g)):
+                out.add(g)
+    return order(out)
+
+
+def maximal_members(cover: Sequence[int]) -> tuple[int, ...]:
+    """Members of ``cover`` contained in no other member."""
+    cs = normalize(cover)
+    inside = set(cs)
+    full = union(cs)
+    if all(m ^ (1 << i) in inside for m in cs for i in bits(m) if m ^ (1 << i)):
+        # down-closed: G is maximal iff no G + y is a member
+        return tuple(m for m in cs if not any(m | 1 << i in inside for i in bits(full & ~m)))
+    return tuple(m for m in cs if not any(m != o and m & o == m for o in cs))
 
 
 def properties(cover: Sequence[int], world: World) -> dict[str, Any]:
@@ -232,11 +344,84 @@ class _Grower:
         return normalize(cover)
 
 
+class MapSolver:
+    """Owns the cover variables: seeds from the backend, growth and blocking (as MARCO).
+
+    ``seed`` asks the backend for a solution outside every blocked region;
+    ``grow`` makes it maximal (solver-free with the :class:`_Grower`, or with
+    the backend when custom clauses are invisible to the checker); ``block``
+    excludes everything at or below a reported cover. Each returns a
+    :class:`~jpsd.backends.Status`; UNKNOWN (time limit) always stops the run.
+    """
+
+    def __init__(self, enc: Encoding, backend, *, grow: str, left: Callable[[], float | None]):
+        self.enc = enc
+        self.be = backend
+        self.how = grow  # "checker", "solver" or "none"
+        self.left = left
+        self.grower = _Grower(enc.graph, enc) if grow == "checker" else None
+        self.local = getattr(enc, "local_sets", None)
+
+    def seed(self) -> tuple[Status, tuple[int, ...]]:
+        st, true = self.be.solve(time_limit=self.left())
+        return st, (self.enc.cover_of_model(true) if st is Status.SAT else ())
+
+    def grow(self, cover: tuple[int, ...]) -> tuple[Status, tuple[int, ...]]:
+        if self.how == "checker":
+            assert self.grower is not None
+            grown = self.grower.grow(cover)
+            return Status.SAT, (order(grown) if self.local is not None else grown)
+        if self.how == "solver":
+            return self._grow_by_solver(cover)
+        return Status.SAT, cover
+
+    def _grow_by_solver(self, cover: tuple[int, ...]) -> tuple[Status, tuple[int, ...]]:
+        """Ask the backend for a strict superset solution until none exists."""
+        enc = self.enc
+        while True:
+            inside = set(cover)
+            act = enc.var(("grow", cover))
+            self.be.add_clause([-act] + [v for m, v in enc.mask_var.items() if m not in inside])
+            st, true = self.be.solve([act] + [enc.mask_var[m] for m in cover], self.left())
+            self.be.add_clause([-act])
+            if st is Status.UNSAT:
+                return Status.SAT, cover
+            if st is not Status.SAT:
+                return st, cover  # unknown: the cover may not be maximal
+            cover = enc.cover_of_model(true)
+
+    def block(self, cover: tuple[int, ...], conflicts: Sequence[int] | None = None) -> bool:
+        """Exclude ``cover`` (and, when grown, all below it); False if nothing is left."""
+        enc = self.enc
+        if self.how == "none":
+            cs = set(cover)
+            clause = [v if m not in cs else -v for m, v in enc.mask_var.items()]
+        elif conflicts is not None:
+            # down-closed: a family not below the cover holds one of its conflicts
+            clause = [enc.mask_var[k] for k in conflicts]
+        else:
+            cs = set(cover)
+            clause = [v for m, v in enc.mask_var.items() if m not in cs]
+        if not clause:
+            return False
+        self.be.add_clause(clause)
+        return True
+
+
+ENGINES = ("auto", "local", "general")
+
+
 class Enumeration:
     """Iterate the upper covers (``mode="upper"``) or every solution (``"all"``).
 
+    ``engine="auto"`` takes the local engine of SPEC section 9 whenever it
+    applies (upper covers, no stipulations, no fabrication or custom
+    constraint) and the general one otherwise. The belief graph and the
+    encoding are built in the constructor, under ``time_limit`` too: if it
+    runs out there, iteration yields nothing and ``complete`` is False.
+
     After iteration: ``complete`` (False when a limit, time limit or interrupt
-    stopped it) and ``stats``.
+    stopped it), ``stop_reason`` and ``stats``.
     """
 
     def __init__(
@@ -251,9 +436,12 @@ class Enumeration:
         time_limit: float | None = None,
         custom: Sequence[CustomConstraint] = (),
         graph: BeliefGraph | None = None,
+        engine: str = "auto",
     ) -> None:
         if mode not in ("upper", "all"):
             raise ValueError(f"mode must be 'upper' or 'all', not {mode!r}")
+        if engine not in ENGINES:
+            raise ValueError(f"engine must be one of {ENGINES}, not {engine!r}")
         self.world = world
         self.constraints = constraints or Constraints()
         self.mode = mode
@@ -263,20 +451,68 @@ class Enumeration:
         self.time_limit = time_limit
         self.custom = list(custom)
         self.t0 = time.perf_counter()
-        self.graph = graph or BeliefGraph(world)
-        self.enc = Encoding(self.graph, self.constraints)
-        for fn in self.custom:
-            fn(self.enc)
+        self.deadline = None if time_limit is None else time.monotonic() + time_limit
         self.complete = False
         self.stop_reason = ""
-        # covers only: plans of thousands-of-sets covers are big, so results keep
-        # theirs only while the caller holds them
-        self.covers: list[tuple[int, ...]] = []
-        self.stats: dict[str, Any] = {"beliefs": len(self.graph), **self.enc.size()}
+        self.covers: list[tuple[int, ...]] = []  # explicit covers (general) or local parts
+        self.enc: Encoding | None = None
+        self.backend = None
+        self.engine = self._choose(engine)
+        self.stats: dict[str, Any] = {"engine": self.engine}
+        self._used = False
+        try:
+            self.graph = graph or BeliefGraph(world, deadline=self.deadline)
+            self.stats["beliefs"] = len(self.graph)
+            if self.engine == "local":
+                self.enc = LocalEncoding(self.graph, deadline=self.deadline)
+                self.stats["local_sets"] = len(self.enc.local_sets)
+            else:
+                self.enc = Encoding(
+                    self.graph,
+                    self.constraints,
+                    deadline=self.deadline,
+                    needs_explicit=self._explicit_reason(),
+                )
+            for fn in self.custom:
+                fn(self.enc)
+        except TimeLimit as err:
+            self.stop_reason = "time limit"
+            self.stats["stopped_in"] = err.phase
+            if not hasattr(self, "graph"):
+                self.graph = None  # type: ignore[assignment]
+            return
+        self.stats.update(self.enc.size())
         self.stats["encode_seconds"] = round(time.perf_counter() - self.t0, 4)
         # built here, not on first iteration, so a bad --solver fails before any output
         self.backend = make_backend(backend, self.enc, solver)
         self.stats["backend"] = self.backend.name
+
+    def _choose(self, engine: str) -> str:
+        fits = (
+            self.mode == "upper"
+            and not self.world.stipulations
+            and self.constraints == Constraints()
+            and not self.custom
+        )
+        if engine == "local" and not fits:
+            raise ValueError(
+                "the local engine needs upper covers of a world without stipulations, "
+                "with no fabrication or custom constraint"
+            )
+        if engine == "auto":
+            return "local" if fits else "general"
+        return engine
+
+    def _explicit_reason(self) -> str:
+        why = []
+        if self.world.stipulations:
+            why.append("a world with stipulations")
+        if self.mode == "all":
+            why.append("--all")
+        why += [f"--{k}" for k in self.constraints.as_dict()]
+        if self.custom:
+            why.append("--constraint")
+        return ", ".join(why)
 
     def _left(self) -> float | None:
         if self.time_limit is None:
@@ -284,77 +520,67 @@ class Enumeration:
         return self.time_limit - (time.perf_counter() - self.t0)
 
     def __iter__(self) -> Iterator[CoverResult]:
+        if self._used:
+            raise RuntimeError("an Enumeration runs once; build a new one to run again")
+        self._used = True
+        if self.backend is None:  # the time limit ran out while building
+            self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
+            self.stats["solver_calls"] = 0
+            return
         enc = self.enc
-        be = self.backend
-        grower = _Grower(self.graph, enc)
-        grow = self.mode == "upper" and self.constraints.closed_under_subcovers()
-        confirm = grow and bool(self.custom)
-        interrupted = False
+        assert enc is not None
+        grows = self.mode == "upper" and self.constraints.closed_under_subcovers()
+        how = ("solver" if self.custom else "checker") if grows else "none"
+        maps = MapSolver(enc, self.backend, grow=how, left=self._left)
+        ls = getattr(enc, "local_sets", None)
         old = _install_sigint()
         try:
             while True:
                 if self.limit is not None and len(self.covers) >= self.limit:
                     self.stop_reason = "limit"
                     break
-                st, true = be.solve(time_limit=self._left())
-                if st is Status.UNKNOWN:
-                    self.stop_reason = "time limit"
-                    break
+                st, cover = maps.seed()
                 if st is Status.UNSAT:
                     self.complete = True
                     break
-                cover = enc.cover_of_model(true)
-                if grow:
-                    # custom clauses are invisible to the grower: grow with the solver
-                    cover = self._grow_by_solver(be, cover) if confirm else grower.grow(cover)
-                # the checker re-decides every reported cover (a grown cover contains
-                # the model's, so its sufficiency implies the model's)
-                res = check(self.graph, cover)
-                if not res.sufficient:
-                    raise RuntimeError(f"encoding bug: insufficient cover {cover} from backend")
-                if grow:
-                    cs = set(cover)
-                    block = [v for m, v in enc.mask_var.items() if m not in cs]
-                else:
-                    cs = set(cover)
-                    block = [v if m not in cs else -v for m, v in enc.mask_var.items()]
-                item = CoverResult(
-                    cover=cover,
-                    sets=to_labels(cover, self.world.observations),
-                    plan=res.plan,
-                    properties=properties(cover, self.world),
-                    seconds=round(time.perf_counter() - self.t0, 4),
-                )
-                self.covers.append(cover)
-                if not block:  # every candidate is in it: nothing else can exist
-                    self.complete = True
-                    yield item
+                if st is Status.SAT:
+                    st, cover = maps.grow(cover)
+                if st is not Status.SAT:
+                    self.stop_reason = "time limit"
                     break
-                be.add_clause(block)
+                # verify: the checker re-decides every reported cover (a grown cover
+                # contains the model's, so its sufficiency implies the model's)
+                item = self._verify(cover, ls)
+                self.covers.append(cover)
+                more = maps.block(cover, item.local.conflicts if item.local else None)
                 yield item
+                if not more:  # nothing else can exist
+                    self.complete = True
+                    break
         except KeyboardInterrupt:
-            interrupted = True
             self.stop_reason = "interrupted"
+            self.complete = False
         finally:
             signal.signal(signal.SIGINT, old) if old is not None else None
-            self.stats["solver_calls"] = be.calls
+            self.stats["solver_calls"] = self.backend.calls
             self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
-            be.close()
-        if interrupted:
-            self.complete = False
+            self.backend.close()
 
-    def _grow_by_solver(self, be, cover: tuple[int, ...]) -> tuple[int, ...]:
-        """Ask the backend for a strict superset solution until none exists."""
-        enc = self.enc
-        while True:
-            inside = set(cover)
-            act = enc.var(("grow", cover))
-            be.add_clause([-act] + [v for m, v in enc.mask_var.items() if m not in inside])
-            st, true = be.solve([act] + [enc.mask_var[m] for m in cover], self._left())
-            be.add_clause([-act])
-            if st is not Status.SAT:
-                return cover
-            cover = enc.cover_of_model(true)
+    def _verify(self, cover: tuple[int, ...], ls: LocalSets | None) -> CoverResult:
+        res = check(self.graph, cover)
+        if not res.sufficient:
+            raise RuntimeError(f"encoding bug: insufficient cover {cover} from backend")
+        seconds = round(time.perf_counter() - self.t0, 4)
+        if ls is None:
+            return CoverResult(self.graph, cover=cover, plan=res.plan, seconds=seconds)
+        local = LocalCover.of(ls, cover)
+        plan = res.plan
+        small = local.expand(Plan.MAX_LISTED_READINGS) if local.n <= EXPLICIT_Y else None
+        if small is not None:  # reading numbers then match the listed sets
+            plan = check(self.graph, small).plan
+        else:
+            plan.list_readings = False
+        return CoverResult(self.graph, cover=small, local=local, plan=plan, seconds=seconds)
 
 
 def _install_sigint():

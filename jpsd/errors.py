@@ -16,3 +16,11 @@ class InputError(Exception):
         where = f"{source}: " if source else ""
         at = f"field '{field}': " if field else ""
         super().__init__(f"{where}{at}{message}")
+
+
+class TimeLimit(Exception):
+    """The time limit ran out while building something (belief graph, encoding)."""
+
+    def __init__(self, phase: str) -> None:
+        self.phase = phase
+        super().__init__(f"time limit reached during {phase}")
