@@ -197,9 +197,9 @@ class Encoding:
                 self.graph.world.source,
                 "observations",
                 f"{n} observations: the general encoding needs one variable per subset of Y "
-                f"(2^{n}), past its bound of 2^{MAX_EXPLICIT_Y}; {self.needs_explicit or 'this run'}"
-                " needs explicit sets. Without it (and without stipulations) the local engine "
-                "runs at any |Y|",
+                f"(2^{n}), past its bound of 2^{MAX_EXPLICIT_Y}; "
+                f"{self.needs_explicit or 'this run'} needs explicit sets. Without it "
+                "(and without stipulations) the local engine runs at any |Y|",
             )
 
     def _tick(self) -> None:

@@ -45,9 +45,9 @@ from .covers import (
     normalize,
     sensor_map,
     to_labels,
+    union,
     width,
 )
-from .covers import union
 from .encoding import Constraints, Encoding, LocalEncoding
 from .errors import TimeLimit
 from .local import LocalCover, LocalSets, order
@@ -127,7 +127,10 @@ class CoverResult:
         return self._props
 
     def to_json(
-        self, observations: Sequence[str] | None = None, plans: bool = True, sets: bool | None = None
+        self,
+        observations: Sequence[str] | None = None,
+        plans: bool = True,
+        sets: bool | None = None,
     ) -> dict[str, Any]:
         """The JSON cover of SPEC section 8, with ``conflicts`` and ``maximal``.
 
