@@ -78,6 +78,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--all", action="store_true", help="every sufficient cover, not only upper")
     p.add_argument("--limit", type=int, metavar="N", default=None, help="stop after N covers")
     p.add_argument("--plans", action="store_true", help="print witness plans in text mode")
+    p.add_argument(
+        "--readings", action="store_true", help="with --plans: which readings show each branch"
+    )
+    p.add_argument(
+        "--sets",
+        action="store_true",
+        help="JSON: list every set of each cover even above |Y| = 16 (streamed)",
+    )
+    p.add_argument(
+        "--engine",
+        choices=["auto", "local", "general"],
+        default="auto",
+        help="local: SPEC section 9, no 2^|Y| (default whenever it applies); "
+        "general: explicit sets",
+    )
 
     p = sub.add_parser("count", help="the exact number of sufficient covers")
     p.add_argument("world")

@@ -109,114 +109,82 @@ def _fmt_sets(sets) -> str:
 
 def cmd_enumerate(args: argparse.Namespace) -> int:
     from .engine import Enumeration
+    from .report import JsonReporter, TextReporter
     from .world import load_world
 
-    world = load_world(args.world)
-    cons = constraints_of(args)
-    custom = load_custom(args.constraint)
-    run = Enumeration(
-        world,
-        cons,
-        mode="all" if args.all else "upper",
-        backend=args.backend,
-        solver=args.solver,
-        limit=args.limit,
-        time_limit=args.time_limit,
-        custom=custom,
-    )
-    mode = "all" if args.all else "upper"
-    constraints = cons.as_dict()
-    if args.constraint:
-        constraints["custom"] = list(args.constraint)
-    ys = list(world.observations)
-    n = 0
-    t0 = time.perf_counter()
     out = _DeferredInterrupt()
     try:
         signal.signal(signal.SIGINT, out)
     except ValueError:  # not the main thread (embedded use): plain Ctrl-C
         pass
-    if args.format == "text":
-        print(
-            f"{world.name}: Y = {{{','.join(ys)}}}, {len(run.graph)} beliefs, "
-            f"{'every sufficient cover' if args.all else 'upper covers'}"
-            + (f" under {constraints}" if constraints else "")
-        )
+    world = load_world(args.world)
+    cons = constraints_of(args)
+    custom = load_custom(args.constraint)
+    mode = "all" if args.all else "upper"
+    constraints = cons.as_dict()
+    if args.constraint:
+        constraints["custom"] = list(args.constraint)
+    if args.format == "json":
+        rep = JsonReporter(out.write, sets=True if args.sets else None)
     else:
-        # one JSON object, streamed: covers are written as they are found, so a long
-        # run keeps memory flat and a killed one still leaves every finished cover
-        head = {
-            "instance": world.name,
-            "observations": ys,
-            "mode": mode,
-            "constraints": constraints,
-        }
+        rep = TextReporter(out.write, plans=args.plans, readings=args.readings)
     interrupted = False
-    it = iter(run)
     try:
-        if args.format == "json":
-            out.write(json.dumps(head)[:-1] + ', "covers": [')
-        for item in it:
-            n += 1
-            if args.format == "text":
-                _print_cover(n, item, ys, args.plans)
-            else:
-                out.write(("\n" if n == 1 else ",\n") + json.dumps(item.to_json(ys)))
-                _progress(args, f"{n} covers, {time.perf_counter() - t0:.1f}s")
-    except KeyboardInterrupt:  # Ctrl-C outside a solver call: still report what was found
+        run = Enumeration(
+            world,
+            cons,
+            mode=mode,
+            backend=args.backend,
+            solver=args.solver,
+            limit=args.limit,
+            time_limit=args.time_limit,
+            custom=custom,
+            engine=args.engine,
+        )
+    except KeyboardInterrupt:  # during the belief graph or the encoding
+        run = _EmptyRun("interrupted")
         interrupted = True
-        it.close()  # finishes the run's bookkeeping (stats, solver cleanup)
-        run.complete = False
-        run.stop_reason = "interrupted"
+    except ValueError as err:  # an engine that does not fit the run
+        raise InputError(args.world, "--engine", str(err)) from None
+    n = 0
+    t0 = time.perf_counter()
+    try:
+        rep.head(world, run, mode, constraints)
+        if not interrupted:
+            it = iter(run)
+            try:
+                for item in it:
+                    n += 1
+                    rep.cover(n, item)
+                    _progress(args, f"{n} covers, {time.perf_counter() - t0:.1f}s")
+            except KeyboardInterrupt:  # Ctrl-C outside a solver call
+                interrupted = True
+                it.close()  # finishes the run's bookkeeping (stats, solver cleanup)
+                run.complete = False
+                run.stop_reason = "interrupted"
+    except KeyboardInterrupt:
+        interrupted = True
     if run.stop_reason == "interrupted":
         interrupted = True
-    if args.format == "json":
-        if not args.quiet and sys.stderr.isatty():
-            sys.stderr.write("\n")
-        tail: dict = {"complete": run.complete, "stats": run.stats}
-        if not run.complete:
-            tail["stopped_by"] = run.stop_reason
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
-        out.pending = False
-        out.write("], " + json.dumps(tail)[1:] + "\n")
-    else:
-        state = "complete" if run.complete else f"INCOMPLETE (stopped by {run.stop_reason})"
-        print(
-            f"{n} {'covers' if args.all else 'upper covers'}, {state}, "
-            f"{run.stats['seconds']}s, {run.stats['solver_calls']} solver calls"
-        )
+    if not getattr(args, "quiet", False) and sys.stderr.isatty() and n:
+        sys.stderr.write("\n")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
+    out.pending = False
+    rep.tail(run, n, mode)
     if interrupted:
         return 130
     return 0 if run.complete else 3
 
 
-def _print_cover(i: int, item, ys, plans: bool) -> None:
-    from .covers import down_closed_generators, sensor_map
+class _EmptyRun:
+    """Stands in for an Enumeration that never got built (Ctrl-C while building)."""
 
-    p = item.properties
-    gens = down_closed_generators(item.cover)
-    if gens is not None and len(item.cover) > 8:
-        sets = " ".join(
-            "{" + ",".join(ys[j] for j in range(len(ys)) if g >> j & 1) + "}" for g in gens
-        )
-        print(f"[{i}] {len(item.cover)} sets: every non-empty subset of {sets}")
-    else:
-        print(f"[{i}] {len(item.cover)} sets: {_fmt_sets(item.sets)}")
-        if len(item.cover) <= 12:
-            sm = sensor_map(item.cover, ys)
-            print(
-                "    sensor map: "
-                + "  ".join(f"{y}->{','.join(map(str, r))}" for y, r in sm.items())
-            )
-    print(
-        f"    partition={p['partition']} max_overlap={p['max_overlap']} "
-        f"width={p['width']} outputs={p['outputs']}"
-        + (f" contiguous={p['contiguous']}" if "contiguous" in p else "")
-    )
-    if plans:
-        for line in item.plan.lines():
-            print("    " + line)
-    sys.stdout.flush()
+    def __init__(self, reason: str) -> None:
+        self.complete = False
+        self.stop_reason = reason
+        self.graph = None
+        self.engine = "none"
+        self.stats: dict = {"solver_calls": 0, "seconds": 0}
 
 
 def cmd_count(args: argparse.Namespace) -> int:

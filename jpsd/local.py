@@ -133,33 +133,36 @@ class LocalCover:
         return bool(g) and not any(k & g == k for k in self.conflicts)
 
     # -- the expanded cover, through the conflict hypergraph ---------------------
-    def expand(self, limit: int | None = None) -> tuple[int, ...] | None:
-        """Every member, sorted as covers are; None if there are more than ``limit``.
+    def members(self) -> Iterator[int]:
+        """Every member of the expanded cover, in output order (label positions).
 
-        Output-sensitive: a depth-first walk over independent sets of the
-        conflict hypergraph, so the work is |members| × |Y|, not 2^|Y|.
+        Output-sensitive: a depth-first walk that only ever extends a member by
+        a later observation, checking the conflicts whose last label that is,
+        so the work is |members| × |Y|, never 2^|Y|.
         """
+        n = self.n
+        by_top: list[list[int]] = [[] for _ in range(n)]
+        for k in self.conflicts:
+            by_top[k.bit_length() - 1].append(k)
+        stack: list[tuple[int, int]] = [(0, 0)]  # (member so far, next label to try)
+        while stack:
+            g, j = stack.pop()
+            if j >= n:
+                continue
+            stack.append((g, j + 1))  # later: the siblings that skip label j
+            h = g | 1 << j
+            if not any(k & h == k for k in by_top[j]):
+                yield h
+                stack.append((h, j + 1))
+
+    def expand(self, limit: int | None = None) -> tuple[int, ...] | None:
+        """Every member, sorted as covers are; None if there are more than ``limit``."""
         out: list[int] = []
-        ks = self.conflicts
-
-        def walk(i: int, g: int) -> bool:
-            if i == self.n:
-                if g:
-                    out.append(g)
-                    if limit is not None and len(out) > limit:
-                        return False
-                return True
-            if not walk(i + 1, g):
-                return False
-            h = g | 1 << i
-            # only conflicts whose highest bit is i can become complete here
-            if not any(k & h == k and k.bit_length() == i + 1 for k in ks):
-                return walk(i + 1, h)
-            return True
-
-        if not walk(0, 0):
-            return None
-        return normalize(out)
+        for g in self.members():
+            out.append(g)
+            if limit is not None and len(out) > limit:
+                return None
+        return tuple(out)
 
     def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
         """The maximal members (None if more than ``limit``, or too costly to list).

@@ -195,7 +195,7 @@ def test_time_limit_cli_streams_text_and_marks_incomplete(tmp_path):
     world = _slow_world(tmp_path)
     p = _cli("enumerate", str(world), "--time-limit", "3")
     assert p.returncode == 3
-    assert "INCOMPLETE (stopped by time limit)" in p.stdout and "[1]" in p.stdout
+    assert "stopped: time limit" in p.stdout and "[1]" in p.stdout
 
 
 def test_unknown_solver_is_one_line_input_error():

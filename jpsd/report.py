@@ -1,0 +1,213 @@
+"""Reporters: one per output format, so commands never branch on ``--format``.
+
+An enumeration report is ``head`` once, ``cover`` per upper cover as it is
+found, and ``tail`` once; the JSON reporter streams one valid object (SPEC
+section 8) through a writer that an interrupt cannot cut mid-value.
+
+Words for conflicts (SPEC section 9): a conflict ``{a, b}`` reads "tell a
+from b"; a larger one ``{a, b, c}`` reads "never a, b and c in one reading".
+
+Examples
+--------
+>>> conflict_words([0b011, 0b1100], ("a", "b", "c", "d"))
+'tell a from b; tell c from d'
+>>> conflict_words([0b111], ("a", "b", "c"))
+'never a, b and c in one reading'
+>>> human_count(10**20)
+'100000000000000000000 (≈ 1.0e20)'
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from .beliefs import bits
+
+
+def labels(mask: int, ys: Sequence[str]) -> list[str]:
+    return [ys[i] for i in bits(mask)]
+
+
+def set_words(mask: int, ys: Sequence[str]) -> str:
+    return "{" + ",".join(labels(mask, ys)) + "}"
+
+
+def one_conflict(k: int, ys: Sequence[str]) -> str:
+    ls = labels(k, ys)
+    if len(ls) == 2:
+        return f"tell {ls[0]} from {ls[1]}"
+    return f"never {', '.join(ls[:-1])} and {ls[-1]} in one reading"
+
+
+def conflict_words(conflicts: Sequence[int], ys: Sequence[str], most: int | None = None) -> str:
+    """The distinctions a sensor must make, in words (the first ``most`` of them)."""
+    shown = list(conflicts) if most is None else list(conflicts)[:most]
+    text = "; ".join(one_conflict(k, ys) for k in shown)
+    if most is not None and len(conflicts) > most:
+        text += f"; and {len(conflicts) - most} more"
+    return text
+
+
+def human_count(n: int | None) -> str:
+    """An exact count, with a scientific form beside it past 15 digits."""
+    if n is None:
+        return "unknown"
+    s = str(n)
+    if len(s) <= 15:
+        return s
+    return f"{s} (≈ {s[0]}.{s[1]}e{len(s) - 1})"
+
+
+def plural(n: int, word: str, many: str | None = None) -> str:
+    return f"{n} {word if n == 1 else (many or word + 's')}"
+
+
+def _props_line(p: dict[str, Any]) -> str:
+    out = []
+    if p.get("outputs") is not None:
+        out.append(f"readings={human_count(p['outputs'])}")
+    if p.get("max_overlap") is not None:
+        out.append(f"max_overlap={p['max_overlap']}")
+    out.append(f"partition={p['partition']}")
+    out.append(f"width={p['width']}")
+    if "contiguous" in p:
+        out.append(f"contiguous={p['contiguous']}")
+    return " ".join(out)
+
+
+class TextReporter:
+    """Readable text: conflicts in words first, one block per upper cover."""
+
+    def __init__(self, write: Callable[[str], None], *, plans: bool, readings: bool) -> None:
+        self.w = write
+        self.plans = plans
+        self.readings = readings
+
+    def head(self, world, run, mode: str, constraints: dict[str, Any]) -> None:
+        ys = world.observations
+        what = "every sufficient cover" if mode == "all" else "upper covers"
+        graph = f", {plural(len(run.graph), 'belief')}" if run.graph is not None else ""
+        how = f"{run.engine} engine"
+        if "local_sets" in run.stats:
+            how += f", {plural(run.stats['local_sets'], 'local set')}"
+        cons = f" under {constraint_words(constraints)}" if constraints else ""
+        show = "{" + ",".join(ys) + "}" if len(ys) <= 16 else f"{len(ys)} observations"
+        self.w(f"{world.name}: Y = {show}{graph}; {what}{cons} ({how})\n")
+
+    def cover(self, i: int, item) -> None:
+        ys = item.observations
+        p = item.properties
+        lines: list[str] = []
+        if item.local is not None or _down_closed(item):
+            ks = item.conflicts
+            if ks:
+                lines.append(f"[{i}] must {conflict_words(ks, ys, most=12)}")
+                lines.append("    every other merge is fine")
+            else:
+                lines.append(f"[{i}] no distinction needed: one reading for everything suffices")
+            mx = item.maximal(8)
+            if mx is not None and len(mx) > 1:
+                text = " ".join(set_words(m, ys) for m in mx)
+                if len(text) <= 160:
+                    lines.append("    largest readings: " + text)
+        else:
+            sets = " ".join(set_words(m, ys) for m in item.cover)
+            lines.append(f"[{i}] {plural(len(item.cover), 'set')}: {sets}")
+            if len(item.cover) <= 12:
+                from .covers import sensor_map
+
+                sm = sensor_map(item.cover, ys)
+                lines.append(
+                    "    sensor map: "
+                    + "  ".join(f"{y}->{','.join(map(str, r))}" for y, r in sm.items())
+                )
+        lines.append("    " + _props_line(p))
+        if self.plans:
+            lines += ["    " + ln for ln in item.plan.lines(readings=self.readings)]
+        self.w("\n".join(lines) + "\n")
+
+    def tail(self, run, n: int, mode: str, note: str = "") -> None:
+        word = "cover" if mode == "all" else "upper cover"
+        state = "complete" if run.complete else f"stopped: {run.stop_reason}"
+        if run.stats.get("stopped_in"):
+            state += f" (during {run.stats['stopped_in']})"
+        calls = run.stats.get("solver_calls", 0)
+        self.w(
+            f"{plural(n, word)}, {state}, {run.stats.get('seconds', 0)} s, "
+            f"{plural(calls, 'solver call')}\n"
+        )
+        if note:
+            self.w(note + "\n")
+
+
+class JsonReporter:
+    """One JSON object (SPEC section 8), streamed: covers are written as found."""
+
+    def __init__(self, write: Callable[[str], None], *, sets: bool | None) -> None:
+        self.w = write
+        self.sets = sets
+        self.n = 0
+
+    def head(self, world, run, mode: str, constraints: dict[str, Any]) -> None:
+        head = {
+            "instance": world.name,
+            "observations": list(world.observations),
+            "mode": mode,
+            "constraints": constraints,
+        }
+        self.w(json.dumps(head)[:-1] + ', "covers": [')
+
+    def cover(self, i: int, item) -> None:
+        ys = item.observations
+        big = self.sets and len(ys) > 16
+        d = item.to_json(ys, sets=False if big else self.sets)
+        sep = "\n" if i == 1 else ",\n"
+        if not big:
+            self.w(sep + json.dumps(d))
+            return
+        # explicit sets above |Y| = 16: streamed in chunks, never held whole
+        self.w(sep + '{"sets": [')
+        chunk: list[str] = []
+        first = True
+        for g in item.local.members() if item.local is not None else item.cover:
+            chunk.append(json.dumps(labels(g, ys)))
+            if len(chunk) >= 4096:
+                self.w(("" if first else ", ") + ", ".join(chunk))
+                first, chunk = False, []
+        if chunk:
+            self.w(("" if first else ", ") + ", ".join(chunk))
+        self.w("], " + json.dumps(d)[1:])
+
+    def tail(self, run, n: int, mode: str, note: str = "") -> None:
+        tail: dict[str, Any] = {"complete": run.complete, "stats": run.stats}
+        if not run.complete:
+            tail["stopped_by"] = run.stop_reason
+        if note:
+            tail["note"] = note
+        self.w("], " + json.dumps(tail)[1:] + "\n")
+
+
+def constraint_words(c: dict[str, Any]) -> str:
+    words = []
+    for k, v in c.items():
+        if k == "partition":
+            words.append("partition (disjoint readings)")
+        elif k == "contiguous":
+            words.append("contiguous readings")
+        elif k == "overlap":
+            words.append(f"any two readings share at most {v}")
+        elif k == "width":
+            words.append(f"every reading shows exactly {v}")
+        elif k == "outputs":
+            words.append(f"exactly {v} readings")
+        elif k == "custom":
+            words.append("custom " + ", ".join(v))
+    return "; ".join(words)
+
+
+def _down_closed(item) -> bool:
+    from .covers import down_closed_generators
+
+    return len(item.cover) > 8 and down_closed_generators(item.cover) is not None
