@@ -230,10 +230,20 @@ def suffices(graph: BeliefGraph, cover: Sequence[int]) -> bool:
     return winning_region(graph, cover)[0][graph.initial] >= 0
 
 
-def explain(graph: BeliefGraph, cover: Sequence[int], rank: list[int]) -> str:
-    """A path from the initial belief to where the goal cannot be forced."""
+def explain(
+    graph: BeliefGraph,
+    cover: Sequence[int],
+    rank: list[int],
+    start: int | None = None,
+    numbered: bool = True,
+) -> str:
+    """A path from ``start`` (the initial belief) to where the goal cannot be forced.
+
+    ``numbered`` names readings by their position in the cover; otherwise by
+    what they show.
+    """
     lines = []
-    b = graph.initial
+    b = graph.initial if start is None else start
     on_path: list[int] = []
     while True:
         node = graph.beliefs[b]
@@ -255,8 +265,9 @@ def explain(graph: BeliefGraph, cover: Sequence[int], rank: list[int]) -> str:
             ]
             i, s = bad[0]
             t = node.readings[s]
+            what = f"reading {i} shows" if numbered else "a reading that shows"
             lines.append(
-                f"at {graph.label(b)}, reading {i} shows {{{','.join(graph.labels_of(s))}}} "
+                f"at {graph.label(b)}, {what} {{{','.join(graph.labels_of(s))}}} "
                 f"and leads to {graph.label(t)}"
             )
             b = t

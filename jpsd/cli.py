@@ -94,6 +94,21 @@ def build_parser() -> argparse.ArgumentParser:
         "general: explicit sets",
     )
 
+    p = sub.add_parser(
+        "distinctions", help="what every sufficient sensor must tell apart, what it may merge"
+    )
+    p.add_argument("world")
+    p.add_argument("--backend", choices=["sat", "cpsat"], default="sat")
+    p.add_argument("--time-limit", type=float, metavar="S", default=None)
+    p.add_argument(
+        "--why",
+        type=int,
+        metavar="N",
+        default=3,
+        help="explain the conflicts of the first N upper covers",
+    )
+    p.add_argument("--format", choices=["text", "json"], default="text")
+
     p = sub.add_parser("count", help="the exact number of sufficient covers")
     p.add_argument("world")
     _add_constraint_flags(p)
@@ -151,6 +166,13 @@ def cmd_check(args: argparse.Namespace) -> int:
     cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
     graph = BeliefGraph(world)
     res = check(graph, cover)
+    merges = []
+    if not res.sufficient and not world.stipulations:
+        from .distinctions import fatal_merges
+
+        for m in fatal_merges(graph, res.cover):
+            readings = [i for i, g in enumerate(res.cover, start=1) if g & m == m]
+            merges.append((m, readings))
     if args.format == "json":
         _emit(
             {
@@ -161,6 +183,9 @@ def cmd_check(args: argparse.Namespace) -> int:
                 "sufficient": res.sufficient,
                 "plan": res.plan.to_json() if res.plan else None,
                 "reason": res.reason or None,
+                "fatal_merges": [
+                    {"observations": list(graph.labels_of(m)), "readings": r} for m, r in merges
+                ],
                 "stats": {"beliefs": len(graph)},
             }
         )
@@ -176,6 +201,16 @@ def cmd_check(args: argparse.Namespace) -> int:
             print("why:")
             for line in res.reason.splitlines():
                 print("  " + line)
+            if merges:
+                print(
+                    "fatal merges (undo one and the rest is no longer fatal on its own):"
+                    if len(merges) > 1
+                    else "fatal merge:"
+                )
+                for m, r in merges:
+                    which = "reading" if len(r) == 1 else "readings"
+                    shown = ",".join(map(str, r[:8])) + ("..." if len(r) > 8 else "")
+                    print(f"  {which} {shown} show {' and '.join(graph.labels_of(m))} together")
     return 0 if res.sufficient else 1
 
 

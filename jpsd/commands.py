@@ -392,7 +392,61 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_distinctions(args: argparse.Namespace) -> int:
+    from .distinctions import distinctions
+    from .report import conflict_words, one_conflict, set_words
+    from .world import load_world
+
+    world = load_world(args.world)
+    if world.stipulations:
+        raise InputError(
+            args.world,
+            "stipulations",
+            "distinctions need a world without stipulations (a finer sensor may reveal too "
+            "much there); use jpsd enumerate",
+        )
+    if args.why < 0:
+        raise InputError("", "--why", f"must be 0 or more, got {args.why}")
+    d = distinctions(world, backend=args.backend, time_limit=args.time_limit, why_limit=args.why)
+    if args.format == "json":
+        sys.stdout.write(json.dumps(d.to_json(world)) + "\n")
+        return 0 if d.complete else 3
+    ys = world.observations
+    print(
+        f"{world.name}: {len(ys)} observations, {d.stats['beliefs']} beliefs, "
+        f"{d.stats['local_sets']} local sets"
+    )
+    if d.hopeless:
+        print(
+            "No sensor suffices: even the finest sensor (every observation its own reading) fails:"
+        )
+        for line in d.hopeless.splitlines():
+            print("  " + line)
+        return 0
+    print("Essential distinctions: every sufficient sensor must make each of these.")
+    if d.essential:
+        for k in d.essential:
+            print(f"  {one_conflict(k, ys)}")
+    else:
+        print("  none: no single merge is fatal on its own")
+    print("Free merges: every weakest sufficient sensor merges these; adding them never hurts.")
+    big = [m for m in d.free if m.bit_count() > 1]
+    if big:
+        for m in big:
+            print(f"  {set_words(m, ys)}")
+    else:
+        print("  none beyond single observations")
+    if d.why:
+        print("Why (the conflicts of the first upper covers):")
+        for k, trail in d.why.items():
+            print(f"  {conflict_words([k], ys)}: " + "; ".join(trail))
+    if not d.complete:
+        print("INCOMPLETE: the time limit stopped the free-merge search; the list may be too long")
+    return 0 if d.complete else 3
+
+
 HANDLERS = {
+    "distinctions": cmd_distinctions,
     "render": cmd_render,
     "batch": cmd_batch,
     "enumerate": cmd_enumerate,

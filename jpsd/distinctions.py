@@ -1,0 +1,276 @@
+"""What every sufficient sensor must tell apart, and what it may always merge.
+
+For worlds without stipulations (SPEC section 9), over the local sets L:
+
+essential distinctions
+    The minimal sets S of L in no upper cover. S lies in some upper cover
+    iff the finest sensor with S merged (the down-closure of S, every local
+    singleton) suffices — sufficiency is closed under sub-covers — so each
+    test is one solver-free check, no SAT call at all.
+free merges
+    The maximal sets of L in every upper cover: one SAT call each (see
+    :func:`free_merges`). Free sets are down-closed, so only sets whose
+    immediate subsets are all free are tested.
+why
+    For a conflict K of an upper cover F: the checker's trail for F with K
+    merged, ending at the losing belief.
+
+:func:`fatal_merges` explains a sensor that does not suffice: a minimal set
+of its merges that together defeat every plan.
+
+Examples
+--------
+>>> from jpsd.examples import door
+>>> d = distinctions(door())
+>>> d.essential, d.free, d.complete
+([3], [1, 2], True)
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from .backends import Status, make_backend
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
+from .checker import check, explain, suffices, winning_region
+from .encoding import LocalEncoding
+from .local import LocalSets, order
+from .world import World
+
+
+@dataclass
+class Distinctions:
+    essential: list[int]
+    free: list[int]
+    why: dict[int, list[str]] = field(default_factory=dict)
+    complete: bool = True
+    hopeless: str = ""  # the finest sensor fails: why
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self, world: World) -> dict[str, Any]:
+        ys = world.observations
+        lab = lambda m: [ys[i] for i in bits(m)]  # noqa: E731
+        return {
+            "instance": world.name,
+            "observations": list(ys),
+            "essential": [lab(m) for m in self.essential],
+            "free": [lab(m) for m in self.free],
+            "why": {"|".join(lab(k)): trail for k, trail in self.why.items()},
+            "complete": self.complete,
+            **({"hopeless": self.hopeless} if self.hopeless else {}),
+            "stats": self.stats,
+        }
+
+
+def essential_distinctions(graph: BeliefGraph, ls: LocalSets) -> list[int]:
+    """Minimal local sets that no sufficient sensor may merge."""
+    out: list[int] = []
+    bad: set[int] = set()
+    for s in ls.sets:
+        if s.bit_count() < 2:
+            continue
+        if any(s ^ (1 << i) in bad for i in bits(s)):
+            bad.add(s)  # a superset of a fatal merge: fatal, not minimal
+            continue
+        if not suffices(graph, ls.down_closure([s])):
+            bad.add(s)
+            out.append(s)
+    return list(order(out))
+
+
+def free_merges(
+    graph: BeliefGraph,
+    ls: LocalSets,
+    *,
+    backend: str = "sat",
+    deadline: float | None = None,
+) -> tuple[list[int], bool]:
+    """(maximal local sets in every upper cover, complete?).
+
+    S is not free iff some sufficient F makes F ∪ D(S) insufficient (grow F
+    to an upper cover: it still cannot hold S). "Insufficient" is the
+    existence of a *trap*: beliefs holding the initial one and no goal, where
+    at an observation belief some reading of F ∪ D(S) stays inside and at an
+    action belief every action does — the complement of the least fixpoint.
+    So one SAT call per candidate S decides it, with ``within(r)`` (r ⊆ S)
+    given as assumptions on one incremental solver.
+    """
+    from .engine import _Grower
+
+    enc = LocalEncoding(graph)
+    within = _encode_trap(enc)
+    be = make_backend(backend, enc)
+    grower = _Grower(graph, enc)
+    free: set[int] = set(ls.singletons)
+    outside: set[int] = set()  # sets some known upper cover lacks: never free
+    complete = True
+    try:
+        for s in ls.sets:
+            if s in outside or s.bit_count() < 2:
+                continue
+            if not all(s ^ (1 << i) in free for i in bits(s)):
+                continue
+            left = None if deadline is None else deadline - time.monotonic()
+            # WLOG F is an upper cover, so it holds every free set found so far:
+            # assuming them prunes the search (the UNSAT answers are the hard ones)
+            assume = [w if r & s == r else -w for r, w in within.items()]
+            assume += [enc.mask_var[f] for f in free]
+            st, true = be.solve(assume, left)
+            if st is Status.UNKNOWN:
+                complete = False
+                break
+            if st is Status.UNSAT:
+                free.add(s)
+            else:  # a witness: grown to an upper cover, it lacks s and maybe more
+                upper = set(grower.grow(enc.cover_of_model(true)))
+                outside.update(r for r in ls.sets if r not in upper)
+    finally:
+        be.close()
+    maximal = [m for m in free if not any(m != o and m & o == m for o in free)]
+    return list(order(maximal)), complete
+
+
+def _encode_trap(enc: LocalEncoding) -> dict[int, int]:
+    """Clauses: the cover plus the sets marked ``within`` has a trap at the initial belief.
+
+    Returns the ``within(r)`` literal of every local set r.
+    """
+    g = enc.graph
+    within = {r: enc.var(("within", r)) for r in enc.mask_var}
+    trap = lambda b: enc.var(("trap", b))  # noqa: E731
+    enc.add_clause([trap(g.initial)])
+    for b in g.beliefs:
+        if b.status == GOAL:
+            enc.add_clause([-trap(b.id)])
+        elif b.status != OPEN:
+            continue  # a losing belief may always be in the trap
+        elif b.is_obs:
+            stay = []
+            for r, t in b.readings.items():
+                if g[t].status == GOAL:
+                    continue
+                z = enc.var(("stay", b.id, r))
+                stay.append(z)
+                enc.add_clause([-z, enc.mask_var[r], within[r]])
+                if g[t].status == OPEN:
+                    enc.add_clause([-z, trap(t)])
+            enc.add_clause([-trap(b.id), *stay])
+        else:
+            for _acts, t in b.actions:
+                if g[t].status != LOSE:
+                    enc.add_clause([-trap(b.id), trap(t)])
+    return within
+
+
+def why_conflict(graph: BeliefGraph, local: Sequence[int], k: int) -> list[str]:
+    """Why the upper cover ``local`` cannot also merge conflict ``k``: a trail.
+
+    It follows the cover's own plan (which wins, so its rank falls at every
+    step) through beliefs that merging ``k`` makes losing, until the belief
+    where a reading showing ``k`` leads somewhere the goal cannot be forced,
+    then the checker's trail from there.
+    """
+    ys = graph.labels_of
+    fam = tuple(local)
+    rank_f, choice_f = winning_region(graph, fam)
+    rank_k, _ = winning_region(graph, (*fam, k))
+    if rank_k[graph.initial] >= 0:
+        raise RuntimeError("not a conflict: the cover still suffices with it")
+    lines: list[str] = []
+    b = graph.initial
+    while True:
+        node = graph[b]
+        if node.is_obs:
+            if k & ~node.ymask == 0 and rank_k[node.readings[k]] < 0:
+                t = node.readings[k]
+                lines.append(
+                    f"at {graph.label(b)}, a reading that shows {{{','.join(ys(k))}}} "
+                    f"would lead to {graph.label(t)}"
+                )
+                rest = explain(graph, (*fam, k), rank_k, start=t, numbered=False)
+                return lines + rest.splitlines()
+            s = next(
+                s for s in sorted(node.readings) if s in set(fam) and rank_k[node.readings[s]] < 0
+            )
+            t = node.readings[s]
+            lines.append(
+                f"at {graph.label(b)}, seeing {{{','.join(ys(s))}}} leads to {graph.label(t)}"
+            )
+        else:
+            acts, t = node.actions[choice_f[b]]
+            lines.append(f"at {graph.label(b)}, the plan does {'+'.join(acts)}")
+        if rank_f[t] >= rank_f[b]:  # cannot happen: the cover's plan descends
+            raise RuntimeError("plan does not descend")
+        b = t
+
+
+def distinctions(
+    world: World,
+    *,
+    backend: str = "sat",
+    time_limit: float | None = None,
+    why_limit: int = 3,
+    graph: BeliefGraph | None = None,
+) -> Distinctions:
+    """Essential distinctions, free merges, and why the first upper covers' conflicts bite."""
+    from .engine import Enumeration
+
+    t0 = time.perf_counter()
+    deadline = None if time_limit is None else time.monotonic() + time_limit
+    if world.stipulations:
+        raise ValueError("distinctions need a world without stipulations (SPEC section 9)")
+    graph = graph or BeliefGraph(world, deadline=deadline)
+    ls = LocalSets(graph)
+    finest = check(graph, ls.singletons or (1,))
+    stats: dict[str, Any] = {"beliefs": len(graph), "local_sets": len(ls)}
+    if not finest.sufficient:
+        stats["seconds"] = round(time.perf_counter() - t0, 4)
+        return Distinctions([], [], {}, True, finest.reason, stats)
+    essential = essential_distinctions(graph, ls)
+    free, complete = free_merges(graph, ls, backend=backend, deadline=deadline)
+    why: dict[int, list[str]] = {}
+    left = None if deadline is None else max(deadline - time.monotonic(), 0.01)
+    run = Enumeration(world, graph=graph, backend=backend, limit=why_limit, time_limit=left)
+    for item in run:
+        for k in item.conflicts:
+            if k not in why:
+                why[k] = why_conflict(graph, item.local.local, k)
+    stats["upper_covers_explained"] = len(run.covers)
+    stats["seconds"] = round(time.perf_counter() - t0, 4)
+    return Distinctions(essential, free, why, complete, "", stats)
+
+
+def fatal_merges(graph: BeliefGraph, cover: Sequence[int]) -> list[int]:
+    """A minimal set of the cover's merges that together defeat every plan.
+
+    Works on the local part of the cover's down-closure (same verdict): drop
+    each maximal merged set (with everything above it) while the rest still
+    fails. Empty if the cover suffices or if even the finest sensor fails.
+    """
+    ls = LocalSets(graph)
+    fam = set(ls.down_closure(cover))
+    if suffices(graph, tuple(fam)) or not suffices(graph, ls.singletons or (1,)):
+        return []
+    changed = True
+    while changed:
+        changed = False
+        for m in _tops(fam)[::-1]:
+            trial = {g for g in fam if g & m != m}  # without m and every set above it
+            if not suffices(graph, tuple(trial)):
+                fam = trial
+                changed = True
+    return _tops(fam)
+
+
+def _tops(fam: set[int]) -> list[int]:
+    """Maximal sets of a down-closed family that merge two or more observations."""
+    full = 0
+    for g in fam:
+        full |= g
+    tops = [
+        m for m in fam if m.bit_count() > 1 and not any(m | 1 << i in fam for i in bits(full & ~m))
+    ]
+    return list(order(tops))
