@@ -48,7 +48,7 @@ from .covers import (
     union,
     width,
 )
-from .encoding import Constraints, Encoding, LocalEncoding
+from .encoding import MAX_EXPLICIT_Y, Constraints, Encoding, LocalEncoding
 from .errors import TimeLimit
 from .local import LocalCover, LocalSets, order
 from .world import World
@@ -656,6 +656,17 @@ def count_covers(
     """
     c = _constraints(constraints, kw)
     t0 = time.perf_counter()
+    n_obs = len(world.observations)
+    if n_obs > MAX_EXPLICIT_Y:
+        from .errors import InputError
+
+        raise InputError(
+            world.source,
+            "observations",
+            f"{n_obs} observations: exact counting sums over every subset of Y (2^{n_obs}), "
+            f"past the bound of 2^{MAX_EXPLICIT_Y}; jpsd enumerate and jpsd distinctions "
+            "work at this size",
+        )
     if custom:
         run = Enumeration(world, c, mode="all", custom=custom, **kw)
         n = sum(1 for _ in run)

@@ -54,11 +54,19 @@ def run_baseline(world, graph, time_limit):
     }
 
 
-def run_one(world, graph, backend, time_limit, solver=None):
+def run_one(world, graph, backend, time_limit, solver=None, engine="auto", limit=None):
     if backend == "baseline":
         return run_baseline(world, graph, time_limit)
     t0 = time.perf_counter()
-    run = Enumeration(world, backend=backend, solver=solver, time_limit=time_limit, graph=graph)
+    run = Enumeration(
+        world,
+        backend=backend,
+        solver=solver,
+        time_limit=time_limit,
+        graph=graph,
+        engine=engine,
+        limit=limit,
+    )
     first = None
     n = 0
     for _ in run:
@@ -78,7 +86,76 @@ def run_one(world, graph, backend, time_limit, solver=None):
         "variables": run.stats["variables"],
         "clauses": run.stats["clauses"],
         "encode_s": run.stats["encode_seconds"],
+        "engine": run.stats["engine"],
+        "local_sets": run.stats.get("local_sets"),
     }
+
+
+def scale_one(n: int, seed: int, grid: str, engine: str, time_limit: float, limit: int) -> dict:
+    """One run in this process (the caller starts a fresh one per run for its peak memory)."""
+    gw, gh = map(int, grid.split("x"))
+    w = world_from_dict(grid_localisation(n, seed=seed, width=gw, height=gh, n_starts=4))
+    t0 = time.perf_counter()
+    try:
+        r = run_one(w, None, "sat", time_limit, engine=engine, limit=limit)
+    except Exception as err:  # the general path refuses past its 2^|Y| bound
+        r = {"refused": str(err)[:160], "total_s": round(time.perf_counter() - t0, 3)}
+    r["peak_mib"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+    return r
+
+
+def scale(args) -> int:
+    """The |Y| = 16..48 family whose Y(B) stays small: local and general side by side."""
+    import subprocess
+
+    print(
+        "| \\|Y\\| | seed | beliefs | engine | \\|L\\| | clauses | upper | complete | "
+        "first (s) | total (s) | upper/s after first | peak MiB |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    rows = []
+    for n in args.sizes:
+        gw, gh = map(int, args.grid.split("x"))
+        found = 0
+        for k in range(0, 100):
+            w = world_from_dict(
+                grid_localisation(n, seed=k * 1000, width=gw, height=gh, n_starts=4)
+            )
+            if len(w.observations) != n:
+                continue
+            g = BeliefGraph(w)
+            if not (200 <= len(g) <= 700):
+                continue
+            if not suffices(g, tuple(1 << i for i in range(n))):
+                continue
+            found += 1
+            for engine in ("local", "general"):
+                code = (
+                    "import json, sys; sys.path.insert(0, 'scripts'); import bench_engine as b; "
+                    f"print(json.dumps(b.scale_one({n}, {k * 1000}, {args.grid!r}, {engine!r}, "
+                    f"{args.time_limit}, {args.limit})))"
+                )
+                p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+                r = json.loads(p.stdout.strip().splitlines()[-1])
+                r.update(n=n, seed=k * 1000, beliefs=len(g), engine=engine)
+                rows.append(r)
+                if "refused" in r:
+                    print(
+                        f"| {n} | {k * 1000} | {len(g)} | {engine} | - | - | refused | - | - "
+                        f"| {r['total_s']} | - | {r['peak_mib']} |"
+                    )
+                else:
+                    print(
+                        f"| {n} | {k * 1000} | {len(g)} | {engine} | {r['local_sets'] or '-'} "
+                        f"| {r['clauses']} | {r['upper']} | {r['complete']} | {r['first_s']} "
+                        f"| {r['total_s']} | {r['rate_after_first']} | {r['peak_mib']} |"
+                    )
+                sys.stdout.flush()
+            if found >= args.seeds:
+                break
+    if args.out:
+        args.out.write_text(json.dumps({"rows": rows}, indent=1) + "\n")
+    return 0
 
 
 def main() -> int:
@@ -99,7 +176,18 @@ def main() -> int:
     ap.add_argument("--starts", type=int, default=3)
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--solver", default=None, help="pysat solver for the sat backend")
+    ap.add_argument(
+        "--engine", default="auto", choices=["auto", "local", "general"], help="sat/cpsat runs"
+    )
+    ap.add_argument(
+        "--scale",
+        action="store_true",
+        help="the large-|Y| family (--sizes 16 24 32 48): local and general engine side by side",
+    )
+    ap.add_argument("--limit", type=int, default=None, help="--scale: stop after N upper covers")
     args = ap.parse_args()
+    if args.scale:
+        return scale(args)
     gw, gh = map(int, args.grid.split("x"))
     rows = []
     worlds = []
@@ -118,7 +206,7 @@ def main() -> int:
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for fam, n, s, w, g in worlds:
         for be in args.backends:
-            r = run_one(w, g, be, args.time_limit, args.solver)
+            r = run_one(w, g, be, args.time_limit, args.solver, engine=args.engine)
             r.update(family=fam, n=n, seed=s, beliefs=len(g), backend=be, world=w.name)
             rows.append(r)
             print(
