@@ -1,7 +1,9 @@
 """The ``jpsd`` command line (SPEC section 8).
 
 Exit codes: 0 success (``check``: the cover suffices), 1 ``check``: it does not,
-2 bad input (one line on stderr naming file, field and value), 130 interrupted.
+2 bad input (one line on stderr naming file, field and value), 3 incomplete
+(a time limit or ``--limit`` stopped it; what was found is written), 70 an
+unexpected error (one line; ``--debug`` shows the traceback), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -64,6 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
     ap.add_argument("--version", action="version", version=f"jpsd {__version__}")
+    ap.add_argument(
+        "--debug", action="store_true", help="show the traceback of an unexpected error"
+    )
     sub = ap.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("check", help="does this cover (or sensor map) suffice? with its plan")
@@ -214,18 +219,25 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 0 if res.sufficient else 1
 
 
+#: exit code of an unexpected failure (sysexits' EX_SOFTWARE): never 1, which
+#: ``check`` uses for "does not suffice"
+EXIT_CRASH = 70
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     if hasattr(signal, "SIGPIPE"):  # `jpsd ... | head` ends quietly
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    for stream in (sys.stdout, sys.stderr):  # a lone surrogate in a name must not crash a print
+        try:
+            stream.reconfigure(errors="backslashreplace")  # type: ignore[union-attr]
+        except (AttributeError, ValueError):
+            pass
     ap = build_parser()
     args = ap.parse_args(argv)
     handlers = {"check": cmd_check}
-    try:
-        from . import commands  # noqa: F401  (engine commands register themselves)
+    from . import commands
 
-        handlers.update(commands.HANDLERS)
-    except ImportError:
-        pass
+    handlers.update(commands.HANDLERS)
     try:
         return handlers[args.command](args)
     except InputError as err:
@@ -234,6 +246,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("jpsd: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print(
+            f"jpsd {args.command}: out of memory on {getattr(args, 'world', '')}; "
+            "try a smaller world or --time-limit",
+            file=sys.stderr,
+        )
+        return EXIT_CRASH
+    except Exception as err:  # noqa: BLE001 - one line, not a traceback (--debug shows it)
+        if getattr(args, "debug", False):
+            raise
+        what = getattr(args, "world", None) or ", ".join(getattr(args, "paths", []) or [])
+        msg = f"{type(err).__name__}: {err}".replace("\n", " ")[:240]
+        print(
+            f"jpsd {args.command}: internal error on {what}: {msg} "
+            "(run with --debug for the traceback; please report it)",
+            file=sys.stderr,
+        )
+        return EXIT_CRASH
 
 
 if __name__ == "__main__":

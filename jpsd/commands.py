@@ -93,7 +93,7 @@ class _DeferredInterrupt:
                 sys.stdout.write(text)
                 sys.stdout.flush()
                 return
-            view = memoryview(text.encode("utf-8"))
+            view = memoryview(text.encode("utf-8", "backslashreplace"))
             while view:
                 view = view[os.write(fd, view) :]
         finally:

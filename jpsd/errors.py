@@ -3,6 +3,15 @@
 from __future__ import annotations
 
 
+def quote(value: object, most: int = 80) -> str:
+    """``repr(value)``, cut to ``most`` characters: a message never echoes a huge value."""
+    try:
+        r = repr(value)
+    except Exception:  # noqa: BLE001 - a repr that fails must not hide the real error
+        r = f"<{type(value).__name__}>"
+    return r if len(r) <= most else r[: most - 3] + "..."
+
+
 class InputError(Exception):
     """Bad input: names the file, the field and the offending value.
 
@@ -14,8 +23,9 @@ class InputError(Exception):
         self.field = field
         self.message = message
         where = f"{source}: " if source else ""
-        at = f"field '{field}': " if field else ""
-        super().__init__(f"{where}{at}{message}")
+        at = f"field '{field[:80]}': " if field else ""
+        text = f"{where}{at}{message}".replace("\n", " ")
+        super().__init__(text if len(text) <= 400 else text[:397] + "...")
 
 
 class TimeLimit(Exception):

@@ -115,11 +115,15 @@ def _tokenize(text: str) -> list[tuple[str, int]]:
     return tokens
 
 
+MAX_DEPTH = 100
+
+
 class _Parser:
     def __init__(self, text: str, vertices: Iterable[str] | None) -> None:
         self.text = text
         self.tokens = _tokenize(text)
         self.i = 0
+        self.depth = 0
         self.vertices = None if vertices is None else set(vertices)
 
     def peek(self) -> str | None:
@@ -150,14 +154,22 @@ class _Parser:
 
     def unary(self) -> Formula:
         tok = self.peek()
-        if tok == "not":
-            self.i += 1
-            return Not(self.unary())
-        if tok == "(":
-            self.i += 1
-            inner = self.expr()
-            self.expect(")")
-            return inner
+        if tok in ("not", "("):
+            # a bound on nesting, so no input can exhaust the interpreter's stack
+            if self.depth >= MAX_DEPTH:
+                raise StipulationSyntaxError(
+                    f"nested more than {MAX_DEPTH} levels deep", self.pos()
+                )
+            self.depth += 1
+            try:
+                self.i += 1
+                if tok == "not":
+                    return Not(self.unary())
+                inner = self.expr()
+                self.expect(")")
+                return inner
+            finally:
+                self.depth -= 1
         if tok in ("possible", "known"):
             self.i += 1
             self.expect("(")

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, quote
 from .stipulations import Formula, StipulationSyntaxError, parse
 
 
@@ -91,11 +91,44 @@ def _str_list(doc: Mapping[str, Any], key: str, src: str, required: bool = True)
         return []
     val = doc[key]
     if not isinstance(val, list):
-        raise InputError(src, key, f"must be a list, got {val!r}")
+        raise InputError(src, key, f"must be a list, got {quote(val)}")
     for i, item in enumerate(val):
         if not isinstance(item, str) or not item:
-            raise InputError(src, f"{key}[{i}]", f"must be a non-empty string, got {item!r}")
+            raise InputError(src, f"{key}[{i}]", f"must be a non-empty string, got {quote(item)}")
+        if len(item) > MAX_NAME:
+            raise InputError(
+                src, f"{key}[{i}]", f"longer than {MAX_NAME} characters: {quote(item)}"
+            )
     return val
+
+
+#: longest vertex name or label accepted
+MAX_NAME = 200
+
+FIELDS = (
+    "name",
+    "description",
+    "observation_vertices",
+    "action_vertices",
+    "edges",
+    "initial",
+    "goal",
+    "observations",
+    "neighbors",
+    "stipulations",
+)
+EDGE_FIELDS = ("from", "to", "labels")
+
+
+def _unknown(keys, known: tuple[str, ...], src: str, where: str) -> None:
+    """Refuse a field the format does not have (a typo would silently drop a rule)."""
+    import difflib
+
+    for k in keys:
+        if k not in known:
+            near = difflib.get_close_matches(str(k), known, n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else f" (known: {', '.join(known)})"
+            raise InputError(src, f"{where}{str(k)[:80]}", f"unknown field{hint}")
 
 
 def world_from_dict(doc: Any, source: str = "") -> World:
@@ -103,12 +136,13 @@ def world_from_dict(doc: Any, source: str = "") -> World:
     src = source
     if not isinstance(doc, dict):
         raise InputError(src, "", f"the document must be an object, got {type(doc).__name__}")
+    _unknown(doc, FIELDS, src, "")
     name = doc.get("name", Path(source).stem if source else "world")
     if not isinstance(name, str):
-        raise InputError(src, "name", f"must be a string, got {name!r}")
+        raise InputError(src, "name", f"must be a string, got {quote(name)}")
     description = doc.get("description", "")
     if not isinstance(description, str):
-        raise InputError(src, "description", f"must be a string, got {description!r}")
+        raise InputError(src, "description", f"must be a string, got {quote(description)}")
 
     obs_v = _str_list(doc, "observation_vertices", src)
     act_v = _str_list(doc, "action_vertices", src)
@@ -117,7 +151,7 @@ def world_from_dict(doc: Any, source: str = "") -> World:
         for i, v in enumerate(names):
             if v in seen:
                 where = "twice" if seen[v] == key else f"in both {seen[v]} and {key}"
-                raise InputError(src, f"{key}[{i}]", f"vertex {v!r} is listed {where}")
+                raise InputError(src, f"{key}[{i}]", f"vertex {quote(v)} is listed {where}")
             seen[v] = key
     obs_set = set(obs_v)
 
@@ -125,28 +159,34 @@ def world_from_dict(doc: Any, source: str = "") -> World:
         raise InputError(src, "edges", "missing (required)")
     edges_doc = doc["edges"]
     if not isinstance(edges_doc, list):
-        raise InputError(src, "edges", f"must be a list, got {edges_doc!r}")
+        raise InputError(src, "edges", f"must be a list, got {quote(edges_doc)}")
     merged: dict[str, dict[str, set[str]]] = {v: {} for v in [*obs_v, *act_v]}
     for i, e in enumerate(edges_doc):
         f = f"edges[{i}]"
         if not isinstance(e, dict):
-            raise InputError(src, f, f"must be an object, got {e!r}")
+            raise InputError(src, f, f"must be an object, got {quote(e)}")
+        _unknown(e, EDGE_FIELDS, src, f"{f}.")
         for end in ("from", "to"):
             if end not in e:
                 raise InputError(src, f"{f}.{end}", "missing (required)")
+            if not isinstance(e[end], str):
+                raise InputError(src, f"{f}.{end}", f"must be a vertex name, got {quote(e[end])}")
             if e[end] not in seen:
-                raise InputError(src, f"{f}.{end}", f"unknown vertex {e[end]!r}")
+                raise InputError(src, f"{f}.{end}", f"unknown vertex {quote(e[end])}")
         u, t = e["from"], e["to"]
         if (u in obs_set) == (t in obs_set):
             kind = "observation" if u in obs_set else "action"
-            raise InputError(src, f, f"edge {u!r} -> {t!r} joins two {kind} vertices")
+            raise InputError(src, f, f"edge {quote(u)} -> {quote(t)} joins two {kind} vertices")
         labels = e.get("labels")
         if not isinstance(labels, list) or not labels:
-            raise InputError(src, f"{f}.labels", f"must be a non-empty list, got {labels!r}")
+            raise InputError(src, f"{f}.labels", f"must be a non-empty list, got {quote(labels)}")
         for j, lab in enumerate(labels):
-            if not isinstance(lab, str) or not lab:
+            if not isinstance(lab, str) or not lab or len(lab) > MAX_NAME:
                 raise InputError(
-                    src, f"{f}.labels[{j}]", f"must be a non-empty string, got {lab!r}"
+                    src,
+                    f"{f}.labels[{j}]",
+                    f"must be a non-empty string of at most {MAX_NAME} characters, "
+                    f"got {quote(lab)}",
                 )
         merged[u].setdefault(t, set()).update(labels)
 
@@ -155,22 +195,22 @@ def world_from_dict(doc: Any, source: str = "") -> World:
     for key, names in (("initial", initial), ("goal", goal)):
         for i, v in enumerate(names):
             if v not in seen:
-                raise InputError(src, f"{key}[{i}]", f"unknown vertex {v!r}")
+                raise InputError(src, f"{key}[{i}]", f"unknown vertex {quote(v)}")
     if not initial:
         raise InputError(src, "initial", "must name at least one vertex")
     if len({v in obs_set for v in initial}) > 1:
-        raise InputError(src, "initial", f"mixes observation and action vertices: {initial!r}")
+        raise InputError(src, "initial", f"mixes observation and action vertices: {quote(initial)}")
 
     used = sorted({lab for v in obs_v for labs in merged[v].values() for lab in labs})
     if "observations" in doc:
         ys = _str_list(doc, "observations", src)
         if len(set(ys)) != len(ys):
             dup = next(y for y in ys if ys.count(y) > 1)
-            raise InputError(src, "observations", f"label {dup!r} is listed twice")
+            raise InputError(src, "observations", f"label {quote(dup)} is listed twice")
         missing = [y for y in used if y not in ys]
         if missing:
             raise InputError(
-                src, "observations", f"label {missing[0]!r} is used on an edge but not listed"
+                src, "observations", f"label {quote(missing[0])} is used on an edge but not listed"
             )
         if not ys:
             raise InputError(src, "observations", "must not be empty")
@@ -182,26 +222,28 @@ def world_from_dict(doc: Any, source: str = "") -> World:
     neighbors: set[frozenset[str]] = set()
     nb_doc = doc.get("neighbors", [])
     if not isinstance(nb_doc, list):
-        raise InputError(src, "neighbors", f"must be a list of label pairs, got {nb_doc!r}")
+        raise InputError(src, "neighbors", f"must be a list of label pairs, got {quote(nb_doc)}")
     for i, pair in enumerate(nb_doc):
         if not isinstance(pair, list) or len(pair) != 2:
-            raise InputError(src, f"neighbors[{i}]", f"must be a pair of labels, got {pair!r}")
+            raise InputError(src, f"neighbors[{i}]", f"must be a pair of labels, got {quote(pair)}")
         for lab in pair:
-            if lab not in yset:
-                raise InputError(src, f"neighbors[{i}]", f"label {lab!r} is not an observation")
+            if not isinstance(lab, str) or lab not in yset:
+                raise InputError(
+                    src, f"neighbors[{i}]", f"label {quote(lab)} is not an observation"
+                )
         neighbors.add(frozenset(pair))
 
     st_doc = doc.get("stipulations", [])
     if not isinstance(st_doc, list):
-        raise InputError(src, "stipulations", f"must be a list of strings, got {st_doc!r}")
+        raise InputError(src, "stipulations", f"must be a list of strings, got {quote(st_doc)}")
     stipulations = []
     for i, text in enumerate(st_doc):
         if not isinstance(text, str):
-            raise InputError(src, f"stipulations[{i}]", f"must be a string, got {text!r}")
+            raise InputError(src, f"stipulations[{i}]", f"must be a string, got {quote(text)}")
         try:
             stipulations.append(parse(text, seen))
         except StipulationSyntaxError as err:
-            raise InputError(src, f"stipulations[{i}]", f"{err} in {text!r}") from None
+            raise InputError(src, f"stipulations[{i}]", f"{err} in {quote(text)}") from None
 
     out_edges = {
         v: tuple((frozenset(labs), t) for t, labs in targets.items())
@@ -222,28 +264,94 @@ def world_from_dict(doc: Any, source: str = "") -> World:
     )
 
 
+#: a world file larger than this is refused before parsing
+MAX_BYTES = 64 << 20
+#: deeper nesting than this is refused (the format needs four levels)
+MAX_DEPTH = 32
+
+
 def read_document(path: str | Path) -> Any:
-    """Parse a JSON or YAML file; any failure is an InputError naming the file."""
+    """Parse a JSON or YAML file; any failure is an InputError naming the file.
+
+    Bounded before anything is built: the size is capped (``/dev/zero`` is
+    refused, not read), YAML aliases are refused (an alias bomb expands to
+    gigabytes), and so is nesting deeper than :data:`MAX_DEPTH`.
+    """
     p = Path(path)
     src = str(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        with open(p, "rb") as f:
+            raw = f.read(MAX_BYTES + 1)
     except FileNotFoundError:
         raise InputError(src, "", "no such file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError(src, "", f"cannot read: {err}") from None
-    if p.suffix.lower() in (".yaml", ".yml"):
-        import yaml
-
-        try:
-            return yaml.safe_load(text)
-        except yaml.YAMLError as err:
-            msg = str(err).replace("\n", " ")
-            raise InputError(src, "", f"not valid YAML: {msg}") from None
+    except IsADirectoryError:
+        raise InputError(src, "", "is a folder, not a file") from None
+    except OSError as err:
+        raise InputError(src, "", f"cannot read: {err.strerror or err}") from None
+    if len(raw) > MAX_BYTES:
+        raise InputError(src, "", f"larger than {MAX_BYTES >> 20} MiB; not a world file")
     try:
-        return json.loads(text)
-    except json.JSONDecodeError as err:
-        raise InputError(src, "", f"not valid JSON: {err}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise InputError(src, "", f"not UTF-8 text (byte {err.start})") from None
+    yaml_name = p.suffix.lower() in (".yaml", ".yml")
+    if yaml_name:
+        doc = _yaml(text, src)
+    else:
+        try:
+            doc = json.loads(text)
+        except RecursionError:
+            raise InputError(src, "", f"nested more than {MAX_DEPTH} levels deep") from None
+        except ValueError as err:  # JSONDecodeError, and ints past Python's digit limit
+            hint = ""
+            if isinstance(err, json.JSONDecodeError) and _looks_like_yaml(text):
+                hint = "; it looks like YAML: name the file .yaml"
+            msg = str(err).splitlines()[0][:160]
+            raise InputError(src, "", f"not valid JSON: {msg}{hint}") from None
+    _check_depth(doc, src)
+    return doc
+
+
+def _yaml(text: str, src: str) -> Any:
+    import yaml
+
+    class _NoAliases(yaml.SafeLoader):
+        def compose_node(self, parent, index):  # type: ignore[override]
+            if self.check_event(yaml.AliasEvent):
+                ev = self.peek_event()
+                raise InputError(
+                    src,
+                    "",
+                    f"YAML aliases are not accepted (alias at line {ev.start_mark.line + 1})",
+                )
+            return super().compose_node(parent, index)
+
+    try:
+        return yaml.load(text, Loader=_NoAliases)  # noqa: S506 - a SafeLoader subclass
+    except RecursionError:
+        raise InputError(src, "", f"nested more than {MAX_DEPTH} levels deep") from None
+    except yaml.YAMLError as err:
+        msg = str(err).replace("\n", " ")[:200]
+        raise InputError(src, "", f"not valid YAML: {msg}") from None
+    except ValueError as err:
+        raise InputError(src, "", f"not valid YAML: {str(err)[:160]}") from None
+
+
+def _looks_like_yaml(text: str) -> bool:
+    head = text.lstrip()[:2000]
+    return bool(head) and head[0] not in "{[" and ":" in head.splitlines()[0]
+
+
+def _check_depth(doc: Any, src: str) -> None:
+    stack = [(doc, 1)]
+    while stack:
+        node, d = stack.pop()
+        if d > MAX_DEPTH:
+            raise InputError(src, "", f"nested more than {MAX_DEPTH} levels deep")
+        if isinstance(node, dict):
+            stack.extend((v, d + 1) for v in node.values())
+        elif isinstance(node, list):
+            stack.extend((v, d + 1) for v in node)
 
 
 def load_world(path: str | Path) -> World:

@@ -15,21 +15,15 @@ from jpsd.checker import Plan, suffices
 
 
 def _find_reference() -> Path:
-    """The shared reference worlds: $JPSD_REFERENCE, ../shared/reference beside
-    the checkout (or beside any folder above it), else /work/shared/reference."""
+    """The reference worlds shipped with the tests (a copy of the shared folder,
+    unedited); $JPSD_REFERENCE may point elsewhere, e.g. at a newer copy."""
     import os
 
     env = os.environ.get("JPSD_REFERENCE")
-    here = Path(__file__).resolve().parent.parent
-    candidates = [Path(env)] if env else []
-    candidates += [p / "shared" / "reference" for p in here.parents]
-    candidates.append(Path("/work/shared/reference"))
-    for c in candidates:
-        if (c / "expected.json").is_file():
-            return c
-    raise RuntimeError(
-        "reference worlds not found: set JPSD_REFERENCE to the shared/reference folder"
-    )
+    ref = Path(env) if env else Path(__file__).resolve().parent / "data" / "reference"
+    if not (ref / "expected.json").is_file():
+        raise RuntimeError(f"reference worlds not found in {ref}")
+    return ref
 
 
 REF = _find_reference()
@@ -40,7 +34,7 @@ def canon(covers) -> set[frozenset[frozenset[str]]]:
 
 
 def reference_worlds():
-    """(path, answers) for every world under ../shared/reference."""
+    """(path, answers) for every world under tests/data/reference."""
     out = []
     for exp in sorted(REF.rglob("expected.json")):
         for name, answers in sorted(json.loads(exp.read_text()).items()):
