@@ -84,6 +84,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", type=int, metavar="N", default=None, help="stop after N covers")
     p.add_argument("--plans", action="store_true", help="print witness plans in text mode")
     p.add_argument(
+        "--coarsest",
+        action="store_true",
+        help="with --partition: only the coarsest sufficient partitions (the weakest "
+        "deterministic sensors)",
+    )
+    p.add_argument(
         "--readings", action="store_true", help="with --plans: which readings show each branch"
     )
     p.add_argument(
@@ -111,6 +117,31 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         default=3,
         help="explain the conflicts of the first N upper covers",
+    )
+    p.add_argument("--format", choices=["text", "json"], default="text")
+
+    p = sub.add_parser("optimize", help="the cheapest sufficient sensor, proved optimal")
+    p.add_argument("world")
+    p.add_argument("--minimize", choices=["readings", "distinctions"], default="readings")
+    p.add_argument("--partition", action="store_true", help="every observation gives one reading")
+    p.add_argument("--overlap", type=int, metavar="K", help="readings share at most K observations")
+    p.add_argument(
+        "--weights", metavar="FILE", help='JSON {"a|b": cost} for --minimize distinctions'
+    )
+    p.add_argument("--pareto", action="store_true", help="readings against the largest overlap")
+    p.add_argument(
+        "--method",
+        choices=["sat", "rc2", "cpsat"],
+        default=None,
+        help="sat: SAT over the bound (default), rc2: MaxSAT, cpsat: CP-SAT objective "
+        "(default with weights)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="return the best sensor so far, marked not proved optimal (exit 3)",
     )
     p.add_argument("--format", choices=["text", "json"], default="text")
 

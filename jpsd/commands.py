@@ -129,18 +129,30 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     else:
         rep = TextReporter(out.write, plans=args.plans, readings=args.readings)
     interrupted = False
+    if args.coarsest and not args.partition:
+        raise InputError("", "--coarsest", "needs --partition (it orders partitions by refinement)")
     try:
-        run = Enumeration(
-            world,
-            cons,
-            mode=mode,
-            backend=args.backend,
-            solver=args.solver,
-            limit=args.limit,
-            time_limit=args.time_limit,
-            custom=custom,
-            engine=args.engine,
-        )
+        if args.coarsest:
+            from .optimize import Coarsest
+
+            if args.all or args.constraint or cons != Constraints(partition=True):
+                raise InputError("", "--coarsest", "takes no other constraint and no --all")
+            run = Coarsest(
+                world, backend=args.backend, limit=args.limit, time_limit=args.time_limit
+            )
+            constraints["coarsest"] = True
+        else:
+            run = Enumeration(
+                world,
+                cons,
+                mode=mode,
+                backend=args.backend,
+                solver=args.solver,
+                limit=args.limit,
+                time_limit=args.time_limit,
+                custom=custom,
+                engine=args.engine,
+            )
     except KeyboardInterrupt:  # during the belief graph or the encoding
         run = _EmptyRun("interrupted")
         interrupted = True
@@ -445,7 +457,78 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
     return 0 if d.complete else 3
 
 
+def cmd_optimize(args: argparse.Namespace) -> int:
+    from .optimize import optimize, pareto, read_weights
+    from .report import set_words
+    from .world import load_world, read_document
+
+    world = load_world(args.world)
+    if args.overlap is not None and args.overlap < 0:
+        raise InputError("", "--overlap", f"must be 0 or more, got {args.overlap}")
+    if args.time_limit is not None and args.time_limit <= 0:
+        raise InputError("", "--time-limit", f"must be positive, got {args.time_limit}")
+    if args.partition and args.overlap is not None:
+        raise InputError("", "--overlap", "--partition is 0-overlap already; give one of them")
+    weights = None
+    if args.weights:
+        if args.minimize != "distinctions":
+            raise InputError(
+                "", "--weights", "weights price distinctions: add --minimize distinctions"
+            )
+        weights = read_weights(read_document(args.weights), world.observations, args.weights)
+    try:
+        if args.pareto:
+            if args.minimize != "readings" or args.partition:
+                raise InputError(
+                    "",
+                    "--pareto",
+                    "the front is readings against overlap: "
+                    "no --minimize distinctions, no --partition",
+                )
+            front = pareto(world, time_limit=args.time_limit, method=args.method)
+            if args.format == "json":
+                sys.stdout.write(json.dumps(front) + "\n")
+            else:
+                print(f"{world.name}: fewest readings against the largest overlap allowed")
+                for pt in front["front"]:
+                    print(
+                        f"  overlap {pt['overlap']}: {pt['cost']} readings"
+                        + ("" if pt["optimal"] else " (not proved optimal)")
+                    )
+                if front.get("note"):
+                    print(f"  ({front['note']})")
+            return 0 if all(p["optimal"] for p in front["front"]) else 3
+        r = optimize(
+            world,
+            minimize=args.minimize,
+            partition=args.partition,
+            overlap=args.overlap,
+            weights=weights,
+            method=args.method,
+            time_limit=args.time_limit,
+        )
+    except ValueError as err:
+        raise InputError(args.world, "--method", str(err)) from None
+    if args.format == "json":
+        sys.stdout.write(json.dumps(r.to_json()) + "\n")
+    else:
+        ys = world.observations
+        what = "readings" if args.minimize == "readings" else "cost of the pairs told apart"
+        if r.cover is None:
+            print(f"{world.name}: no sufficient sensor found ({r.proof})")
+        else:
+            state = "optimal" if r.optimal else f"not proved optimal; lower bound {r.lower_bound}"
+            print(f"{world.name}: {what} = {r.cost} ({state})")
+            print("  sensor: " + "  ".join(set_words(m, ys) for m in r.cover))
+            print(f"  proof: {r.proof}")
+            print(f"  method: {r.method}, {r.seconds} s")
+            if r.note:
+                print(f"  note: {r.note}")
+    return 0 if r.optimal else 3
+
+
 HANDLERS = {
+    "optimize": cmd_optimize,
     "distinctions": cmd_distinctions,
     "render": cmd_render,
     "batch": cmd_batch,

@@ -88,6 +88,8 @@ class TextReporter:
     def head(self, world, run, mode: str, constraints: dict[str, Any]) -> None:
         ys = world.observations
         what = "every sufficient cover" if mode == "all" else "upper covers"
+        if constraints.get("coarsest"):
+            what, constraints = "the coarsest sufficient partitions", {}
         graph = f", {plural(len(run.graph), 'belief')}" if run.graph is not None else ""
         how = f"{run.engine} engine"
         if "local_sets" in run.stats:
@@ -130,6 +132,8 @@ class TextReporter:
 
     def tail(self, run, n: int, mode: str, note: str = "") -> None:
         word = "cover" if mode == "all" else "upper cover"
+        if run.stats.get("engine", "").endswith("(coarsest partitions)"):
+            word = "coarsest partition"
         state = "complete" if run.complete else f"stopped: {run.stop_reason}"
         if run.stats.get("stopped_in"):
             state += f" (during {run.stats['stopped_in']})"
@@ -202,6 +206,8 @@ def constraint_words(c: dict[str, Any]) -> str:
             words.append(f"every reading shows exactly {v}")
         elif k == "outputs":
             words.append(f"exactly {v} readings")
+        elif k == "coarsest":
+            words.append("coarsest only")
         elif k == "custom":
             words.append("custom " + ", ".join(v))
     return "; ".join(words)

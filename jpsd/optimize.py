@@ -1,0 +1,558 @@
+"""The cheapest sufficient sensor, with a proof that nothing cheaper suffices.
+
+``readings``
+    the fewest readings (preimages). Without stipulations the answer is
+    always a partition: drop an observation shared by two readings from one
+    of them and the sensor only gets finer, which never hurts (SPEC section
+    9), so overlap never lowers the count and ``--overlap`` changes nothing.
+``distinctions``
+    the coarsest sufficient partition: the fewest pairs of observations told
+    apart, or the cheapest by ``weights`` (pair -> cost, default 1).
+
+Encoding, for worlds without stipulations: the local encoding (SPEC section
+9) plus ``("same", a, b)`` for every pair of observations, an equivalence
+relation (transitivity clauses). A local set S may lie in one reading only if
+the down-closed family holds it: ``x(S) ∨ ¬same(a, b)`` over the pairs of S.
+A reading is counted at its first observation (``("leader", y)``: no earlier
+observation is the same). With stipulations a finer sensor may reveal too
+much, so the general encoding is used with the number of chosen sets bounded.
+
+Methods (all exact; measured in docs/benchmarks.md):
+
+``sat``
+    incremental SAT with a totalizer over the cost literals, descending:
+    each sensor found is re-asked for one reading less until UNSAT, which
+    is the proof. Unit costs only.
+``rc2``
+    pysat's RC2 MaxSAT (core-guided); weights allowed; no time limit.
+``cpsat``
+    OR-Tools CP-SAT with the cost as its objective; weights allowed; its
+    bound is the proof.
+
+Examples
+--------
+>>> from jpsd.examples import door
+>>> r = optimize(door())
+>>> r.cost, r.optimal, r.sets
+(2, True, [['a'], ['b']])
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from itertools import combinations
+from typing import Any
+
+from .beliefs import BeliefGraph, bits
+from .checker import Plan, check
+from .covers import normalize, sensor_map, to_labels
+from .encoding import Constraints, Encoding, LocalEncoding
+from .errors import InputError, TimeLimit
+from .world import World
+
+METHODS = ("sat", "rc2", "cpsat")
+MINIMIZE = ("readings", "distinctions")
+
+
+@dataclass
+class OptimizeResult:
+    """The cheapest sufficient sensor found, and what is proved about it."""
+
+    world: World
+    minimize: str
+    cost: int | None
+    optimal: bool
+    lower_bound: int
+    cover: tuple[int, ...] | None
+    plan: Plan | None
+    method: str
+    seconds: float
+    proof: str = ""
+    note: str = ""
+    trace: list[tuple[int, float]] = field(default_factory=list)  # (cost, seconds found)
+
+    @property
+    def sets(self) -> list[list[str]] | None:
+        return None if self.cover is None else to_labels(self.cover, self.world.observations)
+
+    def to_json(self) -> dict[str, Any]:
+        ys = self.world.observations
+        return {
+            "instance": self.world.name,
+            "minimize": self.minimize,
+            "cost": self.cost,
+            "optimal": self.optimal,
+            "lower_bound": self.lower_bound,
+            "sets": self.sets,
+            "sensor_map": None if self.cover is None else sensor_map(self.cover, ys),
+            "plan": None if self.plan is None else self.plan.to_json(),
+            "method": self.method,
+            "proof": self.proof,
+            "seconds": self.seconds,
+            **({"note": self.note} if self.note else {}),
+            "trace": [{"cost": c, "seconds": s} for c, s in self.trace],
+        }
+
+
+def read_weights(doc: Any, observations: Sequence[str], source: str) -> dict[frozenset, int]:
+    """``{"a|b": cost, ...}`` -> pair -> cost; InputError on anything else."""
+    if not isinstance(doc, dict):
+        raise InputError(source, "", 'weights must be an object {"a|b": cost, ...}')
+    ys = set(observations)
+    out: dict[frozenset, int] = {}
+    for key, cost in doc.items():
+        parts = str(key).split("|")
+        if len(parts) != 2 or parts[0] == parts[1] or not set(parts) <= ys:
+            raise InputError(source, str(key)[:80], "must name two different observations as 'a|b'")
+        if isinstance(cost, bool) or not isinstance(cost, int) or not 0 <= cost <= 10**9:
+            raise InputError(
+                source, str(key)[:80], f"cost must be an integer 0..1e9, got {cost!r}"[:120]
+            )
+        out[frozenset(parts)] = cost
+    return out
+
+
+class _Model:
+    """An encoding plus the cost literals (with weights) and how to read a sensor."""
+
+    def __init__(
+        self,
+        graph: BeliefGraph,
+        minimize: str,
+        partition: bool,
+        overlap: int | None,
+        weights: Mapping[frozenset, int] | None,
+        deadline: float | None,
+    ) -> None:
+        self.graph = graph
+        world = graph.world
+        n = len(world.observations)
+        self.n = n
+        if world.stipulations:
+            cons = Constraints(partition=partition or minimize == "distinctions", overlap=overlap)
+            self.enc: Encoding = Encoding(
+                graph,
+                cons,
+                deadline=deadline,
+                needs_explicit="optimize on a world with stipulations",
+            )
+            self.local = False
+        else:
+            self.enc = LocalEncoding(graph, deadline=deadline)
+            self.local = True
+        enc = self.enc
+        pairs = list(combinations(range(n), 2))
+        self.same = {p: enc.var(("same", p)) for p in pairs}
+        if self.local:
+            self._equivalence(pairs)
+        else:
+            # same(a, b) only if a chosen set holds both (under the partition bound:
+            # exactly when they share the one set that holds a)
+            for (a, b), v in self.same.items():
+                t = 1 << a | 1 << b
+                enc.add_clause([-v, *[x for m, x in enc.mask_var.items() if m & t == t]])
+        if minimize == "readings":
+            if self.local:
+                self.cost = [(self._leader(y), 1) for y in range(n)]
+            else:
+                self.cost = [(v, 1) for v in enc.user_vars]
+        else:
+            w = weights or {}
+            names = world.observations
+            self.cost = []
+            for (a, b), v in self.same.items():
+                c = w.get(frozenset((names[a], names[b])), 1)
+                if c:
+                    self.cost.append((-v, c))  # pays when told apart
+
+    def _equivalence(self, pairs) -> None:
+        enc, same = self.enc, self.same
+        for a, b, c in combinations(range(self.n), 3):
+            ab, ac, bc = same[(a, b)], same[(a, c)], same[(b, c)]
+            enc.add_clause([-ab, -bc, ac])
+            enc.add_clause([-ab, -ac, bc])
+            enc.add_clause([-ac, -bc, ab])
+        for s in self.enc.mask_var:
+            if s.bit_count() > 1:
+                idx = list(bits(s))
+                enc.add_clause([enc.mask_var[s], *[-same[p] for p in combinations(idx, 2)]])
+
+    def _leader(self, y: int) -> int:
+        enc = self.enc
+        v = enc.var(("leader", y))
+        earlier = [self.same[(x, y)] for x in range(y)]
+        enc.add_clause([v, *earlier])
+        for e in earlier:
+            enc.add_clause([-v, -e])
+        return v
+
+    def sensor(self, true: set[int]) -> tuple[int, ...]:
+        """The sensor a model describes (blocks of ``same``, or the chosen sets)."""
+        if not self.local:
+            return self.enc.cover_of_model(true)
+        parent = list(range(self.n))
+
+        def find(i: int) -> int:
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        for (a, b), v in self.same.items():
+            if v in true:
+                parent[find(a)] = find(b)
+        blocks: dict[int, int] = {}
+        for i in range(self.n):
+            blocks[find(i)] = blocks.get(find(i), 0) | 1 << i
+        return normalize(blocks.values())
+
+    def value(self, true: set[int]) -> int:
+        """The cost of a model (``true``: its true variables)."""
+        return sum(w for lit, w in self.cost if (lit > 0) == (abs(lit) in true))
+
+
+def optimize(
+    world: World,
+    *,
+    minimize: str = "readings",
+    partition: bool = False,
+    overlap: int | None = None,
+    weights: Mapping[frozenset, int] | None = None,
+    method: str | None = None,
+    time_limit: float | None = None,
+    graph: BeliefGraph | None = None,
+) -> OptimizeResult:
+    """``jpsd.optimize``: the cheapest sufficient sensor and its proof of optimality."""
+    if minimize not in MINIMIZE:
+        raise ValueError(f"minimize must be one of {MINIMIZE}, not {minimize!r}")
+    weighted = bool(weights) and any(c != 1 for c in weights.values())
+    method = method or ("cpsat" if weighted else "sat")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, not {method!r}")
+    if method == "sat" and weighted:
+        raise ValueError("--method sat needs unit costs; weights need rc2 or cpsat")
+    if method == "rc2" and time_limit is not None:
+        raise ValueError("rc2 cannot be stopped by a time limit; use sat or cpsat")
+    if overlap is not None and overlap < 0:
+        raise ValueError(f"overlap must be 0 or more, not {overlap}")
+    t0 = time.perf_counter()
+    deadline = None if time_limit is None else time.monotonic() + time_limit
+    note = ""
+    if not world.stipulations and overlap is not None and minimize == "readings":
+        note = (
+            "without stipulations overlap never lowers the number of readings: "
+            "the optimum is a partition"
+        )
+    try:
+        graph = graph or BeliefGraph(world, deadline=deadline)
+        model = _Model(graph, minimize, partition, overlap, weights, deadline)
+    except TimeLimit:
+        return OptimizeResult(
+            world,
+            minimize,
+            None,
+            False,
+            0,
+            None,
+            None,
+            method,
+            round(time.perf_counter() - t0, 4),
+            "",
+            "time limit while building",
+        )
+    run = {"sat": _by_sat, "rc2": _by_rc2, "cpsat": _by_cpsat}[method]
+    best, optimal, lower, proof, trace = run(model, deadline, t0)
+    plan = None
+    if best is not None:
+        res = check(graph, best)
+        if not res.sufficient:
+            raise RuntimeError(f"encoding bug: optimize proposed an insufficient sensor {best}")
+        plan = res.plan
+        cost = _cost_of(best, model, minimize, weights, world)
+    else:
+        cost = None
+    how = {
+        "sat": "incremental SAT over the bound (totalizer)",
+        "rc2": "RC2 MaxSAT",
+        "cpsat": "CP-SAT objective",
+    }[method]
+    where = "local encoding (SPEC section 9)" if model.local else "general encoding"
+    return OptimizeResult(
+        world,
+        minimize,
+        cost,
+        optimal,
+        lower,
+        best,
+        plan,
+        f"{how}, {where}",
+        round(time.perf_counter() - t0, 4),
+        proof,
+        note,
+        trace,
+    )
+
+
+def _cost_of(cover, model, minimize, weights, world) -> int:
+    """The sensor's cost recomputed from the sensor itself (not from the model)."""
+    if minimize == "readings":
+        return len(cover)
+    names = world.observations
+    w = weights or {}
+    total = 0
+    for a, b in combinations(range(len(names)), 2):
+        if not any(m >> a & 1 and m >> b & 1 for m in cover):
+            total += w.get(frozenset((names[a], names[b])), 1)
+    return total
+
+
+def _left(deadline: float | None) -> float | None:
+    return None if deadline is None else deadline - time.monotonic()
+
+
+def _by_sat(model: _Model, deadline, t0):
+    from pysat.card import ITotalizer
+
+    from .backends import Status, make_backend
+
+    enc = model.enc
+    lits = [lit for lit, _ in model.cost]
+    tot = ITotalizer(lits=lits, ubound=len(lits), top_id=enc.pool.top)
+    enc.pool.top = tot.top_id  # the totalizer's variables are taken
+    be = make_backend("sat", enc)
+    for c in tot.cnf.clauses:
+        be.add_clause(c)
+    best = None
+    trace: list[tuple[int, float]] = []
+    bound: int | None = None
+    try:
+        while True:
+            assume = [] if bound is None or bound >= len(lits) else [-tot.rhs[bound]]
+            st, true = be.solve(assume, _left(deadline))
+            if st is Status.UNSAT:
+                if best is None:
+                    return None, True, 0, "no sensor suffices (UNSAT)", trace
+                c = trace[-1][0]
+                return best, True, c, f"UNSAT with at most {c - 1}: nothing cheaper suffices", trace
+            if st is Status.UNKNOWN:
+                lb = 0
+                return best, False, lb, "time limit: not proved optimal", trace
+            full = _true(be)
+            c = model.value(full)
+            best = model.sensor(full)
+            trace.append((c, round(time.perf_counter() - t0, 4)))
+            bound = c - 1
+            if bound < 0:
+                return best, True, c, "cost 0 is the least possible", trace
+    finally:
+        be.close()
+
+
+def _true(be) -> set[int]:
+    """Every true variable of the last model (the backend reports cover variables only)."""
+    model = be.s.get_model() or []
+    return {v for v in model if v > 0}
+
+
+def _by_rc2(model: _Model, deadline, t0):
+    from pysat.examples.rc2 import RC2
+    from pysat.formula import WCNF
+
+    from .backends.pysat_backend import cnf_of
+
+    cnf = cnf_of(model.enc)
+    w = WCNF()
+    for c in cnf.clauses:
+        w.append(c)
+    for lit, cost in model.cost:
+        w.append([-lit], weight=cost)
+    with RC2(w, solver="g3") as rc2:
+        m = rc2.compute()
+        if m is None:
+            return None, True, 0, "no sensor suffices (UNSAT)", []
+        true = {v for v in m if v > 0}
+        c = model.value(true)
+        return (
+            model.sensor(true),
+            True,
+            c,
+            "RC2 proved the optimum (core-guided lower bound)",
+            [(c, round(time.perf_counter() - t0, 4))],
+        )
+
+
+def _by_cpsat(model: _Model, deadline, t0):
+    from .backends.cpsat_backend import CpsatBackend
+
+    be = CpsatBackend(model.enc)
+    cp = be.cp
+    be.m.Minimize(sum(w * be._lit(lit) for lit, w in model.cost))
+    solver = cp.CpSolver()
+    solver.parameters.num_workers = 1
+    left = _left(deadline)
+    if left is not None:
+        solver.parameters.max_time_in_seconds = max(left, 0.01)
+    trace: list[tuple[int, float]] = []
+
+    class _Cb(cp.CpSolverSolutionCallback):
+        def on_solution_callback(self) -> None:
+            trace.append((round(self.ObjectiveValue()), round(time.perf_counter() - t0, 4)))
+
+    st = solver.Solve(be.m, _Cb())
+    if st == cp.MODEL_INVALID:
+        raise RuntimeError("CP-SAT says the model is invalid: " + be.m.Validate())
+    if st == cp.INFEASIBLE:
+        return None, True, 0, "no sensor suffices (CP-SAT: infeasible)", trace
+    if st not in (cp.OPTIMAL, cp.FEASIBLE):
+        return None, False, round(solver.BestObjectiveBound()), "time limit: no sensor found", trace
+    true = {v for v, x in be.vars.items() if solver.BooleanValue(x)}
+    c = model.value(true)
+    lb = round(solver.BestObjectiveBound())
+    optimal = st == cp.OPTIMAL
+    proof = (
+        "CP-SAT proved its objective bound equals the cost"
+        if optimal
+        else "time limit: not proved optimal"
+    )
+    return model.sensor(true), optimal, c if optimal else lb, proof, trace
+
+
+def pareto(
+    world: World,
+    *,
+    time_limit: float | None = None,
+    method: str | None = None,
+    max_overlap: int | None = None,
+) -> dict[str, Any]:
+    """Readings against the largest overlap allowed: 0, 1, 2, ... until it stops improving."""
+    t0 = time.perf_counter()
+    front = []
+    last = None
+    k = 0
+    top = len(world.observations) if max_overlap is None else max_overlap
+    while k <= top:
+        left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
+        r = optimize(world, overlap=k, method=method, time_limit=left, partition=False)
+        front.append({"overlap": k, "cost": r.cost, "optimal": r.optimal, "sets": r.sets})
+        if not r.optimal or (last is not None and r.cost == last) or not world.stipulations:
+            break  # without stipulations overlap never helps (see the module docstring)
+        last = r.cost
+        k += 1
+    return {
+        "instance": world.name,
+        "minimize": "readings",
+        "front": front,
+        "seconds": round(time.perf_counter() - t0, 4),
+        **(
+            {"note": "without stipulations overlap never lowers the number of readings"}
+            if not world.stipulations
+            else {}
+        ),
+    }
+
+
+class Coarsest:
+    """``enumerate --partition --coarsest``: the sufficient partitions no coarser one beats.
+
+    Partitions are ordered by refinement; these are its maximal sufficient
+    elements, the weakest deterministic sensors. The loop is seed → grow →
+    verify → block: a SAT model of the local partition encoding, merged block
+    by block while it still suffices (sufficiency is monotone, so a partition
+    is coarsest iff no merge of two blocks suffices), then blocked with
+    "some pair this partition tells apart is together", which excludes
+    exactly its refinements. Same interface as :class:`~jpsd.engine.Enumeration`.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        backend: str = "sat",
+        limit: int | None = None,
+        time_limit: float | None = None,
+        graph: BeliefGraph | None = None,
+    ) -> None:
+        from .backends import make_backend
+
+        if world.stipulations:
+            raise ValueError("--coarsest needs a world without stipulations")
+        self.world = world
+        self.limit = limit
+        self.time_limit = time_limit
+        self.t0 = time.perf_counter()
+        self.deadline = None if time_limit is None else time.monotonic() + time_limit
+        self.complete = False
+        self.stop_reason = ""
+        self.engine = "local"
+        self.covers: list[tuple[int, ...]] = []
+        self.graph = graph or BeliefGraph(world, deadline=self.deadline)
+        self.model = _Model(self.graph, "readings", True, None, None, self.deadline)
+        self.backend = make_backend(backend, self.model.enc)
+        self.stats: dict[str, Any] = {
+            "engine": "local (coarsest partitions)",
+            "beliefs": len(self.graph),
+            "local_sets": len(self.model.enc.local_sets),
+        }
+        self._used = False
+
+    def _grow(self, blocks: list[int]) -> tuple[int, ...]:
+        from .checker import suffices
+
+        merged = True
+        while merged:
+            merged = False
+            for i, j in combinations(range(len(blocks)), 2):
+                trial = [b for k, b in enumerate(blocks) if k not in (i, j)]
+                trial.append(blocks[i] | blocks[j])
+                if suffices(self.graph, trial):
+                    blocks = trial
+                    merged = True
+                    break
+        return normalize(blocks)
+
+    def __iter__(self):
+        from .backends import Status
+        from .engine import CoverResult
+
+        if self._used:
+            raise RuntimeError("a run goes once; build a new one to run again")
+        self._used = True
+        be = self.backend
+        try:
+            while True:
+                if self.limit is not None and len(self.covers) >= self.limit:
+                    self.stop_reason = "limit"
+                    break
+                st, _ = be.solve(time_limit=_left(self.deadline))
+                if st is Status.UNSAT:
+                    self.complete = True
+                    break
+                if st is not Status.SAT:
+                    self.stop_reason = "time limit"
+                    break
+                cover = self._grow(list(self.model.sensor(_true(be))))
+                res = check(self.graph, cover)
+                if not res.sufficient:
+                    raise RuntimeError(f"encoding bug: insufficient partition {cover}")
+                self.covers.append(cover)
+                block_of = {i: m for m in cover for i in bits(m)}
+                apart = [v for (a, b), v in self.model.same.items() if block_of[a] != block_of[b]]
+                yield CoverResult(
+                    self.graph,
+                    cover=cover,
+                    plan=res.plan,
+                    seconds=round(time.perf_counter() - self.t0, 4),
+                )
+                if not apart:
+                    self.complete = True
+                    break
+                be.add_clause(apart)
+        except KeyboardInterrupt:
+            self.stop_reason = "interrupted"
+            self.complete = False
+        finally:
+            self.stats["solver_calls"] = be.calls
+            self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
+            be.close()

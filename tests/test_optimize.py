@@ -1,0 +1,172 @@
+"""jpsd optimize and --coarsest against brute force over every partition and cover."""
+
+import json
+import subprocess
+import sys
+from itertools import combinations, product
+
+import pytest
+from helpers import REF, all_covers, reference_worlds
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from jpsd.beliefs import BeliefGraph
+from jpsd.checker import suffices
+from jpsd.covers import normalize
+from jpsd.engine import Enumeration
+from jpsd.generators import random_world
+from jpsd.optimize import Coarsest, optimize
+from jpsd.world import load_world, world_from_dict
+
+
+def partitions(n):
+    """Every set partition of range(n), as tuples of bitmasks."""
+
+    def rec(i, blocks):
+        if i == n:
+            yield normalize(blocks)
+            return
+        for j in range(len(blocks)):
+            blocks[j] |= 1 << i
+            yield from rec(i + 1, blocks)
+            blocks[j] ^= 1 << i
+        blocks.append(1 << i)
+        yield from rec(i + 1, blocks)
+        blocks.pop()
+
+    yield from rec(0, [])
+
+
+def apart_pairs(p, n):
+    return sum(
+        1 for a, b in combinations(range(n), 2) if not any(m >> a & 1 and m >> b & 1 for m in p)
+    )
+
+
+def _brute(world):
+    g = BeliefGraph(world)
+    n = len(world.observations)
+    parts = [p for p in partitions(n) if suffices(g, p)]
+    return g, n, parts
+
+
+small = st.builds(
+    lambda n, k, seed, init: world_from_dict(random_world(n, k, seed=seed, n_initial=init)),
+    st.integers(3, 8),
+    st.integers(2, 5),
+    st.integers(0, 10_000),
+    st.integers(1, 3),
+)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small, st.sampled_from(["sat", "rc2", "cpsat"]))
+def test_optimum_equals_brute_force(world, method):
+    g, n, parts = _brute(world)
+    for minimize in ("readings", "distinctions"):
+        r = optimize(world, minimize=minimize, method=method, graph=g)
+        if not parts:
+            assert r.cover is None
+            continue
+        want = min(len(p) if minimize == "readings" else apart_pairs(p, n) for p in parts)
+        assert r.optimal and r.cost == want and r.lower_bound == want
+        assert suffices(g, r.cover)  # the reported sensor passes the checker
+    if parts and n <= 4:
+        # covers with overlap never need fewer readings than partitions
+        best_cover = min(len(c) for c in all_covers(n) if suffices(g, c))
+        assert best_cover == optimize(world, overlap=n, graph=g).cost
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small)
+def test_weighted_distinctions_equal_brute_force(world):
+    g, n, parts = _brute(world)
+    ys = world.observations
+    weights = {frozenset((ys[a], ys[b])): (a * 7 + b * 3) % 5 for a, b in combinations(range(n), 2)}
+    for method in ("rc2", "cpsat"):
+        r = optimize(world, minimize="distinctions", weights=weights, method=method, graph=g)
+        if not parts:
+            assert r.cover is None
+            continue
+
+        def cost(p):
+            return sum(
+                weights[frozenset((ys[a], ys[b]))]
+                for a, b in combinations(range(n), 2)
+                if not any(m >> a & 1 and m >> b & 1 for m in p)
+            )
+
+        assert r.optimal and r.cost == min(cost(p) for p in parts)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small)
+def test_coarsest_partitions_equal_brute_force(world):
+    g, n, parts = _brute(world)
+
+    def refines(p, q):  # every block of p inside a block of q
+        return all(any(b & c == b for c in q) for b in p)
+
+    want = {p for p in parts if not any(q != p and refines(p, q) for q in parts)}
+    run = Coarsest(world, graph=g)
+    got = [r.cover for r in run]
+    assert run.complete and len(got) == len(set(got)) and set(got) == want
+
+
+PLAIN = [(p, a) for p, a in reference_worlds() if not load_world(p).stipulations][::3]
+
+
+@pytest.mark.parametrize("path,answers", PLAIN, ids=[f"{p.parent.name}/{p.name}" for p, _ in PLAIN])
+def test_optimum_is_the_least_chromatic_number_over_upper_covers(path, answers):
+    """A partition fits below an upper cover iff no block holds one of its conflicts."""
+    w = load_world(path)
+    n = len(w.observations)
+    best = None
+    for r in Enumeration(w):
+        ks = r.conflicts
+        for k in range(1, n + 1):
+            if any(
+                not any(all(col[i] == col[next(iter_bits(c))] for i in iter_bits(c)) for c in ks)
+                for col in product(range(k), repeat=n)
+            ):
+                best = k if best is None else min(best, k)
+                break
+    r = optimize(w)
+    assert r.cost == best
+
+
+def iter_bits(m):
+    i = 0
+    while m:
+        if m & 1:
+            yield i
+        m >>= 1
+        i += 1
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "jpsd.cli", *args], capture_output=True, text=True)
+
+
+def test_optimize_cli_json_and_bad_weights(tmp_path):
+    p = _cli("optimize", str(REF / "door.json"), "--format", "json")
+    doc = json.loads(p.stdout)
+    assert p.returncode == 0 and doc["cost"] == 2 and doc["optimal"] and doc["plan"]
+    assert set(doc) >= {
+        "instance",
+        "minimize",
+        "cost",
+        "optimal",
+        "lower_bound",
+        "sets",
+        "sensor_map",
+        "plan",
+        "method",
+        "seconds",
+    }
+    bad = tmp_path / "w.json"
+    bad.write_text('{"a|zz": 3}')
+    p = _cli(
+        "optimize", str(REF / "door.json"), "--minimize", "distinctions", "--weights", str(bad)
+    )
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "a|zz" in p.stderr
