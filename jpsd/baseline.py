@@ -56,8 +56,8 @@ from itertools import combinations, product
 import networkx as nx
 
 from .beliefs import GOAL, LOSE, BeliefGraph, submasks
+from .constraints import Constraints
 from .covers import adjacency_of, is_connected, normalize, union
-from .encoding import Constraints
 from .world import World
 
 PartialCover = tuple[int, frozenset[int]]  # (domain mask, sets)

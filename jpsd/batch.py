@@ -82,8 +82,8 @@ def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
     """Everything batch records about one world (runs inside the worker)."""
     from .beliefs import BeliefGraph
     from .commands import load_custom
+    from .constraints import Constraints
     from .covers import count_union
-    from .encoding import Constraints
     from .engine import Enumeration, count_covers
     from .errors import InputError
     from .world import load_world

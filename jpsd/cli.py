@@ -36,16 +36,25 @@ def _add_constraint_flags(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _add_run_flags(p: argparse.ArgumentParser) -> None:
+def _add_backend(p: argparse.ArgumentParser, solver: bool = True) -> None:
+    from .backends import names
+
     p.add_argument(
         "--backend",
-        choices=["sat", "cpsat"],
+        choices=names(),
         default="sat",
-        help="sat: python-sat (default), cpsat: OR-Tools CP-SAT",
+        metavar="NAME",
+        help="sat (python-sat, Glucose 3; default), sat:SOLVER (e.g. sat:cadical153) "
+        "or cpsat (OR-Tools CP-SAT)",
     )
-    p.add_argument(
-        "--solver", default=None, help="pysat solver for --backend sat (default glucose3)"
-    )
+    if solver:
+        p.add_argument(
+            "--solver", default=None, help="pysat solver for --backend sat (default glucose3)"
+        )
+
+
+def _add_run_flags(p: argparse.ArgumentParser) -> None:
+    _add_backend(p)
     p.add_argument(
         "--time-limit",
         type=float,
@@ -109,7 +118,7 @@ def build_parser() -> argparse.ArgumentParser:
         "distinctions", help="what every sufficient sensor must tell apart, what it may merge"
     )
     p.add_argument("world")
-    p.add_argument("--backend", choices=["sat", "cpsat"], default="sat")
+    _add_backend(p, solver=False)
     p.add_argument("--time-limit", type=float, metavar="S", default=None)
     p.add_argument(
         "--why",
@@ -153,8 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare", help="the paper's explicit search beside the engine")
     p.add_argument("world")
     _add_constraint_flags(p)
-    p.add_argument("--backend", choices=["sat", "cpsat"], default="sat")
-    p.add_argument("--solver", default=None)
+    _add_backend(p)
     p.add_argument(
         "--time-limit", type=float, metavar="S", default=60.0, help="for the baseline (default 60)"
     )
@@ -164,7 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("paths", nargs="+", metavar="PATH")
     p.add_argument("--out", required=True, metavar="DIR")
     _add_constraint_flags(p)
-    p.add_argument("--backend", choices=["sat", "cpsat"], default="sat")
+    _add_backend(p, solver=False)
     p.add_argument("--time-limit", type=float, metavar="S", default=None, help="per world")
     p.add_argument("--workers", type=int, default=None, help="parallel worlds (default: CPUs)")
     p.add_argument("--compare", action="store_true", help="also run the explicit-search baseline")
@@ -255,6 +263,25 @@ def cmd_check(args: argparse.Namespace) -> int:
 EXIT_CRASH = 70
 
 
+def _check_numbers(args: argparse.Namespace) -> None:
+    """Refuse numbers no run can use, before any work (the same rule for every command)."""
+    import math
+
+    positive = {"limit": "--limit", "upper": "--upper", "workers": "--workers"}
+    for attr, flag in positive.items():
+        v = getattr(args, attr, None)
+        if v is not None and v < 1:
+            raise InputError("", flag, f"must be at least 1, got {v}")
+    t = getattr(args, "time_limit", None)
+    if t is not None and (not math.isfinite(t) or t <= 0):
+        raise InputError("", "--time-limit", f"must be a positive number of seconds, got {t}")
+    for attr in ("overlap", "width", "outputs"):
+        v = getattr(args, attr, None)
+        least = 0 if attr == "overlap" else 1
+        if v is not None and v < least:
+            raise InputError("", f"--{attr}", f"must be at least {least}, got {v}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     if hasattr(signal, "SIGPIPE"):  # `jpsd ... | head` ends quietly
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)
@@ -270,6 +297,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     handlers.update(commands.HANDLERS)
     try:
+        _check_numbers(args)
         return handlers[args.command](args)
     except InputError as err:
         print(f"jpsd: error: {err}", file=sys.stderr)

@@ -37,6 +37,8 @@ def load_custom(paths: list[str]):
         if not path.is_file():
             raise InputError(p, "--constraint", "no such file")
         spec = importlib.util.spec_from_file_location(f"jpsd_custom_{path.stem}", path)
+        if path.suffix != ".py" or spec is None or spec.loader is None:
+            raise InputError(p, "--constraint", "not a Python file (constraint files end in .py)")
         mod = importlib.util.module_from_spec(spec)
         try:
             spec.loader.exec_module(mod)
@@ -156,12 +158,13 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:  # during the belief graph or the encoding
         run = _EmptyRun("interrupted")
         interrupted = True
-    except ValueError as err:  # an engine that does not fit the run
-        raise InputError(args.world, "--engine", str(err)) from None
     n = 0
     t0 = time.perf_counter()
+    notes = [x for x in (cons.redundant(), cons.many_note()) if x]
     try:
         rep.head(world, run, mode, constraints)
+        if notes and args.format == "text":
+            out.write("".join(f"note: {x}\n" for x in notes))
         if not interrupted:
             it = iter(run)
             try:
@@ -182,10 +185,40 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         sys.stderr.write("\n")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
     out.pending = False
-    rep.tail(run, n, mode)
+    if n == 0 and run.complete:
+        notes.append(_why_empty(world, run, cons, bool(custom)))
+    rep.tail(
+        run,
+        n,
+        mode,
+        "; ".join(notes)
+        if args.format == "json"
+        else (notes[-1] if n == 0 and run.complete else ""),
+    )
     if interrupted:
         return 130
     return 0 if run.complete else 3
+
+
+def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
+    """Say why no cover came out: a hopeless world, or constraints too strict."""
+    from .checker import check
+
+    clash = cons.conflicts_in(len(world.observations))
+    if clash:
+        return f"these constraints admit no cover: {clash}"
+    finest = tuple(1 << i for i in range(len(world.observations)))
+    res = check(run.graph, finest)
+    if not res.sufficient and not world.stipulations:
+        last = res.reason.splitlines()[-1] if res.reason else ""
+        return (
+            "no sensor suffices: even the finest sensor (every observation its own reading) "
+            f"fails: {last}"
+        )
+    if cons == Constraints() and not custom:
+        return "no cover suffices (with stipulations a finer sensor may reveal too much)"
+    how = "the finest sensor suffices" if res.sufficient else "some sensor may suffice"
+    return f"{how}, but no cover meets the constraints: they are too strict"
 
 
 class _EmptyRun:

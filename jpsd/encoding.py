@@ -49,43 +49,12 @@ import networkx as nx
 from pysat.formula import IDPool
 
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits, submasks
+from .constraints import Constraints
 from .covers import adjacency_of, is_connected
 from .errors import InputError, TimeLimit
 
 #: the general encoding has a variable per subset of Y; past this |Y| it refuses
 MAX_EXPLICIT_Y = 16
-
-
-@dataclass(frozen=True)
-class Constraints:
-    """The fabrication constraints of SPEC section 7 (None/False = not asked)."""
-
-    partition: bool = False
-    contiguous: bool = False
-    overlap: int | None = None
-    width: int | None = None
-    outputs: int | None = None
-
-    def as_dict(self) -> dict[str, object]:
-        d: dict[str, object] = {}
-        if self.partition:
-            d["partition"] = True
-        if self.contiguous:
-            d["contiguous"] = True
-        for k in ("overlap", "width", "outputs"):
-            if getattr(self, k) is not None:
-                d[k] = getattr(self, k)
-        return d
-
-    @property
-    def pairwise_overlap(self) -> int | None:
-        """The strictest pairwise intersection bound (partition is 0-overlap)."""
-        if self.partition:
-            return 0
-        return self.overlap
-
-    def closed_under_subcovers(self) -> bool:
-        return self.outputs is None
 
 
 @dataclass(frozen=True)
@@ -146,9 +115,20 @@ class Encoding:
     def cover(self, labels: Iterable[str]) -> int:
         """The variable of the set with these labels (KeyError if not a candidate)."""
         key = frozenset(labels)
+        for y in key:
+            self.label_bit(y)
         if key not in self.cover_vars:
             raise KeyError(f"{sorted(key)} is not a candidate set under these constraints")
         return self.cover_vars[key]
+
+    def label_bit(self, label: str) -> int:
+        """The Y-bitmask of one observation label; KeyError naming Y if it is not one."""
+        if label not in self.graph.yindex:
+            shown = ", ".join(self.observations[:12]) + (
+                " ..." if len(self.observations) > 12 else ""
+            )
+            raise KeyError(f"{label!r} is not an observation of this world (Y = {shown})")
+        return 1 << self.graph.yindex[label]
 
     def var(self, key: object) -> int:
         """A fresh or existing auxiliary variable named by ``key``."""

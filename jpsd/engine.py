@@ -487,7 +487,12 @@ class Enumeration:
         self.stats.update(self.enc.size())
         self.stats["encode_seconds"] = round(time.perf_counter() - self.t0, 4)
         # built here, not on first iteration, so a bad --solver fails before any output
-        self.backend = make_backend(backend, self.enc, solver)
+        try:
+            self.backend = make_backend(backend, self.enc, solver)
+        except ValueError as err:
+            from .errors import InputError
+
+            raise InputError("", "--solver" if solver else "--backend", str(err)) from None
         self.stats["backend"] = self.backend.name
 
     def _choose(self, engine: str) -> str:
@@ -498,9 +503,13 @@ class Enumeration:
             and not self.custom
         )
         if engine == "local" and not fits:
-            raise ValueError(
+            from .errors import InputError
+
+            raise InputError(
+                self.world.source,
+                "--engine",
                 "the local engine needs upper covers of a world without stipulations, "
-                "with no fabrication or custom constraint"
+                "with no fabrication or custom constraint",
             )
         if engine == "auto":
             return "local" if fits else "general"

@@ -5,7 +5,7 @@ from pathlib import Path
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import check
 from jpsd.covers import from_labels
-from jpsd.encoding import Constraints
+from jpsd.constraints import Constraints
 from jpsd.engine import Enumeration, is_upper_cover
 from jpsd.world import load_world
 

@@ -67,4 +67,6 @@ class CpsatBackend(Backend):
             return Status.SAT, {v for v in self.user if solver.BooleanValue(self.vars[v])}
         if st == self.cp.INFEASIBLE:
             return Status.UNSAT, set()
+        if st == self.cp.MODEL_INVALID:  # an encoding bug, never a time limit
+            raise RuntimeError(f"CP-SAT says the model is invalid: {self.m.Validate()}")
         return Status.UNKNOWN, set()

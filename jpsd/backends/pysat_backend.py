@@ -28,6 +28,9 @@ def cnf_of(enc):
         lits = list(card.lits)
         if card.kind == "<=" and card.bound >= len(lits):
             continue
+        if card.kind != "<=" and card.bound > len(lits):
+            cnf.append([])  # more than every literal: unsatisfiable, not an encoder error
+            continue
         fn = {"<=": CardEnc.atmost, ">=": CardEnc.atleast, "==": CardEnc.equals}[card.kind]
         enc_type = EncType.pairwise if card.bound == 1 and len(lits) <= 6 else EncType.seqcounter
         if not lits:
