@@ -16,8 +16,8 @@ from pathlib import Path
 
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import check
-from jpsd.covers import count_union, from_labels, parse_cover
 from jpsd.constraints import Constraints
+from jpsd.covers import count_union, from_labels, parse_cover
 from jpsd.engine import Enumeration, count_covers
 from jpsd.world import load_world
 

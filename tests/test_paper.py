@@ -4,8 +4,8 @@ from pathlib import Path
 
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import check
-from jpsd.covers import from_labels
 from jpsd.constraints import Constraints
+from jpsd.covers import from_labels
 from jpsd.engine import Enumeration, is_upper_cover
 from jpsd.world import load_world
 
