@@ -35,13 +35,11 @@ Examples
 
 from __future__ import annotations
 
-from .beliefs import BeliefGraph
-from .checker import CheckResult, check, suffices
-from .errors import InputError
-from .world import World, load_world, world_from_dict
-
 __all__ = [
     "BeliefGraph",
+    "Constraints",
+    "distinctions",
+    "optimize",
     "CheckResult",
     "InputError",
     "World",
@@ -55,10 +53,30 @@ __all__ = [
 __version__ = "0.1.0"
 
 
-def __getattr__(name: str):
-    # the engine pulls in solver adapters; import it only when asked for
-    if name in ("enumerate", "count"):
-        from . import engine
+# Everything loads on first use, so `import jpsd` (and the CLI's start-up, where
+# Ctrl-C must still give clean output) stays light: networkx and the solver
+# libraries come in only when a name that needs them is asked for.
+_LAZY = {
+    "BeliefGraph": ("beliefs", "BeliefGraph"),
+    "CheckResult": ("checker", "CheckResult"),
+    "check": ("checker", "check"),
+    "suffices": ("checker", "suffices"),
+    "InputError": ("errors", "InputError"),
+    "World": ("world", "World"),
+    "load_world": ("world", "load_world"),
+    "world_from_dict": ("world", "world_from_dict"),
+    "enumerate": ("engine", "enumerate_covers"),
+    "count": ("engine", "count_covers"),
+    "optimize": ("optimize", "optimize"),
+    "distinctions": ("distinctions", "distinctions"),
+    "Constraints": ("constraints", "Constraints"),
+}
 
-        return getattr(engine, "enumerate_covers" if name == "enumerate" else "count_covers")
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        mod, attr = _LAZY[name]
+        return getattr(importlib.import_module(f".{mod}", __name__), attr)
     raise AttributeError(name)

@@ -263,6 +263,23 @@ def cmd_check(args: argparse.Namespace) -> int:
 EXIT_CRASH = 70
 
 
+def _interrupted(args: argparse.Namespace, started: bool) -> int:
+    """Ctrl-C before a command wrote anything: still one valid answer, marked incomplete."""
+    print("jpsd: interrupted", file=sys.stderr)
+    if getattr(args, "format", "text") == "json" and not started:
+        doc: dict[str, Any] = {"complete": False, "stopped_by": "interrupted"}
+        if args.command == "enumerate":
+            doc = {"instance": getattr(args, "world", None), "covers": [], **doc}
+        elif args.command == "count":
+            doc = {"instance": getattr(args, "world", None), "count": None, **doc}
+        try:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        except ValueError:
+            pass
+        _emit(doc)
+    return 130
+
+
 def _check_numbers(args: argparse.Namespace) -> None:
     """Refuse numbers no run can use, before any work (the same rule for every command)."""
     import math
@@ -292,10 +309,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             pass
     ap = build_parser()
     args = ap.parse_args(argv)
-    handlers = {"check": cmd_check}
-    from . import commands
+    from . import interrupts
 
-    handlers.update(commands.HANDLERS)
+    interrupts.install()
+    try:
+        with interrupts.deferred():  # Ctrl-C inside a compiled import would be an ImportError
+            from . import commands
+
+            handlers = {"check": cmd_check, **commands.HANDLERS}
+    except KeyboardInterrupt:
+        return _interrupted(args, started=False)
     try:
         _check_numbers(args)
         return handlers[args.command](args)
@@ -303,8 +326,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"jpsd: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("jpsd: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted(args, started=commands.OUTPUT_STARTED)
     except MemoryError:
         print(
             f"jpsd {args.command}: out of memory on {getattr(args, 'world', '')}; "

@@ -69,6 +69,10 @@ def _progress(args, msg: str) -> None:
         sys.stderr.flush()
 
 
+#: set once any command output reached stdout (an interrupt then must not add more)
+OUTPUT_STARTED = False
+
+
 class _DeferredInterrupt:
     """Ctrl-C raises KeyboardInterrupt, except while output is being written:
     then it waits until the write is done, so streamed JSON is never cut mid-value."""
@@ -84,6 +88,8 @@ class _DeferredInterrupt:
             raise KeyboardInterrupt
 
     def write(self, text: str) -> None:
+        global OUTPUT_STARTED
+        OUTPUT_STARTED = True
         self.depth += 1
         try:
             # os.write, not sys.stdout: a buffered text stream interrupted by a signal
@@ -234,6 +240,7 @@ class _EmptyRun:
 
 def cmd_count(args: argparse.Namespace) -> int:
     from .engine import count_covers
+    from .report import human_count
     from .world import load_world
 
     world = load_world(args.world)
@@ -262,10 +269,10 @@ def cmd_count(args: argparse.Namespace) -> int:
         sys.stdout.write(json.dumps(out) + "\n")
     else:
         if res.complete:
-            print(f"{world.name}: {res.count} sufficient covers ({res.method})")
+            print(f"{world.name}: {human_count(res.count)} sufficient covers ({res.method})")
         else:
             print(
-                f"{world.name}: at least {res.count} sufficient covers "
+                f"{world.name}: at least {human_count(res.count)} sufficient covers "
                 f"(INCOMPLETE: time limit; {res.method})"
             )
     return 0 if res.complete else 3

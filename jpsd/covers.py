@@ -238,7 +238,9 @@ def count_covering_subfamilies(family: Sequence[int], full: int, k: int | None =
     return total
 
 
-def count_union(upper: Sequence[Sequence[int]], full: int, k: int | None = None) -> int:
+def count_union(
+    upper: Sequence[Sequence[int]], full: int, k: int | None = None, deadline: float | None = None
+) -> int:
     """Covers of ``full`` that lie below at least one of the families ``upper``.
 
     Exact inclusion–exclusion, |∪ D(U_i)| = Σ_{∅≠I} (−1)^{|I|+1} |D(∩_{i∈I} U_i)|,
@@ -247,13 +249,28 @@ def count_union(upper: Sequence[Sequence[int]], full: int, k: int | None = None)
     intersections merge, so the work grows with the number of distinct
     intersections, not with 2^m.
     """
+    import time
+
+    from .errors import TimeLimit
+
+    def tick() -> None:
+        if deadline is not None and time.monotonic() > deadline:
+            raise TimeLimit("inclusion-exclusion")
+
     coef: dict[frozenset[int], int] = {}
     for u in upper:
+        tick()
         fu = frozenset(u)
         nxt = dict(coef)
-        for inter, c in coef.items():
+        for i, (inter, c) in enumerate(coef.items()):
+            if not i & 0xFF:
+                tick()
             key = inter & fu
             nxt[key] = nxt.get(key, 0) - c
         nxt[fu] = nxt.get(fu, 0) + 1
         coef = {key: c for key, c in nxt.items() if c}
-    return sum(c * count_covering_subfamilies(list(f), full, k) for f, c in coef.items())
+    total = 0
+    for f, c in coef.items():
+        tick()
+        total += c * count_covering_subfamilies(list(f), full, k)
+    return total

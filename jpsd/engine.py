@@ -679,11 +679,15 @@ def count_covers(
     if custom:
         run = Enumeration(world, c, mode="all", custom=custom, **kw)
         n = sum(1 for _ in run)
+        if run.stop_reason == "interrupted":
+            raise KeyboardInterrupt
         return CountResult(n, "enumeration of every solution", run.complete, None, run.stats)
     k = c.outputs
     base = Constraints(c.partition, c.contiguous, c.overlap, c.width, None)
     run = Enumeration(world, base, mode="upper", **kw)
     uppers = [r.cover for r in run]
+    if run.stop_reason == "interrupted":
+        raise KeyboardInterrupt
     graph = run.graph
     if c.partition:
         # a partition has no smaller covering sub-family, and distinct partitions
@@ -691,7 +695,15 @@ def count_covers(
         n = sum(1 for u in uppers if k is None or len(u) == k)
         method = "one solution per upper cover (partitions)"
     else:
-        n = count_union(uppers, graph.full_y, k)
+        try:
+            n = count_union(uppers, graph.full_y, k, deadline=run.deadline)
+        except TimeLimit:
+            stats = dict(run.stats, seconds=round(time.perf_counter() - t0, 4))
+            stats["stopped_in"] = "inclusion-exclusion"
+            # every upper cover is itself a sufficient cover: a lower bound
+            return CountResult(
+                len(uppers), "inclusion-exclusion over upper covers", False, len(uppers), stats
+            )
         method = "inclusion-exclusion over upper covers"
         if k is not None:
             method += f" (sub-families of exactly {k} sets)"

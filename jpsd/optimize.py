@@ -389,8 +389,11 @@ def _by_cpsat(model: _Model, deadline, t0):
     be = CpsatBackend(model.enc)
     cp = be.cp
     be.m.Minimize(sum(w * be._lit(lit) for lit, w in model.cost))
+    from . import interrupts
+
     solver = cp.CpSolver()
     solver.parameters.num_workers = 1
+    solver.parameters.catch_sigint_signal = False
     left = _left(deadline)
     if left is not None:
         solver.parameters.max_time_in_seconds = max(left, 0.01)
@@ -400,7 +403,8 @@ def _by_cpsat(model: _Model, deadline, t0):
         def on_solution_callback(self) -> None:
             trace.append((round(self.ObjectiveValue()), round(time.perf_counter() - t0, 4)))
 
-    st = solver.Solve(be.m, _Cb())
+    with interrupts.solving(solver.stop_search):
+        st = solver.Solve(be.m, _Cb())
     if st == cp.MODEL_INVALID:
         raise RuntimeError("CP-SAT says the model is invalid: " + be.m.Validate())
     if st == cp.INFEASIBLE:

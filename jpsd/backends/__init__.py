@@ -54,15 +54,19 @@ def lookup(name: str, solver: str | None = None) -> tuple[str, str | None]:
 
 def make_backend(name: str, encoding, solver: str | None = None) -> Backend:
     """A backend for ``encoding`` by registry name (see :func:`names`)."""
+    from ..interrupts import deferred
+
     family, solver = lookup(name, solver)
     try:
-        if family == "sat":
-            from .pysat_backend import PysatBackend
+        # Ctrl-C while a compiled solver library loads would surface as ImportError
+        with deferred():
+            if family == "sat":
+                from .pysat_backend import PysatBackend
 
-            return PysatBackend(encoding, solver)
-        from .cpsat_backend import CpsatBackend
+                return PysatBackend(encoding, solver)
+            from .cpsat_backend import CpsatBackend
 
-        return CpsatBackend(encoding)
+            return CpsatBackend(encoding)
     except ImportError as err:
         pkg = "python-sat" if family == "sat" else "ortools"
         raise ValueError(f"the {family} backend needs {pkg} (pip install {pkg}): {err}") from None

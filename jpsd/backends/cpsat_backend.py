@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 from .base import Backend, Status
@@ -55,18 +56,28 @@ class CpsatBackend(Backend):
         self.calls += 1
         if time_limit is not None and time_limit <= 0:
             return Status.UNKNOWN, set()
+        from .. import interrupts
+
         solver = self.cp.CpSolver()
         solver.parameters.num_workers = self.workers
+        # CP-SAT's own SIGINT handler would report Ctrl-C as a time limit (and can
+        # abort the process); the watchdog stops the search instead
+        solver.parameters.catch_sigint_signal = False
         if time_limit is not None:
             solver.parameters.max_time_in_seconds = time_limit
         self.m.ClearAssumptions()
         if assumptions:
             self.m.AddAssumptions([self._lit(v) for v in assumptions])
-        st = solver.Solve(self.m)
+        start = time.monotonic()
+        with interrupts.solving(solver.stop_search):
+            st = solver.Solve(self.m)
         if st in (self.cp.OPTIMAL, self.cp.FEASIBLE):
             return Status.SAT, {v for v in self.user if solver.BooleanValue(self.vars[v])}
         if st == self.cp.INFEASIBLE:
             return Status.UNSAT, set()
         if st == self.cp.MODEL_INVALID:  # an encoding bug, never a time limit
             raise RuntimeError(f"CP-SAT says the model is invalid: {self.m.Validate()}")
+        spent = time.monotonic() - start
+        if time_limit is None or spent < 0.9 * time_limit:
+            raise KeyboardInterrupt  # stopped early: only the watchdog does that
         return Status.UNKNOWN, set()

@@ -83,26 +83,39 @@ class PysatBackend(Backend):
         self.s.add_clause(list(lits))
 
     def solve(self, assumptions=(), time_limit=None):
+        from .. import interrupts
+
         self.calls += 1
-        if time_limit is None or not self.interruptible:
+        if time_limit is not None and time_limit <= 0:
+            return Status.UNKNOWN, set()
+        assumptions = list(assumptions)
+        if not self.interruptible:
             # CaDiCaL cannot be interrupted: the limit is then checked between calls
-            if time_limit is not None and time_limit <= 0:
-                return Status.UNKNOWN, set()
-            ok = self.s.solve(assumptions=list(assumptions))
+            ok = self.s.solve(assumptions=assumptions)
         else:
-            if time_limit <= 0:
-                return Status.UNKNOWN, set()
-            timer = threading.Timer(time_limit, self.s.interrupt)
-            timer.start()
+            fired = threading.Event()
+
+            def on_time() -> None:
+                fired.set()
+                self.s.interrupt()
+
+            timer = threading.Timer(time_limit, on_time) if time_limit is not None else None
+            if timer is not None:
+                timer.start()
             try:
-                ok = self.s.solve_limited(assumptions=list(assumptions), expect_interrupt=True)
+                # always the interruptible call: Ctrl-C reaches it through the watchdog
+                with interrupts.solving(self.s.interrupt):
+                    ok = self.s.solve_limited(assumptions=assumptions, expect_interrupt=True)
             except NotImplementedError:  # this solver cannot be interrupted
                 self.interruptible = False
-                ok = self.s.solve(assumptions=list(assumptions))
+                ok = self.s.solve(assumptions=assumptions)
             finally:
-                timer.cancel()
-            if self.interruptible:
-                self.s.clear_interrupt()
+                if timer is not None:
+                    timer.cancel()
+                if self.interruptible:
+                    self.s.clear_interrupt()
+            if ok is None and not fired.is_set():
+                raise KeyboardInterrupt  # stopped by Ctrl-C, not by the clock
         if ok is None:
             return Status.UNKNOWN, set()
         if not ok:
