@@ -26,6 +26,78 @@ from typing import Any
 WORLD_SUFFIXES = (".json", ".yaml", ".yml")
 DEFAULT_EXCLUDE = ("expected.json", "*/sensors/*", "MANIFEST.json")
 GRACE = 30.0
+#: per-world time limit when none is given, so one huge world cannot stall a batch
+DEFAULT_TIME_LIMIT = 600.0
+LOCK_NAME = ".jpsd-batch.lock"
+
+
+def looks_like_world(path: Path) -> bool:
+    """A cheap sniff: cover files, sensor maps and other JSON are not worlds.
+
+    A file that looks like a world but is broken still counts as one (and is
+    recorded as bad input); only documents without any world field are skipped.
+    """
+    if path.suffix.lower() != ".json":
+        return True
+    try:
+        with open(path, "rb") as f:
+            head = f.read(1 << 20)
+        doc = json.loads(head)
+    except (OSError, ValueError):
+        return True  # unreadable or cut off: let the worker say what is wrong
+    if not isinstance(doc, dict):
+        return False
+    return bool({"edges", "observation_vertices", "action_vertices", "initial"} & set(doc))
+
+
+def prepare_out(out: Path) -> None:
+    """Refuse an --out that cannot hold results, before any work (one line, exit 2)."""
+    from .errors import InputError
+
+    if out.exists() and not out.is_dir():
+        raise InputError(str(out), "--out", "exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".jpsd-probe-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        why = err.strerror or str(err)
+        raise InputError(str(out), "--out", f"cannot write results there: {why}") from None
+
+
+def take_lock(out: Path):
+    """An exclusive lock on --out for this run; a second run is refused, naming the first."""
+    import fcntl
+
+    from .errors import InputError
+
+    f = open(out / LOCK_NAME, "a+")  # noqa: SIM115 - held for the whole run
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.seek(0)
+        other = f.read().strip() or "?"
+        f.close()
+        raise InputError(
+            str(out), "--out", f"another jpsd batch (process {other}) is writing here"
+        ) from None
+    f.seek(0)
+    f.truncate()
+    f.write(str(os.getpid()))
+    f.flush()
+    return f
+
+
+def _die_with_parent() -> None:
+    """In the worker, before exec: the kernel kills it when the batch parent dies."""
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except Exception:  # noqa: BLE001 - not Linux: the worker's own parent check remains
+        pass
 
 
 def find_worlds(paths: list[str], exclude: tuple[str, ...] = DEFAULT_EXCLUDE) -> list[Path]:
@@ -95,15 +167,30 @@ def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
     except InputError as err:
         return {**base, "status": "bad input", "error": str(err), "complete": False}
     cons = Constraints(**settings["constraints"])
-    graph = BeliefGraph(world)
     limit = settings.get("time_limit")
+    from .errors import TimeLimit
+
+    try:
+        graph = BeliefGraph(world, deadline=None if limit is None else time.monotonic() + limit)
+    except TimeLimit:
+        return {
+            **base,
+            "status": "time-out",
+            "instance": world.name,
+            "complete": False,
+            "error": "time limit while building the belief graph",
+        }
     custom = load_custom(settings.get("custom", []))
     run = Enumeration(
         world, cons, backend=settings["backend"], time_limit=limit, graph=graph, custom=custom
     )
     items = list(run)
-    uppers = [r.cover for r in items]
-    if run.complete and cons.outputs is None and not custom:
+    small = len(world.observations) <= 16
+    # the explicit sets only where they are listed anyway; the local part otherwise
+    uppers = [r.cover if small else r.local.local for r in items]
+    if len(world.observations) > 16:
+        count, method = None, "not counted: exact counting needs 2^|Y| work past |Y| = 16"
+    elif run.complete and cons.outputs is None and not custom:
         count: int | None = count_union(uppers, graph.full_y)
         method = "inclusion-exclusion over upper covers"
     elif run.complete:
@@ -120,7 +207,8 @@ def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
         "observations": list(world.observations),
         "beliefs": len(graph),
         "upper_covers": len(items),
-        "covers": [r.sets for r in items],
+        "covers": [r.sets for r in items] if len(world.observations) <= 16 else None,
+        "conflicts": [[list(graph.labels_of(k)) for k in r.conflicts] for r in items],
         "first_plan": items[0].plan.to_json() if items else None,
         "count": count,
         "count_method": method,
@@ -135,7 +223,9 @@ def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
             "finished": b.complete,
             "seconds": b.seconds,
             "tree_vertices": b.tree_vertices,
-            "agree": (set(b.covers) == set(uppers)) if b.complete and run.complete else None,
+            "agree": (set(b.covers) == set(uppers))
+            if b.complete and run.complete and small
+            else None,
         }
     if settings.get("render"):
         from .render import render_to_file
@@ -151,8 +241,22 @@ def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _watch_parent(parent: int) -> None:
+    """Exit when the batch parent is gone (where PR_SET_PDEATHSIG is not available)."""
+    import threading
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def _worker_main(argv: list[str]) -> int:
     world, settings_json, target = argv
+    _watch_parent(os.getppid())
     settings = json.loads(settings_json)
     try:
         res = run_world(world, settings)
@@ -198,7 +302,7 @@ def _row(res: dict[str, Any]) -> list[Any]:
     ]
 
 
-def write_summary(out: Path, results: list[dict[str, Any]]) -> None:
+def write_summary(out: Path, results: list[dict[str, Any]], note: str = "") -> None:
     rows = [_row(r) for r in sorted(results, key=lambda r: str(r.get("world")))]
     with open(out / ".summary.csv.tmp", "w", newline="") as f:
         w = csv.writer(f)
@@ -214,7 +318,8 @@ def write_summary(out: Path, results: list[dict[str, Any]]) -> None:
         if res.get("error"):
             cells[1] += f": {res['error']}"
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-    write_atomic(out / "summary.md", "\n".join(lines) + "\n")
+    head = f"{note}\n\n" if note else ""
+    write_atomic(out / "summary.md", head + "\n".join(lines) + "\n")
 
 
 def run_batch(
@@ -227,8 +332,20 @@ def run_batch(
     progress: bool = True,
 ) -> tuple[list[dict[str, Any]], bool]:
     """Run every world; return (all results, finished without interruption)."""
-    out.mkdir(parents=True, exist_ok=True)
-    worlds = find_worlds(paths)
+    prepare_out(out)
+    lock = take_lock(out)
+    try:
+        return _run_locked(paths, out, settings, workers=workers, force=force, progress=progress)
+    finally:
+        lock.close()
+
+
+def _run_locked(paths, out, settings, *, workers, force, progress):
+    found = find_worlds(paths)
+    worlds = [w for w in found if looks_like_world(w)]
+    skipped = [w for w in found if w not in set(worlds)]
+    for w in skipped:
+        print(f"jpsd batch: note: skipped {w}: not a world file", file=sys.stderr)
     workers = workers or os.cpu_count() or 1
     results: dict[str, dict[str, Any]] = {}
     todo: list[tuple[Path, Path]] = []
@@ -302,6 +419,7 @@ def run_batch(
                     [sys.executable, "-m", "jpsd.batch", str(w), json.dumps(s), str(target)],
                     stdout=subprocess.DEVNULL,
                     stderr=subprocess.PIPE,
+                    preexec_fn=_die_with_parent,  # noqa: PLW1509 - prctl only, no locks
                 )
                 running.append((proc, w, target, time.perf_counter()))
             time.sleep(0.05)
@@ -325,7 +443,8 @@ def run_batch(
     finally:
         if bar:
             bar.close()
-        write_summary(out, list(results.values()))
+        limit_note = f"Per-world time limit: {limit} s." if limit is not None else ""
+        write_summary(out, list(results.values()), limit_note)
     return list(results.values()), finished
 
 

@@ -382,12 +382,14 @@ def cmd_batch(args: argparse.Namespace) -> int:
     for p in args.paths:
         if not Path(p).exists():
             raise InputError(p, "PATH", "no such file or folder")
+    from .batch import DEFAULT_TIME_LIMIT
+
     settings = {
         "constraints": {
             k: getattr(cons, k) for k in ("partition", "contiguous", "overlap", "width", "outputs")
         },
         "backend": args.backend,
-        "time_limit": args.time_limit,
+        "time_limit": args.time_limit if args.time_limit is not None else DEFAULT_TIME_LIMIT,
         "compare": args.compare,
         "render": args.render,
         "custom": [str(Path(c).resolve()) for c in args.constraint],
@@ -399,13 +401,14 @@ def cmd_batch(args: argparse.Namespace) -> int:
     done = sum(1 for r in results if r.get("complete"))
     bad = [r for r in results if not r.get("complete")]
     print(
-        f"{len(results)} worlds: {done} complete, {len(bad)} not"
-        + ("" if finished else " (INTERRUPTED: unfinished worlds not recorded)")
+        f"{len(results)} {'world' if len(results) == 1 else 'worlds'}: {done} complete, "
+        f"{len(bad)} not" + ("" if finished else " (INTERRUPTED: unfinished worlds not recorded)")
     )
     for r in bad:
         print(
             f"  {r.get('world')}: {r.get('status')}" + (f": {r['error']}" if r.get("error") else "")
         )
+    print(f"per-world time limit: {settings['time_limit']} s")
     print(f"summary: {out / 'summary.md'}, {out / 'summary.csv'}")
     if not finished:
         return 130

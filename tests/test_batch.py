@@ -130,3 +130,152 @@ def test_batch_with_custom_constraint(tmp_path):
     (r,) = results
     assert r["complete"] and all(len(c) <= 3 for c in r["covers"])
     assert r["count_method"] == "enumeration of every solution"
+
+
+def _slow_folder(tmp_path, n=2):
+    import json as _json
+
+    from jpsd.generators import grid_localisation
+
+    d = tmp_path / "slow"
+    d.mkdir()
+    for i in range(n):
+        doc = grid_localisation(11, seed=0, width=7, height=6, n_starts=4)
+        doc["name"] = f"slow{i}"
+        (d / f"slow{i}.json").write_text(_json.dumps(doc))
+    return d
+
+
+def _children(pid):
+    import subprocess as sp
+
+    out = sp.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout
+    return [int(x) for x in out.split()]
+
+
+def _alive(pid):
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:  # a zombie is dead for our purposes
+        return "Z" not in open(f"/proc/{pid}/stat").read().split()[2]
+    except OSError:
+        return False
+
+
+def test_workers_die_with_a_killed_parent(tmp_path):
+    import signal
+    import subprocess as sp
+    import time
+
+    folder = _slow_folder(tmp_path)
+    parent = sp.Popen(
+        [
+            sys.executable,
+            "-m",
+            "jpsd.cli",
+            "batch",
+            str(folder),
+            "--out",
+            str(tmp_path / "o"),
+            "--quiet",
+            "--workers",
+            "2",
+            "--compare",
+        ],
+        stdout=sp.DEVNULL,
+        stderr=sp.DEVNULL,
+    )
+    kids = []
+    for _ in range(50):
+        time.sleep(0.1)
+        kids = _children(parent.pid)
+        if kids:
+            break
+    assert kids, "no worker started"
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    time.sleep(5)
+    assert not [k for k in kids if _alive(k)]
+
+
+def test_a_second_batch_on_the_same_out_is_refused(tmp_path):
+    import subprocess as sp
+    import time
+
+    folder = _slow_folder(tmp_path, 1)
+    out = tmp_path / "o"
+    first = sp.Popen(
+        [
+            sys.executable,
+            "-m",
+            "jpsd.cli",
+            "batch",
+            str(folder),
+            "--out",
+            str(out),
+            "--quiet",
+            "--compare",
+        ],
+        stdout=sp.DEVNULL,
+        stderr=sp.DEVNULL,
+    )
+    try:
+        for _ in range(100):
+            time.sleep(0.1)
+            if (out / ".jpsd-batch.lock").exists():
+                break
+        time.sleep(0.3)
+        second = sp.run(
+            [sys.executable, "-m", "jpsd.cli", "batch", str(folder), "--out", str(out)],
+            capture_output=True,
+            text=True,
+        )
+        assert second.returncode == 2 and f"process {first.pid}" in second.stderr
+    finally:
+        first.kill()
+        first.wait()
+
+
+def test_unwritable_out_is_one_line_before_any_work(tmp_path):
+    import subprocess as sp
+
+    f = tmp_path / "a-file"
+    f.write_text("x")
+    for out in (f, f / "below"):
+        p = sp.run(
+            [sys.executable, "-m", "jpsd.cli", "batch", str(REF), "--out", str(out)],
+            capture_output=True,
+            text=True,
+        )
+        assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--out" in p.stderr
+
+
+def test_non_world_json_is_skipped_with_a_note(tmp_path):
+    import shutil
+    import subprocess as sp
+
+    d = tmp_path / "mixed"
+    d.mkdir()
+    shutil.copy(REF / "door.json", d / "door.json")
+    (d / "cover.json").write_text('[["a"], ["b"]]')
+    (d / "sensor.json").write_text('{"a": [1], "b": [2]}')
+    p = sp.run(
+        [
+            sys.executable,
+            "-m",
+            "jpsd.cli",
+            "batch",
+            str(d),
+            "--out",
+            str(tmp_path / "o"),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    assert p.stderr.count("note: skipped") == 2 and "1 world: 1 complete" in p.stdout
