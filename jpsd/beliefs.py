@@ -29,6 +29,17 @@ import networkx as nx
 from .errors import TimeLimit
 from .world import World
 
+#: refuse to grow a belief graph past this many beliefs (``--max-beliefs`` sets it)
+MAX_BELIEFS = 500_000
+#: refuse an observation belief that sees more observations than this at once:
+#: it alone would have 2^k readings
+MAX_VISIBLE = 20
+
+
+class GraphTooLarge(Exception):
+    """The belief graph would pass a size bound; the message names the bound's flag."""
+
+
 OPEN = "open"
 GOAL = "goal"
 LOSE = "lose"
@@ -81,6 +92,7 @@ class BeliefGraph:
         self, world: World, max_beliefs: int | None = None, deadline: float | None = None
     ) -> None:
         self.world = world
+        max_beliefs = MAX_BELIEFS if max_beliefs is None else max_beliefs
         self.vertex_names = world.vertices
         self.vindex = {v: i for i, v in enumerate(self.vertex_names)}
         self.yindex = {y: i for i, y in enumerate(world.observations)}
@@ -110,8 +122,11 @@ class BeliefGraph:
                 raise TimeLimit("belief-graph construction")
             for t in self._expand(b):
                 if t not in self.index:
-                    if max_beliefs is not None and len(self.beliefs) >= max_beliefs:
-                        raise MemoryError(f"more than {max_beliefs} beliefs")
+                    if len(self.beliefs) >= max_beliefs:
+                        raise GraphTooLarge(
+                            f"the belief graph passed {max_beliefs} beliefs "
+                            "(--max-beliefs N raises the bound)"
+                        )
                     todo.append(self._add(t))
             if b.is_obs:
                 b.readings = {s: self.index[t] for s, t in b.readings.items()}
@@ -158,6 +173,11 @@ class BeliefGraph:
                     y = self.yindex[lab]
                     per_y[y] = per_y.get(y, 0) | tmask
             b.ymask = sum(1 << y for y in per_y)
+            if len(per_y) > MAX_VISIBLE:
+                raise GraphTooLarge(
+                    f"belief {self.label_of_mask(b.mask)} can see {len(per_y)} observations at "
+                    f"once: 2^{len(per_y)} readings, past the bound of 2^{MAX_VISIBLE}"
+                )
             succ: dict[int, int] = {}
             for s in sorted(submasks(b.ymask)):
                 low = s & -s
@@ -194,6 +214,11 @@ class BeliefGraph:
 
     def names_of_mask(self, mask: int) -> tuple[str, ...]:
         return tuple(sorted(self.vertex_names[i] for i in bits(mask)))
+
+    def label_of_mask(self, mask: int) -> str:
+        names = self.names_of_mask(mask)
+        text = ",".join(names[:6]) + (",..." if len(names) > 6 else "")
+        return "{" + text + "}"
 
     def names(self, bid: int) -> tuple[str, ...]:
         """The world vertices of belief ``bid``, sorted."""

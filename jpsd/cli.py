@@ -53,6 +53,16 @@ def _add_backend(p: argparse.ArgumentParser, solver: bool = True) -> None:
         )
 
 
+def _add_max_beliefs(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--max-beliefs",
+        type=int,
+        metavar="N",
+        default=None,
+        help="refuse worlds whose belief graph passes N beliefs (default 500000)",
+    )
+
+
 def _add_run_flags(p: argparse.ArgumentParser) -> None:
     _add_backend(p)
     p.add_argument(
@@ -64,6 +74,7 @@ def _add_run_flags(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--format", choices=["text", "json"], default="text")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    _add_max_beliefs(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -84,6 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("world")
     p.add_argument("--cover", required=True, metavar="COVER.json")
     p.add_argument("--format", choices=["text", "json"], default="text")
+    _add_max_beliefs(p)
 
     p = sub.add_parser("enumerate", help="every upper cover (maximal sufficient sensor)")
     p.add_argument("world", help="world file (SPEC section 1, JSON or YAML)")
@@ -129,6 +141,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--format", choices=["text", "json"], default="text")
 
+    _add_max_beliefs(p)
+
     p = sub.add_parser("optimize", help="the cheapest sufficient sensor, proved optimal")
     p.add_argument("world")
     p.add_argument("--minimize", choices=["readings", "distinctions"], default="readings")
@@ -153,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="return the best sensor so far, marked not proved optimal (exit 3)",
     )
     p.add_argument("--format", choices=["text", "json"], default="text")
+
+    _add_max_beliefs(p)
 
     p = sub.add_parser("count", help="the exact number of sufficient covers")
     p.add_argument("world")
@@ -319,6 +335,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             handlers = {"check": cmd_check, **commands.HANDLERS}
     except KeyboardInterrupt:
         return _interrupted(args, started=False)
+    from . import beliefs
+    from .local import LocalTooLarge
+
+    if getattr(args, "max_beliefs", None) is not None:
+        if args.max_beliefs < 1:
+            print(
+                f"jpsd: error: field '--max-beliefs': must be at least 1, got {args.max_beliefs}",
+                file=sys.stderr,
+            )
+            return 2
+        beliefs.MAX_BELIEFS = args.max_beliefs
     try:
         _check_numbers(args)
         return handlers[args.command](args)
@@ -327,6 +354,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         return _interrupted(args, started=commands.OUTPUT_STARTED)
+    except (beliefs.GraphTooLarge, LocalTooLarge) as err:
+        print(f"jpsd: error: {getattr(args, 'world', '')}: {err}", file=sys.stderr)
+        return 2
     except MemoryError:
         print(
             f"jpsd {args.command}: out of memory on {getattr(args, 'world', '')}; "
