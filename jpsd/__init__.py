@@ -67,8 +67,8 @@ _LAZY = {
     "world_from_dict": ("world", "world_from_dict"),
     "enumerate": ("engine", "enumerate_covers"),
     "count": ("engine", "count_covers"),
-    "optimize": ("optimize", "optimize"),
-    "distinctions": ("distinctions", "distinctions"),
+    "optimize": ("optimizer", "optimize"),
+    "distinctions": ("distinguish", "distinctions"),
     "Constraints": ("constraints", "Constraints"),
 }
 

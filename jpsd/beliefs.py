@@ -89,7 +89,11 @@ class BeliefGraph:
     """Every belief reachable from the initial belief under some sensor and plan."""
 
     def __init__(
-        self, world: World, max_beliefs: int | None = None, deadline: float | None = None
+        self,
+        world: World,
+        max_beliefs: int | None = None,
+        deadline: float | None = None,
+        tick=None,
     ) -> None:
         self.world = world
         max_beliefs = MAX_BELIEFS if max_beliefs is None else max_beliefs
@@ -118,8 +122,11 @@ class BeliefGraph:
             b = self.beliefs[todo.pop()]
             if b.status != OPEN:
                 continue
-            if deadline is not None and not b.id & 0x3F and time.monotonic() > deadline:
-                raise TimeLimit("belief-graph construction")
+            if not b.id & 0x3F:
+                if deadline is not None and time.monotonic() > deadline:
+                    raise TimeLimit("belief-graph construction")
+                if tick is not None:
+                    tick()
             for t in self._expand(b):
                 if t not in self.index:
                     if len(self.beliefs) >= max_beliefs:

@@ -228,7 +228,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     res = check(graph, cover)
     merges = []
     if not res.sufficient and not world.stipulations:
-        from .distinctions import fatal_merges
+        from .distinguish import fatal_merges
 
         for m in fatal_merges(graph, res.cover):
             readings = [i for i, g in enumerate(res.cover, start=1) if g & m == m]
@@ -315,7 +315,8 @@ def _check_numbers(args: argparse.Namespace) -> None:
             raise InputError("", f"--{attr}", f"must be at least {least}, got {v}")
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None, early: list[int] | None = None) -> int:
+    """Run one command; ``early`` holds Ctrl-Cs seen before this function ran."""
     if hasattr(signal, "SIGPIPE"):  # `jpsd ... | head` ends quietly
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     for stream in (sys.stdout, sys.stderr):  # a lone surrogate in a name must not crash a print
@@ -334,6 +335,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             handlers = {"check": cmd_check, **commands.HANDLERS}
     except KeyboardInterrupt:
+        return _interrupted(args, started=False)
+    try:  # from here on Ctrl-C raises KeyboardInterrupt, whatever ran before
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    except ValueError:
+        pass
+    if early:
         return _interrupted(args, started=False)
     from . import beliefs
     from .local import LocalTooLarge
@@ -378,4 +385,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from ._entry import main as _entry_main
+
+    _entry_main()

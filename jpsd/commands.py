@@ -63,12 +63,6 @@ def _guard(fn, path):
     return run
 
 
-def _progress(args, msg: str) -> None:
-    if not getattr(args, "quiet", False) and sys.stderr.isatty():
-        sys.stderr.write("\r" + msg[:100].ljust(100))
-        sys.stderr.flush()
-
-
 #: set once any command output reached stdout (an interrupt then must not add more)
 OUTPUT_STARTED = False
 
@@ -137,11 +131,14 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     else:
         rep = TextReporter(out.write, plans=args.plans, readings=args.readings)
     interrupted = False
+    from .progress import Progress
+
+    progress = Progress("covers", enabled=not args.quiet)
     if args.coarsest and not args.partition:
         raise InputError("", "--coarsest", "needs --partition (it orders partitions by refinement)")
     try:
         if args.coarsest:
-            from .optimize import Coarsest
+            from .optimizer import Coarsest
 
             if args.all or args.constraint or cons != Constraints(partition=True):
                 raise InputError("", "--coarsest", "takes no other constraint and no --all")
@@ -165,7 +162,6 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         run = _EmptyRun("interrupted")
         interrupted = True
     n = 0
-    t0 = time.perf_counter()
     notes = [x for x in (cons.redundant(), cons.many_note()) if x]
     try:
         rep.head(world, run, mode, constraints)
@@ -177,7 +173,6 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
                 for item in it:
                     n += 1
                     rep.cover(n, item)
-                    _progress(args, f"{n} covers, {time.perf_counter() - t0:.1f}s")
             except KeyboardInterrupt:  # Ctrl-C outside a solver call
                 interrupted = True
                 it.close()  # finishes the run's bookkeeping (stats, solver cleanup)
@@ -187,8 +182,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         interrupted = True
     if run.stop_reason == "interrupted":
         interrupted = True
-    if not getattr(args, "quiet", False) and sys.stderr.isatty() and n:
-        sys.stderr.write("\n")
+    progress.close()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
     out.pending = False
     if n == 0 and run.complete:
@@ -246,14 +240,21 @@ def cmd_count(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     cons = constraints_of(args)
     custom = load_custom(args.constraint)
-    res = count_covers(
-        world,
-        cons,
-        custom=custom,
-        backend=args.backend,
-        solver=args.solver,
-        time_limit=args.time_limit,
-    )
+    from .progress import Progress
+
+    progress = Progress("upper covers", enabled=not args.quiet)
+    try:
+        res = count_covers(
+            world,
+            cons,
+            custom=custom,
+            backend=args.backend,
+            solver=args.solver,
+            time_limit=args.time_limit,
+            progress=progress,
+        )
+    finally:
+        progress.close()
     if args.format == "json":
         out = {
             "instance": world.name,
@@ -269,7 +270,8 @@ def cmd_count(args: argparse.Namespace) -> int:
         sys.stdout.write(json.dumps(out) + "\n")
     else:
         if res.complete:
-            print(f"{world.name}: {human_count(res.count)} sufficient covers ({res.method})")
+            word = "sufficient cover" if res.count == 1 else "sufficient covers"
+            print(f"{world.name}: {human_count(res.count)} {word} ({res.method})")
         else:
             print(
                 f"{world.name}: at least {human_count(res.count)} sufficient covers "
@@ -316,6 +318,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
     run = Enumeration(world, cons, backend=args.backend, solver=args.solver, graph=graph)
     engine = {r.cover for r in run}
     t_engine = time.perf_counter() - t0
+    print(
+        f"jpsd: engine done in {t_engine:.2f} s; running the paper's explicit search "
+        f"(up to {args.time_limit:g} s)...",
+        file=sys.stderr,
+        flush=True,
+    )
     base = explicit_search(world, cons, time_limit=args.time_limit, graph=graph)
     ys = world.observations
     out = {
@@ -448,7 +456,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_distinctions(args: argparse.Namespace) -> int:
-    from .distinctions import distinctions
+    from .distinguish import distinctions
     from .report import conflict_words, one_conflict, set_words
     from .world import load_world
 
@@ -501,7 +509,7 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
-    from .optimize import optimize, pareto, read_weights
+    from .optimizer import optimize, pareto, read_weights
     from .report import set_words
     from .world import load_world, read_document
 

@@ -440,6 +440,7 @@ class Enumeration:
         custom: Sequence[CustomConstraint] = (),
         graph: BeliefGraph | None = None,
         engine: str = "auto",
+        progress=None,
     ) -> None:
         if mode not in ("upper", "all"):
             raise ValueError(f"mode must be 'upper' or 'all', not {mode!r}")
@@ -463,8 +464,15 @@ class Enumeration:
         self.engine = self._choose(engine)
         self.stats: dict[str, Any] = {"engine": self.engine}
         self._used = False
+        self.progress = progress
+        tick = None
+        if progress is not None:
+            progress.phase("belief graph")
+            tick = progress.tick
         try:
-            self.graph = graph or BeliefGraph(world, deadline=self.deadline)
+            self.graph = graph or BeliefGraph(world, deadline=self.deadline, tick=tick)
+            if progress is not None:
+                progress.phase("encoding")
             self.stats["beliefs"] = len(self.graph)
             if self.engine == "local":
                 self.enc = LocalEncoding(self.graph, deadline=self.deadline)
@@ -551,6 +559,8 @@ class Enumeration:
                 if self.limit is not None and len(self.covers) >= self.limit:
                     self.stop_reason = "limit"
                     break
+                if self.progress is not None:
+                    self.progress.phase("solving")
                 st, cover = maps.seed()
                 if st is Status.UNSAT:
                     self.complete = True
@@ -564,6 +574,8 @@ class Enumeration:
                 # contains the model's, so its sufficiency implies the model's)
                 item = self._verify(cover, ls)
                 self.covers.append(cover)
+                if self.progress is not None:
+                    self.progress.found(len(self.covers))
                 more = maps.block(cover, item.local.conflicts if item.local else None)
                 yield item
                 if not more:  # nothing else can exist
@@ -695,6 +707,8 @@ def count_covers(
         n = sum(1 for u in uppers if k is None or len(u) == k)
         method = "one solution per upper cover (partitions)"
     else:
+        if run.progress is not None:
+            run.progress.phase("counting (inclusion-exclusion)")
         try:
             n = count_union(uppers, graph.full_y, k, deadline=run.deadline)
         except TimeLimit:

@@ -16,7 +16,7 @@ import sys
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import suffices
 from jpsd.generators import grid_localisation
-from jpsd.optimize import optimize
+from jpsd.optimizer import optimize
 from jpsd.world import world_from_dict
 
 

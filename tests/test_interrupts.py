@@ -39,7 +39,7 @@ def test_sigint_anywhere_gives_130_and_valid_json(slow_world, seed):
     cmd, *flags = tail
     delay = rng.uniform(0.02, 2.0)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "jpsd.cli", cmd, str(slow_world), "--format", "json", *flags],
+        [sys.executable, "-m", "jpsd", cmd, str(slow_world), "--format", "json", *flags],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

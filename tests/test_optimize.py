@@ -15,7 +15,7 @@ from jpsd.checker import suffices
 from jpsd.covers import normalize
 from jpsd.engine import Enumeration
 from jpsd.generators import random_world
-from jpsd.optimize import Coarsest, optimize
+from jpsd.optimizer import Coarsest, optimize
 from jpsd.world import load_world, world_from_dict
 
 

@@ -1,0 +1,5 @@
+"""``python -m jpsd`` is the ``jpsd`` command."""
+
+from ._entry import main
+
+main()
