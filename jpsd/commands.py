@@ -356,12 +356,14 @@ def cmd_compare(args: argparse.Namespace) -> int:
         sys.stdout.write(json.dumps(out) + "\n")
     else:
         e, bl = out["engine"], out["baseline"]
-        head = f"{world.name}: engine {e['upper_covers']} upper covers"
+        word = "upper cover" if e["upper_covers"] == 1 else "upper covers"
+        head = f"{world.name}: engine {e['upper_covers']} {word}"
         print(f"{head} in {e['seconds']}s ({e['backend']})")
         if base.complete:
             print(
-                f"  baseline {bl['upper_covers']} upper covers in {bl['seconds']}s "
-                f"({bl['tree_vertices']} tree vertices); ratio {out['ratio_baseline_over_engine']}x"
+                f"  baseline {bl['upper_covers']} {word} in {bl['seconds']}s "
+                f"({bl['tree_vertices']} tree vertices); "
+                + _speed_words(out["ratio_baseline_over_engine"])
             )
             if out["agree"]:
                 print("  the answers agree")
@@ -378,6 +380,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if out["agree"] is None:
         return 3
     return 0 if out["agree"] else 1
+
+
+def _speed_words(ratio: float) -> str:
+    """baseline seconds / engine seconds, said the way round a reader expects."""
+    if ratio >= 1:
+        return f"engine {ratio:g}x faster"
+    return f"baseline {1 / ratio:.3g}x faster"
 
 
 def cmd_batch(args: argparse.Namespace) -> int:

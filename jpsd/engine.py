@@ -71,19 +71,26 @@ class CoverResult:
         *,
         cover: tuple[int, ...] | None = None,
         local: LocalCover | None = None,
-        plan: Plan,
+        plan: Plan | Callable[[], Plan],
         seconds: float,
     ) -> None:
         self.graph = graph
         self.local = local
         self._cover = cover
-        self.plan = plan
+        self._plan = plan
         self.seconds = seconds
         self._props: dict[str, Any] | None = None
 
     @property
     def observations(self) -> tuple[str, ...]:
         return self.graph.world.observations
+
+    @property
+    def plan(self) -> Plan:
+        """The witness plan, built on first use (most runs never print one)."""
+        if callable(self._plan):
+            self._plan = self._plan()
+        return self._plan
 
     @property
     def cover(self) -> tuple[int, ...]:
@@ -235,7 +242,7 @@ class _Grower:
             frozenset(mk for mk in self.by_mask if mk >> i & 1) for i in range(nbits)
         ]
 
-    def _wins(self, req: list[set[int]], obs_preds: list[list[int]]) -> list[int] | None:
+    def _wins(self, req_len: list[int], obs_preds: list[list[int]]) -> list[int] | None:
         """A winning certificate for the initial belief, or None if it loses.
 
         The certificate ranks beliefs in the order they were won (−1: not
@@ -244,7 +251,7 @@ class _Grower:
         are met by lower-ranked ones — the grower's fast path.
         """
         n = len(self.g)
-        missing = [len(r) for r in req]
+        missing = req_len.copy()  # kept by the grower: a C-level copy, not a rebuild
         rank = [-1] * n
         stack = list(self.goals)
         clock = 0
@@ -281,6 +288,7 @@ class _Grower:
         # req[b]: successors b's readings force; obs_preds[t]: beliefs that require t;
         # seen[M]: projections on mask M the cover already produces
         req: list[set[int]] = [set() for _ in range(n)]
+        req_len = [0] * n
         obs_preds: list[list[int]] = [[] for _ in range(n)]
         seen: dict[int, set[int]] = {mask: set() for mask in self.by_mask}
 
@@ -308,13 +316,14 @@ class _Grower:
                     t = b.readings[s]
                     if t not in req[b.id]:
                         req[b.id].add(t)
+                        req_len[b.id] += 1
                         obs_preds[t].append(b.id)
                         pairs.append((b.id, t))
             return pairs, marked
 
         for m in cover:
             add(m, every_mask=True)  # the model's sets: their subsets need not be inside
-        rank = self._wins(req, obs_preds)
+        rank = self._wins(req_len, obs_preds)
         if rank is None:
             raise RuntimeError(f"encoding bug: insufficient cover {normalize(cover)} from backend")
         failed: set[int] = set()
@@ -329,13 +338,14 @@ class _Grower:
             # fast path: the current certificate still proves the initial belief wins
             ok = all(rank[b] < 0 or 0 <= rank[t] < rank[b] for b, t in extra)
             if not ok:
-                new_rank = self._wins(req, obs_preds)
+                new_rank = self._wins(req_len, obs_preds)
                 ok = new_rank is not None
                 if ok:
                     rank = new_rank
                 else:
                     for b, t in extra:
                         req[b].discard(t)
+                        req_len[b] -= 1
                         obs_preds[t].remove(b)
                     for mask, proj in marked:
                         seen[mask].discard(proj)
@@ -591,20 +601,29 @@ class Enumeration:
             self.backend.close()
 
     def _verify(self, cover: tuple[int, ...], ls: LocalSets | None) -> CoverResult:
-        res = check(self.graph, cover)
-        if not res.sufficient:
+        # the solver-free checker re-decides every reported cover; the plan is
+        # read off the same fixpoint later, only if someone asks for it
+        from .checker import suffices
+
+        if not suffices(self.graph, cover):
             raise RuntimeError(f"encoding bug: insufficient cover {cover} from backend")
         seconds = round(time.perf_counter() - self.t0, 4)
+        graph = self.graph
         if ls is None:
-            return CoverResult(self.graph, cover=cover, plan=res.plan, seconds=seconds)
+            return CoverResult(
+                graph, cover=cover, plan=lambda: check(graph, cover).plan, seconds=seconds
+            )
         local = LocalCover.of(ls, cover)
-        plan = res.plan
         small = local.expand(Plan.MAX_LISTED_READINGS) if local.n <= EXPLICIT_Y else None
-        if small is not None:  # reading numbers then match the listed sets
-            plan = check(self.graph, small).plan
-        else:
-            plan.list_readings = False
-        return CoverResult(self.graph, cover=small, local=local, plan=plan, seconds=seconds)
+
+        def plan() -> Plan:
+            if small is not None:  # reading numbers then match the listed sets
+                return check(graph, small).plan
+            p = check(graph, cover).plan
+            p.list_readings = False
+            return p
+
+        return CoverResult(graph, cover=small, local=local, plan=plan, seconds=seconds)
 
 
 def _install_sigint():
