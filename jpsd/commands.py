@@ -453,7 +453,9 @@ def cmd_render(args: argparse.Namespace) -> int:
         run = Enumeration(
             world, constraints_of(args), graph=graph, limit=n, custom=load_custom(args.constraint)
         )
-        found = [r.cover for r in run]
+        # |Y| > 16: the local part stands for the cover (same plan, same verdict)
+        big = len(world.observations) > 16
+        found = [r.local.local if big and r.local is not None else r.cover for r in run]
         if len(found) >= n:
             cover = found[n - 1]
         elif args.upper:

@@ -135,28 +135,66 @@ def plan_dot(graph: BeliefGraph, cover: Sequence[int]) -> graphviz.Digraph:
     return g
 
 
+#: above this many readings a sensor picture shows a summary instead of every row
+MAX_SENSOR_ROWS = 64
+
+
 def sensor_dot(world: World, cover: Sequence[int]) -> graphviz.Digraph:
-    """Readings × observations grid: a filled cell means the reading can show it."""
+    """Readings × observations grid: a filled cell means the reading can show it.
+
+    Past :data:`MAX_SENSOR_ROWS` readings the grid shows the largest readings
+    (every subset of one is a reading too, for a down-closed sensor) and the
+    caption says what the sensor must tell apart.
+    """
+    from .engine import maximal_members, minimal_nonmembers
+    from .report import conflict_words
+
     c = normalize(cover)
     ys = world.observations
-    sets = to_labels(c, ys)
     overlap = any(a & b for i, a in enumerate(c) for b in c[i + 1 :])
     kind = "an overlapping cover" if overlap else "a partition"
+    rows_of, note = c, ""
+    if len(c) > MAX_SENSOR_ROWS:
+        tops = maximal_members(c)
+        ks = minimal_nonmembers(c)
+        rows_of = tops[:MAX_SENSOR_ROWS]
+        note = f"\nthe {len(rows_of)} largest readings shown; every subset of one is a reading"
+        if len(tops) > MAX_SENSOR_ROWS:
+            note = f"\nthe first {MAX_SENSOR_ROWS} of {len(tops)} largest readings shown"
+        if ks:
+            note += "\nmust " + conflict_words(ks, ys, most=6)
     g = graphviz.Digraph(name="sensor")
     g.attr(
-        label=f"{world.name}: sensor with {len(c)} readings ({kind})",
+        label=f"{world.name}: sensor with {len(c)} readings ({kind}){note}",
         labelloc="t",
         fontname="Helvetica",
     )
+    sets = to_labels(rows_of, ys)
     rows = ["<TR><TD></TD>" + "".join(f"<TD><B>{escape(y)}</B></TD>" for y in ys) + "</TR>"]
-    for i, s in enumerate(sets, start=1):
+    for i, s_ in enumerate(sets, start=1):
         cells = "".join(
-            f'<TD BGCOLOR="{"#2f6db5" if y in s else "white"}" WIDTH="18"> </TD>' for y in ys
+            f'<TD BGCOLOR="{"#2f6db5" if y in s_ else "white"}" WIDTH="18"> </TD>' for y in ys
         )
-        rows.append(f'<TR><TD ALIGN="RIGHT">reading {i}</TD>{cells}</TR>')
+        name = f"reading {i}" if rows_of is c else f"largest {i}"
+        rows.append(f'<TR><TD ALIGN="RIGHT">{name}</TD>{cells}</TR>')
     table = '<<TABLE BORDER="0" CELLBORDER="1" CELLSPACING="0">' + "".join(rows) + "</TABLE>>"
     g.node("grid", label=table, shape="plaintext", fontname="Helvetica", fontsize="11")
     return g
+
+
+def _legend(g: graphviz.Digraph, beliefs: bool) -> None:
+    """What the shapes and colours mean, in a corner of the picture."""
+    what = "belief" if beliefs else "vertex"
+    with g.subgraph(name="cluster_legend") as k:
+        k.attr(label="legend", fontsize="10", style="dashed", color="gray")
+        k.node("__lg_obs", f"observation {what}", shape="ellipse", fontsize="9")
+        k.node("__lg_act", f"action {what}", shape="box", fontsize="9")
+        k.node("__lg_init", "initial", shape="ellipse", penwidth="2.5", fontsize="9")
+        k.node("__lg_goal", "goal", shape="ellipse", peripheries="2", fontsize="9", **_GOAL)
+        if beliefs:
+            k.node("__lg_lose", "losing", shape="ellipse", fontsize="9", **_LOSE)
+        k.edge("__lg_obs", "__lg_act", label="observation", fontsize="8")
+        k.edge("__lg_act", "__lg_obs", label="action", style="dashed", fontsize="8")
 
 
 def dot_available() -> bool:
@@ -169,13 +207,21 @@ def build(
     if what not in MODES:
         raise InputError("", "--what", f"must be one of {', '.join(MODES)}, got {what!r}")
     if what == "world":
-        return world_dot(world)
+        g = world_dot(world)
+        _legend(g, beliefs=False)
+        return g
     graph = graph or BeliefGraph(world)
     if what == "beliefs":
-        return beliefs_dot(graph)
+        g = beliefs_dot(graph)
+        _legend(g, beliefs=True)
+        return g
     if cover is None:
         raise InputError(world.source, "--cover", f"--what {what} needs a cover")
-    return plan_dot(graph, cover) if what == "plan" else sensor_dot(world, cover)
+    if what == "plan":
+        g = plan_dot(graph, cover)
+        _legend(g, beliefs=True)
+        return g
+    return sensor_dot(world, cover)
 
 
 def render_to_file(

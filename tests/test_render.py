@@ -1,5 +1,6 @@
 import shutil
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import pytest
 from helpers import reference_worlds
@@ -55,3 +56,15 @@ def test_dot_format_needs_no_graphviz(tmp_path, monkeypatch):
     monkeypatch.setattr(render.shutil, "which", lambda name: None)
     w = load_world(REFS[0])
     assert render_to_file(w, "beliefs", tmp_path / "b.dot").startswith("wrote")
+
+
+def test_big_sensor_picture_is_a_summary_with_the_conflicts():
+    from jpsd.engine import Enumeration
+    from jpsd.render import MAX_SENSOR_ROWS, sensor_dot
+    from jpsd.world import load_world
+
+    w = load_world(Path(__file__).resolve().parent.parent / "instances/motivating/harmful.json")
+    cover = next(iter(Enumeration(w))).cover
+    assert len(cover) > MAX_SENSOR_ROWS
+    src = sensor_dot(w, cover).source
+    assert "largest 1" in src and "reading 1" not in src and "must tell" in src
