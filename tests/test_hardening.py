@@ -1,0 +1,136 @@
+"""Regression tests for the hardening issue: each reproduced fault, fixed."""
+
+import subprocess
+import sys
+
+import pytest
+from helpers import REF
+
+from jpsd.backends import Status, make_backend
+from jpsd.beliefs import BeliefGraph
+from jpsd.constraints import Constraints
+from jpsd.encoding import Encoding
+from jpsd.engine import Enumeration, is_upper_cover
+from jpsd.examples import door
+from jpsd.world import load_world
+
+
+def test_unknown_during_growth_stops_the_run_incomplete():
+    """A solve that answers UNKNOWN while growing must never pass for UNSAT."""
+    w = load_world(REF / "two-routes.json")
+
+    def custom(enc):  # any custom clause makes growth go through the solver
+        enc.add_clause([*enc.user_vars])
+
+    run = Enumeration(w, custom=[custom])
+    real = run.backend.solve
+
+    def flaky(assumptions=(), time_limit=None):
+        if assumptions:  # the growth solves
+            return Status.UNKNOWN, set()
+        return real(assumptions, time_limit)
+
+    run.backend.solve = flaky
+    found = list(run)
+    assert not run.complete and run.stop_reason == "time limit"
+    assert found == []  # the ungrown cover is not reported as an upper cover
+
+
+def test_growth_by_solver_still_gives_upper_covers():
+    w = load_world(REF / "two-routes.json")
+
+    def custom(enc):
+        enc.add_clause([*enc.user_vars])
+
+    run = Enumeration(w, custom=[custom])
+    found = list(run)
+    assert run.complete and found
+    assert all(is_upper_cover(run.graph, r.cover) for r in found)
+
+
+@pytest.mark.parametrize(
+    "kw", [{"width": 0}, {"outputs": 0}, {"overlap": -1}, {"width": True}, {"partition": "yes"}]
+)
+def test_library_validates_constraints_like_the_cli(kw):
+    import jpsd
+
+    with pytest.raises(ValueError):
+        jpsd.enumerate(door(), **kw)
+
+
+def test_missing_solver_package_is_one_line(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ortools", None)
+    monkeypatch.setitem(sys.modules, "ortools.sat", None)
+    monkeypatch.setitem(sys.modules, "ortools.sat.python", None)
+    monkeypatch.delitem(sys.modules, "jpsd.backends.cpsat_backend", raising=False)
+    enc = Encoding(BeliefGraph(door()))
+    with pytest.raises(ValueError, match="pip install ortools"):
+        make_backend("cpsat", enc)
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "jpsd", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize(
+    "args,field",
+    [
+        (["--outputs", "1000"], None),
+        (["--limit", "0"], "--limit"),
+        (["--limit", "-5"], "--limit"),
+        (["--time-limit", "0"], "--time-limit"),
+        (["--time-limit", "-1"], "--time-limit"),
+        (["--backend", "cpsat", "--solver", "glucose3"], "--solver"),
+        (["--solver", "foo"], "--solver"),
+        (["--constraint", "README.md"], "--constraint"),
+    ],
+)
+def test_bad_run_options_are_one_line(args, field):
+    p = _cli("enumerate", str(REF / "door.json"), *args)
+    if field is None:  # --outputs 1000: no cover exists, and the answer says why
+        assert p.returncode == 0 and "admit no cover" in p.stdout
+        return
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and field in p.stderr
+    assert "Traceback" not in p.stderr
+
+
+def test_unknown_solver_lists_the_valid_names():
+    p = _cli("enumerate", str(REF / "door.json"), "--solver", "foo")
+    assert "glucose3" in p.stderr and "cadical153" in p.stderr
+
+
+def test_custom_constraint_naming_an_unknown_label_fails():
+    root = REF.parent.parent.parent
+    p = _cli(
+        "enumerate",
+        str(root / "instances" / "motivating" / "harmful.json"),
+        "--constraint",
+        str(root / "encodings" / "never_share.py"),
+    )
+    assert p.returncode == 2 and "'y0' is not an observation" in p.stderr
+
+
+def test_an_empty_answer_says_why():
+    p = _cli("enumerate", str(REF / "hopeless.json"))
+    assert "no sensor suffices: even the finest sensor" in p.stdout
+    p = _cli("enumerate", str(REF / "door.json"), "--width", "2")
+    assert "too strict" in p.stdout
+
+
+def test_unexpected_errors_exit_70_in_one_line(monkeypatch, capsys):
+    from jpsd import cli, commands
+
+    def boom(args):
+        raise RuntimeError("synthetic failure")
+
+    monkeypatch.setitem(commands.HANDLERS, "enumerate", boom)
+    rc = cli.main(["enumerate", str(REF / "door.json")])
+    err = capsys.readouterr().err
+    assert rc == 70 and err.count("\n") == 1 and "synthetic failure" in err
+    assert "--debug" in err
+
+
+def test_constraints_are_validated_at_construction():
+    with pytest.raises(ValueError, match="width"):
+        Constraints(width=0)
+    assert Constraints(overlap=0).as_dict() == {"overlap": 0}
