@@ -11,6 +11,7 @@ arrow from a small dot; goals are green (double border), losing beliefs red.
 
 from __future__ import annotations
 
+import re
 import shutil
 from collections.abc import Sequence
 from html import escape
@@ -46,7 +47,52 @@ def _labels(labels, limit: int = 4) -> str:
     return ",".join(labels)
 
 
+_CELL = re.compile(r"^[ct](\d+)_(\d+)$")
+
+
+def grid_cells(world: World) -> dict[str, tuple[int, int]] | None:
+    """Cell coordinates when the world is a grid (``c{x}_{y}`` / ``t{x}_{y}`` names)."""
+    pos = {}
+    for v in world.vertices:
+        m = _CELL.match(v)
+        if m:
+            pos[v] = (int(m.group(1)), int(m.group(2)))
+        elif world.out_edges[v]:  # only dead ends (a crash vertex) may be named otherwise
+            return None
+    cells = [v for v in pos if v.startswith("c")]
+    return pos if len(cells) >= 2 else None
+
+
+def grid_dot(world: World, pos: dict[str, tuple[int, int]]) -> graphviz.Digraph:
+    """A grid world drawn as its grid: one box per cell, at its coordinates."""
+    g = graphviz.Digraph(name=world.name, engine="neato")
+    g.attr(label=f"world {world.name}: grid", labelloc="t", fontname="Helvetica", fontsize="14")
+    g.attr("node", shape="box", fixedsize="true", width="1.1", height="0.75", **_FONT)
+    for v, (x, y) in pos.items():
+        if not v.startswith("c"):
+            continue
+        seen = sorted({lab for labs, _ in world.out_edges[v] for lab in labs})
+        attrs: dict[str, str] = {"pos": f"{1.3 * x},{-1.0 * y}!"}
+        if v in world.goal:
+            attrs.update(_GOAL, peripheries="2")
+        elif not world.out_edges[v]:
+            attrs.update(_LOSE)
+        if v in world.initial:
+            attrs["penwidth"] = "3"
+        tag = " (start)" if v in world.initial else " (goal)" if v in world.goal else ""
+        text = f"{v}{tag}\n{_labels(seen, 2)}" if seen else f"{v}{tag}\ndead end"
+        g.node(v, label=text, **attrs)
+    g.attr(
+        label=f"world {world.name}: grid (bold: possible starts, green: goal, red: dead end;"
+        " the label is what the robot observes there)"
+    )
+    return g
+
+
 def world_dot(world: World) -> graphviz.Digraph:
+    pos = grid_cells(world)
+    if pos is not None:
+        return grid_dot(world, pos)
     g = _digraph(world.name, f"world {world.name}: p-graph")
     obs = set(world.observation_vertices)
     for v in world.vertices:
@@ -208,7 +254,8 @@ def build(
         raise InputError("", "--what", f"must be one of {', '.join(MODES)}, got {what!r}")
     if what == "world":
         g = world_dot(world)
-        _legend(g, beliefs=False)
+        if g.engine != "neato":  # a grid carries its legend in the caption
+            _legend(g, beliefs=False)
         return g
     graph = graph or BeliefGraph(world)
     if what == "beliefs":

@@ -28,6 +28,9 @@ RUNS = [
     ["enumerate", "--all", "--limit", "100000"],
     ["count"],
     ["optimize", "--minimize", "distinctions"],
+    ["enumerate", "--time-limit", "30"],
+    ["enumerate", "--engine", "general", "--time-limit", "30"],
+    ["count", "--time-limit", "30"],
 ]
 
 

@@ -68,3 +68,21 @@ def test_big_sensor_picture_is_a_summary_with_the_conflicts():
     assert len(cover) > MAX_SENSOR_ROWS
     src = sensor_dot(w, cover).source
     assert "largest 1" in src and "reading 1" not in src and "must tell" in src
+
+
+def test_grid_worlds_are_drawn_as_grids():
+    import json as _json
+
+    from jpsd.generators import grid_localisation
+    from jpsd.render import grid_cells, world_dot
+    from jpsd.world import world_from_dict
+
+    w = world_from_dict(_json.loads(_json.dumps(grid_localisation(5, seed=1))))
+    pos = grid_cells(w)
+    assert pos and pos["c1_0"] == (1, 0)
+    g = world_dot(w)
+    assert g.engine == "neato" and 'pos="1.3,-0.0!"' in g.source
+    assert grid_cells(load_world(REF_DOOR)) is None
+
+
+REF_DOOR = Path(__file__).resolve().parent / "data" / "reference" / "door.json"
