@@ -3,6 +3,8 @@
 import contextlib
 import io
 import json
+import resource
+import time
 
 import yaml
 from helpers import REF
@@ -73,7 +75,7 @@ def _run(tmp_path, text, suffix, command):
 
 
 @settings(
-    max_examples=150,
+    max_examples=400,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
@@ -100,11 +102,15 @@ def test_mutated_worlds_give_one_line_or_a_verdict(tmp_path, base, data, how, va
             text = yaml.safe_dump(doc)
         except (ValueError, TypeError, yaml.YAMLError, RecursionError):
             return
+    t0 = time.perf_counter()
     rc, err = _run(tmp_path, text, suffix, cmd)
+    assert time.perf_counter() - t0 < 10  # bounded time (the runs carry a 5 s limit)
     assert rc in (0, 1, 2, 3), err
     assert "Traceback" not in err
     if rc == 2:
-        assert err.count("\n") == 1 and len(err) < 500, err[:600]
+        assert err.count("\n") == 1 and len(err) < 300, err[:600]
+    # bounded memory: the whole process, after every example so far
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss < 1 << 20  # KiB: 1 GiB
 
 
 def test_yaml_alias_bomb_is_refused_before_expanding(tmp_path):
