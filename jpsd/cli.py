@@ -233,44 +233,43 @@ def cmd_check(args: argparse.Namespace) -> int:
         for m in fatal_merges(graph, res.cover):
             readings = [i for i, g in enumerate(res.cover, start=1) if g & m == m]
             merges.append((m, readings))
-    if args.format == "json":
-        _emit(
-            {
-                "instance": world.name,
-                "observations": list(world.observations),
-                "cover": to_labels(res.cover, world.observations),
-                "sensor_map": sensor_map(res.cover, world.observations),
-                "sufficient": res.sufficient,
-                "plan": res.plan.to_json() if res.plan else None,
-                "reason": res.reason or None,
-                "fatal_merges": [
-                    {"observations": list(graph.labels_of(m)), "readings": r} for m, r in merges
-                ],
-                "stats": {"beliefs": len(graph)},
-            }
-        )
-    else:
-        sets = " ".join("{" + ",".join(s) + "}" for s in to_labels(res.cover, world.observations))
+    doc = {
+        "instance": world.name,
+        "observations": list(world.observations),
+        "cover": to_labels(res.cover, world.observations),
+        "sensor_map": sensor_map(res.cover, world.observations),
+        "sufficient": res.sufficient,
+        "plan": res.plan.to_json() if res.plan else None,
+        "reason": res.reason or None,
+        "fatal_merges": [
+            {"observations": list(graph.labels_of(m)), "readings": r} for m, r in merges
+        ],
+        "stats": {"beliefs": len(graph)},
+    }
+
+    def text() -> list[str]:
+        sets = " ".join("{" + ",".join(s) + "}" for s in doc["cover"])
         verdict = "suffices" if res.sufficient else "does NOT suffice"
-        print(f"{world.name}: cover {sets} {verdict} ({len(graph)} beliefs)")
+        out = [f"{world.name}: cover {sets} {verdict} ({len(graph)} beliefs)"]
         if res.plan:
-            print("plan:")
-            for line in res.plan.lines():
-                print("  " + line)
-        else:
-            print("why:")
-            for line in res.reason.splitlines():
-                print("  " + line)
-            if merges:
-                print(
-                    "fatal merges (undo one and the rest is no longer fatal on its own):"
-                    if len(merges) > 1
-                    else "fatal merge:"
-                )
-                for m, r in merges:
-                    which = "reading" if len(r) == 1 else "readings"
-                    shown = ",".join(map(str, r[:8])) + ("..." if len(r) > 8 else "")
-                    print(f"  {which} {shown} show {' and '.join(graph.labels_of(m))} together")
+            return out + ["plan:"] + ["  " + line for line in res.plan.lines()]
+        out += ["why:"] + ["  " + line for line in res.reason.splitlines()]
+        if merges:
+            out.append(
+                "fatal merges (undo one and the rest is no longer fatal on its own):"
+                if len(merges) > 1
+                else "fatal merge:"
+            )
+            for m, r in merges:
+                which = "reading" if len(r) == 1 else "readings"
+                shown = ",".join(map(str, r[:8])) + ("..." if len(r) > 8 else "")
+                verb = "shows" if len(r) == 1 else "show"
+                out.append(f"  {which} {shown} {verb} {' and '.join(graph.labels_of(m))} together")
+        return out
+
+    from .report import emit
+
+    emit(args.format, doc, text)
     return 0 if res.sufficient else 1
 
 

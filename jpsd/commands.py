@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import json
 import os
 import signal
 import sys
@@ -165,8 +164,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     notes = [x for x in (cons.redundant(), cons.many_note()) if x]
     try:
         rep.head(world, run, mode, constraints)
-        if notes and args.format == "text":
-            out.write("".join(f"note: {x}\n" for x in notes))
+        rep.notes(notes)
         if not interrupted:
             it = iter(run)
             try:
@@ -185,16 +183,8 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     progress.close()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
     out.pending = False
-    if n == 0 and run.complete:
-        notes.append(_why_empty(world, run, cons, bool(custom)))
-    rep.tail(
-        run,
-        n,
-        mode,
-        "; ".join(notes)
-        if args.format == "json"
-        else (notes[-1] if n == 0 and run.complete else ""),
-    )
+    why = _why_empty(world, run, cons, bool(custom)) if n == 0 and run.complete else ""
+    rep.tail(run, n, mode, why)
     if interrupted:
         return 130
     return 0 if run.complete else 3
@@ -234,7 +224,7 @@ class _EmptyRun:
 
 def cmd_count(args: argparse.Namespace) -> int:
     from .engine import count_covers
-    from .report import human_count
+    from .report import emit, human_count
     from .world import load_world
 
     world = load_world(args.world)
@@ -255,28 +245,28 @@ def cmd_count(args: argparse.Namespace) -> int:
         )
     finally:
         progress.close()
-    if args.format == "json":
-        out = {
-            "instance": world.name,
-            "count": res.count if res.complete else None,
-            "method": res.method,
-            "complete": res.complete,
-            "constraints": cons.as_dict(),
-            "upper_covers": res.upper_covers,
-            "stats": res.stats,
-        }
-        if not res.complete:
-            out["lower_bound"] = res.count
-        sys.stdout.write(json.dumps(out) + "\n")
-    else:
+    out = {
+        "instance": world.name,
+        "count": res.count if res.complete else None,
+        "method": res.method,
+        "complete": res.complete,
+        "constraints": cons.as_dict(),
+        "upper_covers": res.upper_covers,
+        "stats": res.stats,
+    }
+    if not res.complete:
+        out["lower_bound"] = res.count
+
+    def text() -> list[str]:
         if res.complete:
             word = "sufficient cover" if res.count == 1 else "sufficient covers"
-            print(f"{world.name}: {human_count(res.count)} {word} ({res.method})")
-        else:
-            print(
-                f"{world.name}: at least {human_count(res.count)} sufficient covers "
-                f"(INCOMPLETE: time limit; {res.method})"
-            )
+            return [f"{world.name}: {human_count(res.count)} {word} ({res.method})"]
+        return [
+            f"{world.name}: at least {human_count(res.count)} sufficient covers "
+            f"(INCOMPLETE: time limit; {res.method})"
+        ]
+
+    emit(args.format, out, text)
     return 0 if res.complete else 3
 
 
@@ -352,31 +342,33 @@ def cmd_compare(args: argparse.Namespace) -> int:
         out["ratio_baseline_over_engine"] = round(base.seconds / max(t_engine, 1e-9), 2)
     else:
         out["agree"] = None
-    if args.format == "json":
-        sys.stdout.write(json.dumps(out) + "\n")
-    else:
+
+    def text() -> list[str]:
         e, bl = out["engine"], out["baseline"]
         word = "upper cover" if e["upper_covers"] == 1 else "upper covers"
-        head = f"{world.name}: engine {e['upper_covers']} {word}"
-        print(f"{head} in {e['seconds']}s ({e['backend']})")
-        if base.complete:
-            print(
-                f"  baseline {bl['upper_covers']} {word} in {bl['seconds']}s "
-                f"({bl['tree_vertices']} tree vertices); "
-                + _speed_words(out["ratio_baseline_over_engine"])
-            )
-            if out["agree"]:
-                print("  the answers agree")
-            else:
-                d = out["first_difference"]
-                print(
-                    f"  DISAGREE: first difference, only in {d['only_in']}: {_fmt_sets(d['cover'])}"
-                )
-        else:
-            print(
+        lines = [
+            f"{world.name}: engine {e['upper_covers']} {word} in {e['seconds']}s ({e['backend']})"
+        ]
+        if not base.complete:
+            return lines + [
                 f"  baseline NOT FINISHED after {bl['seconds']}s "
                 f"({bl['tree_vertices']} tree vertices expanded)"
-            )
+            ]
+        lines.append(
+            f"  baseline {bl['upper_covers']} {word} in {bl['seconds']}s "
+            f"({bl['tree_vertices']} tree vertices); "
+            + _speed_words(out["ratio_baseline_over_engine"])
+        )
+        if out["agree"]:
+            return lines + ["  the answers agree"]
+        d = out["first_difference"]
+        return lines + [
+            f"  DISAGREE: first difference, only in {d['only_in']}: {_fmt_sets(d['cover'])}"
+        ]
+
+    from .report import emit
+
+    emit(args.format, out, text)
     if out["agree"] is None:
         return 3
     return 0 if out["agree"] else 1
@@ -468,7 +460,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def cmd_distinctions(args: argparse.Namespace) -> int:
     from .distinguish import distinctions
-    from .report import conflict_words, one_conflict, set_words
+    from .report import conflict_words, emit, one_conflict, set_words
     from .world import load_world
 
     world = load_world(args.world)
@@ -482,46 +474,45 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
     if args.why < 0:
         raise InputError("", "--why", f"must be 0 or more, got {args.why}")
     d = distinctions(world, backend=args.backend, time_limit=args.time_limit, why_limit=args.why)
-    if args.format == "json":
-        sys.stdout.write(json.dumps(d.to_json(world)) + "\n")
-        return 0 if d.complete else 3
     ys = world.observations
-    print(
-        f"{world.name}: {len(ys)} observations, {d.stats['beliefs']} beliefs, "
-        f"{d.stats['local_sets']} local sets"
-    )
-    if d.hopeless:
-        print(
-            "No sensor suffices: even the finest sensor (every observation its own reading) fails:"
+
+    def text() -> list[str]:
+        out = [
+            f"{world.name}: {len(ys)} observations, {d.stats['beliefs']} beliefs, "
+            f"{d.stats['local_sets']} local sets"
+        ]
+        if d.hopeless:
+            out.append(
+                "No sensor suffices: even the finest sensor (every observation its own "
+                "reading) fails:"
+            )
+            return out + ["  " + line for line in d.hopeless.splitlines()]
+        out.append("Essential distinctions: every sufficient sensor must make each of these.")
+        out += [f"  {one_conflict(k, ys)}" for k in d.essential] or [
+            "  none: no single merge is fatal on its own"
+        ]
+        out.append(
+            "Free merges: every weakest sufficient sensor merges these; adding them never hurts."
         )
-        for line in d.hopeless.splitlines():
-            print("  " + line)
-        return 0
-    print("Essential distinctions: every sufficient sensor must make each of these.")
-    if d.essential:
-        for k in d.essential:
-            print(f"  {one_conflict(k, ys)}")
-    else:
-        print("  none: no single merge is fatal on its own")
-    print("Free merges: every weakest sufficient sensor merges these; adding them never hurts.")
-    big = [m for m in d.free if m.bit_count() > 1]
-    if big:
-        for m in big:
-            print(f"  {set_words(m, ys)}")
-    else:
-        print("  none beyond single observations")
-    if d.why:
-        print("Why (the conflicts of the first upper covers):")
-        for k, trail in d.why.items():
-            print(f"  {conflict_words([k], ys)}: " + "; ".join(trail))
-    if not d.complete:
-        print("INCOMPLETE: the time limit stopped the free-merge search; the list may be too long")
+        big = [m for m in d.free if m.bit_count() > 1]
+        out += [f"  {set_words(m, ys)}" for m in big] or ["  none beyond single observations"]
+        if d.why:
+            out.append("Why (the conflicts of the first upper covers):")
+            out += [f"  {conflict_words([k], ys)}: " + "; ".join(t) for k, t in d.why.items()]
+        if not d.complete:
+            out.append(
+                "INCOMPLETE: the time limit stopped the free-merge search; "
+                "free merges not yet proved are missing"
+            )
+        return out
+
+    emit(args.format, d.to_json(world), text)
     return 0 if d.complete else 3
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
     from .optimizer import optimize, pareto, read_weights
-    from .report import set_words
+    from .report import emit, plural, set_words
     from .world import load_world, read_document
 
     world = load_world(args.world)
@@ -548,17 +539,19 @@ def cmd_optimize(args: argparse.Namespace) -> int:
                     "no --minimize distinctions, no --partition",
                 )
             front = pareto(world, time_limit=args.time_limit, method=args.method)
-            if args.format == "json":
-                sys.stdout.write(json.dumps(front) + "\n")
-            else:
-                print(f"{world.name}: fewest readings against the largest overlap allowed")
+
+            def front_text() -> list[str]:
+                out = [f"{world.name}: fewest readings against the largest overlap allowed"]
                 for pt in front["front"]:
-                    print(
-                        f"  overlap {pt['overlap']}: {pt['cost']} readings"
+                    out.append(
+                        f"  overlap {pt['overlap']}: {plural(pt['cost'] or 0, 'reading')}"
                         + ("" if pt["optimal"] else " (not proved optimal)")
                     )
                 if front.get("note"):
-                    print(f"  ({front['note']})")
+                    out.append(f"  ({front['note']})")
+                return out
+
+            emit(args.format, front, front_text)
             return 0 if all(p["optimal"] for p in front["front"]) else 3
         r = optimize(
             world,
@@ -571,21 +564,22 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         )
     except ValueError as err:
         raise InputError(args.world, "--method", str(err)) from None
-    if args.format == "json":
-        sys.stdout.write(json.dumps(r.to_json()) + "\n")
-    else:
-        ys = world.observations
-        what = "readings" if args.minimize == "readings" else "cost of the pairs told apart"
+    ys = world.observations
+    what = "readings" if args.minimize == "readings" else "cost of the pairs told apart"
+
+    def text() -> list[str]:
         if r.cover is None:
-            print(f"{world.name}: no sufficient sensor found ({r.proof})")
-        else:
-            state = "optimal" if r.optimal else f"not proved optimal; lower bound {r.lower_bound}"
-            print(f"{world.name}: {what} = {r.cost} ({state})")
-            print("  sensor: " + "  ".join(set_words(m, ys) for m in r.cover))
-            print(f"  proof: {r.proof}")
-            print(f"  method: {r.method}, {r.seconds} s")
-            if r.note:
-                print(f"  note: {r.note}")
+            return [f"{world.name}: no sufficient sensor found ({r.proof})"]
+        state = "optimal" if r.optimal else f"not proved optimal; lower bound {r.lower_bound}"
+        out = [
+            f"{world.name}: {what} = {r.cost} ({state})",
+            "  sensor: " + "  ".join(set_words(m, ys) for m in r.cover),
+            f"  proof: {r.proof}",
+            f"  method: {r.method}, {r.seconds} s",
+        ]
+        return out + ([f"  note: {r.note}"] if r.note else [])
+
+    emit(args.format, r.to_json(), text)
     return 0 if r.optimal else 3
 
 

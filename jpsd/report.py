@@ -20,6 +20,7 @@ Examples
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -98,6 +99,11 @@ class TextReporter:
         show = "{" + ",".join(ys) + "}" if len(ys) <= 16 else f"{len(ys)} observations"
         self.w(f"{world.name}: Y = {show}{graph}; {what}{cons} ({how})\n")
 
+    def notes(self, notes: Sequence[str]) -> None:
+        """Said up front, before any cover."""
+        if notes:
+            self.w("".join(f"note: {x}\n" for x in notes))
+
     def cover(self, i: int, item) -> None:
         ys = item.observations
         p = item.properties
@@ -153,6 +159,11 @@ class JsonReporter:
         self.w = write
         self.sets = sets
         self.n = 0
+        self._notes: list[str] = []
+
+    def notes(self, notes: Sequence[str]) -> None:
+        """Kept for the tail: the head is already on its way out."""
+        self._notes += list(notes)
 
     def head(self, world, run, mode: str, constraints: dict[str, Any]) -> None:
         head = {
@@ -188,9 +199,23 @@ class JsonReporter:
         tail: dict[str, Any] = {"complete": run.complete, "stats": run.stats}
         if not run.complete:
             tail["stopped_by"] = run.stop_reason
-        if note:
-            tail["note"] = note
+        notes = self._notes + ([note] if note else [])
+        if notes:
+            tail["note"] = "; ".join(notes)
         self.w("], " + json.dumps(tail)[1:] + "\n")
+
+
+def emit(fmt: str, doc: dict[str, Any], text: Callable[[], Sequence[str]]) -> None:
+    """The one place a one-shot command's answer is written: JSON, or the text lines.
+
+    Every command builds its JSON document either way (so the two formats
+    never drift apart) and a function that says it in words.
+    """
+    if fmt == "json":
+        sys.stdout.write(json.dumps(doc) + "\n")
+    else:
+        sys.stdout.write("".join(line + "\n" for line in text()))
+    sys.stdout.flush()
 
 
 def constraint_words(c: dict[str, Any]) -> str:
