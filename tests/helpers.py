@@ -125,3 +125,19 @@ def simulate(plan: Plan) -> str | None:
         if err:
             return err
     return None
+
+
+def random_worlds(vertices=(3, 9), labels=(2, 5), starts=(1, 4)):
+    """A hypothesis strategy: seeded random robot-like worlds of the given sizes."""
+    from hypothesis import strategies as st
+
+    from jpsd.generators import random_world
+    from jpsd.world import world_from_dict
+
+    return st.builds(
+        lambda n, k, seed, init: world_from_dict(random_world(n, k, seed=seed, n_initial=init)),
+        st.integers(*vertices),
+        st.integers(*labels),
+        st.integers(0, 10_000),
+        st.integers(*starts),
+    )

@@ -6,7 +6,7 @@ import sys
 import time
 
 import pytest
-from helpers import brute_force, canon, reference_worlds
+from helpers import brute_force, canon, random_worlds, reference_worlds
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -64,13 +64,7 @@ def test_local_cpsat_equals_sat(path, answers):
     assert a == b
 
 
-worlds = st.builds(
-    lambda n, k, seed, init: world_from_dict(random_world(n, k, seed=seed, n_initial=init)),
-    st.integers(3, 9),
-    st.integers(2, 5),
-    st.integers(0, 10_000),
-    st.integers(1, 4),
-)
+worlds = random_worlds()
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])

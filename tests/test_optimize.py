@@ -6,7 +6,7 @@ import sys
 from itertools import combinations, product
 
 import pytest
-from helpers import REF, all_covers, reference_worlds
+from helpers import REF, all_covers, random_worlds, reference_worlds
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -14,9 +14,8 @@ from jpsd.beliefs import BeliefGraph
 from jpsd.checker import suffices
 from jpsd.covers import normalize
 from jpsd.engine import Enumeration
-from jpsd.generators import random_world
 from jpsd.optimizer import Coarsest, optimize
-from jpsd.world import load_world, world_from_dict
+from jpsd.world import load_world
 
 
 def partitions(n):
@@ -50,13 +49,7 @@ def _brute(world):
     return g, n, parts
 
 
-small = st.builds(
-    lambda n, k, seed, init: world_from_dict(random_world(n, k, seed=seed, n_initial=init)),
-    st.integers(3, 8),
-    st.integers(2, 5),
-    st.integers(0, 10_000),
-    st.integers(1, 3),
-)
+small = random_worlds((3, 8), (2, 5), (1, 3))
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
