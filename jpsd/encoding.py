@@ -50,11 +50,14 @@ from pysat.formula import IDPool
 
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits, submasks
 from .constraints import Constraints
-from .covers import adjacency_of, is_connected
+from .covers import adjacency_of
 from .errors import InputError, TimeLimit
 
 #: the general encoding has a variable per subset of Y; past this |Y| it refuses
+#: (unless --width or --contiguous make the candidate sets few)
 MAX_EXPLICIT_Y = 16
+#: the most candidate sets (cover variables) the general encoding builds
+MAX_CANDIDATES = (1 << MAX_EXPLICIT_Y) - 1
 
 
 @dataclass(frozen=True)
@@ -171,41 +174,84 @@ class Encoding:
 
     # -- construction --------------------------------------------------------
     def _guard_size(self) -> None:
+        pass  # the candidates are counted (and refused past the bound) as they are made
+
+    def _too_many(self, what: str) -> InputError:
         n = len(self.graph.world.observations)
-        if n > MAX_EXPLICIT_Y:
-            raise InputError(
-                self.graph.world.source,
-                "observations",
-                f"{n} observations: the general encoding needs one variable per subset of Y "
-                f"(2^{n}), past its bound of 2^{MAX_EXPLICIT_Y}; "
-                f"{self.needs_explicit or 'this run'} needs explicit sets. Without it "
-                "(and without stipulations) the local engine runs at any |Y|",
-            )
+        return InputError(
+            self.graph.world.source,
+            "observations",
+            f"{n} observations: the general encoding needs one variable per {what}, past "
+            f"its bound of {MAX_CANDIDATES}; {self.needs_explicit or 'this run'} needs "
+            "explicit sets. Without it (and without stipulations) the local engine runs at "
+            "any |Y|",
+        )
 
     def _tick(self) -> None:
         if self.deadline is not None and time.monotonic() > self.deadline:
             raise TimeLimit("encoding")
 
     def _candidates(self) -> list[int]:
+        """The sets that may be readings: made directly, never by filtering 2^|Y|.
+
+        ``--width k`` makes the C(|Y|, k) k-sets, ``--contiguous`` the connected
+        sets of the neighbour relation (grown from their lowest label), both
+        together the connected k-sets; otherwise every subset of Y. Past
+        :data:`MAX_CANDIDATES` the run is refused in one line.
+        """
+        from math import comb
+
         c = self.constraints
         world = self.graph.world
-        adj = None
+        n = len(world.observations)
         if c.contiguous:
             if not world.neighbors:
                 raise InputError(
                     world.source, "neighbors", "--contiguous needs the world's neighbor relation"
                 )
             adj = adjacency_of(world.observations, world.neighbors)
-        out = []
-        for m in range(1, self.full + 1):
-            if not m & 0x3FF:
-                self._tick()
-            if c.width is not None and m.bit_count() != c.width:
-                continue
-            if adj is not None and not is_connected(m, adj):
-                continue
-            out.append(m)
-        return out
+            out = self._connected_sets(adj, c.width)
+        elif c.width is not None:
+            if comb(n, c.width) > MAX_CANDIDATES:
+                raise self._too_many(f"set of {c.width} observations (C({n}, {c.width}))")
+            out = [sum(1 << i for i in combo) for combo in combinations(range(n), c.width)]
+        else:
+            if n > MAX_EXPLICIT_Y:
+                raise self._too_many(f"subset of Y (2^{n})")
+            out = list(range(1, self.full + 1))
+        return sorted(out)
+
+    def _connected_sets(self, adj: Sequence[int], width: int | None) -> list[int]:
+        """Every connected set (of size ``width`` if given), output-sensitively."""
+        n = len(adj)
+        found: set[int] = set()
+        for v in range(n):
+            # sets whose lowest label is v: grow by neighbours above v only
+            start = 1 << v
+            todo = [start]
+            seen = {start}
+            while todo:
+                m = todo.pop()
+                if width is None or m.bit_count() == width:
+                    found.add(m)
+                    if len(found) > MAX_CANDIDATES:
+                        raise self._too_many("connected set of observations")
+                if width is not None and m.bit_count() >= width:
+                    continue
+                frontier = 0
+                for i in bits(m):
+                    frontier |= adj[i]
+                frontier &= ~m & ~((1 << (v + 1)) - 1)
+                for i in bits(frontier):
+                    nxt = m | 1 << i
+                    if nxt not in seen:
+                        seen.add(nxt)
+                        todo.append(nxt)
+                if len(seen) > 4 * MAX_CANDIDATES:
+                    raise self._too_many("connected set of observations")
+                if len(seen) % 4096 == 0:
+                    self._tick()
+        return list(found)
 
     def _encode_cover(self) -> None:
         for i in range(len(self.observations)):

@@ -78,6 +78,10 @@ def _props_line(p: dict[str, Any]) -> str:
     return " ".join(out)
 
 
+#: a cover listed set by set in text shows at most this many
+MAX_TEXT_SETS = 24
+
+
 class TextReporter:
     """Readable text: conflicts in words first, one block per upper cover."""
 
@@ -121,8 +125,11 @@ class TextReporter:
                 if len(text) <= 160:
                     lines.append("    largest readings: " + text)
         else:
-            sets = " ".join(set_words(m, ys) for m in item.cover)
-            lines.append(f"[{i}] {plural(len(item.cover), 'set')}: {sets}")
+            shown = item.cover[:MAX_TEXT_SETS]
+            sets = " ".join(set_words(m, ys) for m in shown)
+            more = len(item.cover) - len(shown)
+            tail = f" ... and {more} more (--format json lists them)" if more else ""
+            lines.append(f"[{i}] {plural(len(item.cover), 'set')}: {sets}{tail}")
             if len(item.cover) <= 12:
                 from .covers import sensor_map
 

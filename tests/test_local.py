@@ -225,3 +225,38 @@ def test_an_enumeration_runs_once():
     list(run)
     with pytest.raises(RuntimeError):
         list(run)
+
+
+@pytest.mark.parametrize("flag", ["contiguous", "width2", "width3"])
+def test_per_set_constraints_run_past_16_observations(flag):
+    """--contiguous and --width at |Y| = 24: the general encoding over generated candidates.
+
+    Independent check: the constrained upper covers are exactly the maximal
+    families "the members of an unconstrained upper cover that meet the
+    per-set constraint" (every constrained solution lies below some
+    unconstrained upper cover), read off the local engine's conflicts.
+    """
+    from jpsd.constraints import Constraints
+    from jpsd.encoding import Encoding
+
+    doc = random_world(40, 24, seed=0, n_initial=3)
+    w = world_from_dict(doc)
+    g = BeliefGraph(w)
+    cons = (
+        Constraints(contiguous=True) if flag == "contiguous" else Constraints(width=int(flag[-1]))
+    )
+    cands = Encoding(g, cons).candidates
+    full = g.full_y
+    filtered = set()
+    for u in Enumeration(w, graph=g):
+        fam = frozenset(m for m in cands if u.local.contains(m))
+        union = 0
+        for m in fam:
+            union |= m
+        if union == full:
+            filtered.add(fam)
+    want = {f for f in filtered if not any(f < o for o in filtered)}
+    run = Enumeration(w, cons, graph=g)
+    got = {frozenset(r.cover) for r in run}
+    assert run.complete and run.engine == "general"
+    assert got == want
