@@ -162,6 +162,9 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         interrupted = True
     n = 0
     notes = [x for x in (cons.redundant(), cons.many_note()) if x]
+    cheap = _cheap_partition_count(world, run, cons, custom, args)
+    if cheap:
+        notes.append(cheap)
     try:
         rep.head(world, run, mode, constraints)
         rep.notes(notes)
@@ -188,6 +191,23 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     if interrupted:
         return 130
     return 0 if run.complete else 3
+
+
+#: up to this many observations the sufficient partitions are counted up front (Bell(7) = 877)
+CHEAP_PARTITIONS_Y = 7
+
+
+def _cheap_partition_count(world, run, cons: Constraints, custom, args) -> str:
+    """Under plain --partition every sufficient partition is an answer: say how many, if cheap."""
+    from .checker import suffices
+    from .covers import set_partitions
+
+    plain = cons == Constraints(partition=True) and not custom and not args.all
+    n_obs = len(world.observations)
+    if not plain or run.graph is None or n_obs > CHEAP_PARTITIONS_Y or args.coarsest:
+        return ""
+    k = sum(1 for p in set_partitions(n_obs) if suffices(run.graph, p))
+    return f"{k} sufficient {'partition' if k == 1 else 'partitions'} in all"
 
 
 def _why_empty(world, run, cons: Constraints, custom: bool) -> str:

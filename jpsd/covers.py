@@ -142,6 +142,28 @@ def down_closed_generators(cover: Iterable[int]) -> list[int] | None:
     return sorted((m for m in fam if not any(m != o and m & o == m for o in fam)), key=_order_key)
 
 
+def set_partitions(n: int) -> Iterable[Cover]:
+    """Every partition of ``n`` observations (Bell(n) of them), as sorted covers.
+
+    >>> sum(1 for _ in set_partitions(4))
+    15
+    """
+
+    def rec(i: int, blocks: list[int]):
+        if i == n:
+            yield normalize(blocks)
+            return
+        for j in range(len(blocks)):
+            blocks[j] |= 1 << i
+            yield from rec(i + 1, blocks)
+            blocks[j] ^= 1 << i
+        blocks.append(1 << i)
+        yield from rec(i + 1, blocks)
+        blocks.pop()
+
+    yield from rec(0, [])
+
+
 # -- fabrication properties (SPEC section 7) ------------------------------------
 
 

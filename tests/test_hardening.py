@@ -134,3 +134,16 @@ def test_constraints_are_validated_at_construction():
     with pytest.raises(ValueError, match="width"):
         Constraints(width=0)
     assert Constraints(overlap=0).as_dict() == {"overlap": 0}
+
+
+@pytest.mark.parametrize(
+    "name", ["two-routes.json", "random/rand-8-4-0.json", "random5/rand-10-5-2.json"]
+)
+def test_partition_runs_say_up_front_how_many_there_are(name):
+    import json as _json
+    import re
+
+    p = _cli("enumerate", str(REF / name), "--partition", "--format", "json")
+    doc = _json.loads(p.stdout)
+    m = re.search(r"(\d+) sufficient partitions? in all", doc["note"])
+    assert m and int(m.group(1)) == len(doc["covers"])
