@@ -3,8 +3,12 @@
 Data flows one way::
 
     world file --load_world--> World --BeliefGraph--> belief graph
-      --Encoding--> clauses (solver-independent) --backend--> pysat / CP-SAT
-      --enumerate loop--> upper covers + witness plans --report--> JSON / text / pictures
+      --LocalEncoding / Encoding--> clauses (solver-independent)
+      --backend--> pysat / CP-SAT --enumeration loop (seed, grow, verify, block)-->
+      upper covers + conflicts + witness plans --report--> JSON / text / pictures
+
+Beside the loop: :func:`distinctions` (what every sufficient sensor tells
+apart) and :func:`optimize` (the cheapest sufficient sensor, proved optimal).
 
 Glossary: the levels of identity
 --------------------------------
@@ -21,6 +25,14 @@ cover set
     ``G ⊆ Y``, one preimage of a sensor reading; a cover is a family of them
     whose union is Y. Internally a Y-bitmask; in output a list of labels in the
     order of Y.
+local set
+    A non-empty subset of some open observation belief's Y(B) (SPEC section
+    9). Without stipulations an upper cover is fixed by its local sets
+    (:class:`~jpsd.local.LocalCover`), so the local engine has variables for
+    these only.
+conflict
+    A minimal set of observations outside an upper cover: "no reading may
+    show all of these" — for a pair, "tell a from b". Always a local set.
 solver literal
     An ``int`` from the encoding's :class:`pysat.formula.IDPool`, always
     obtained from a meaningful key such as ``("cover", frozenset({"a"}))``.
