@@ -199,7 +199,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="draw the world, its beliefs, a plan or a sensor")
     p.add_argument("world")
     p.add_argument("-o", "--output", required=True, metavar="FILE.{svg,png,dot}")
-    p.add_argument("--what", choices=["world", "beliefs", "plan", "sensor"], default="world")
+    p.add_argument(
+        "--what", choices=["world", "beliefs", "plan", "sensor", "conflicts"], default="world"
+    )
     p.add_argument("--cover", metavar="COVER.json", help="the cover for --what plan|sensor")
     p.add_argument("--upper", type=int, metavar="N", help="use the N-th upper cover instead")
     _add_constraint_flags(p)

@@ -458,7 +458,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise InputError("", "--cover", "give --cover or --upper, not both")
     if args.cover:
         cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
-    elif args.what in ("plan", "sensor"):
+    elif args.what in ("plan", "sensor", "conflicts"):
         n = args.upper or 1
         if n < 1:
             raise InputError("", "--upper", f"must be at least 1, got {n}")

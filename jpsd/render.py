@@ -25,7 +25,7 @@ from .covers import Cover, normalize, to_labels
 from .errors import InputError
 from .world import World
 
-MODES = ("world", "beliefs", "plan", "sensor")
+MODES = ("world", "beliefs", "plan", "sensor", "conflicts")
 MAX_BELIEFS = 400
 _GOAL = {"color": "#1b7f3b", "fillcolor": "#d9f2e1", "style": "filled"}
 _LOSE = {"color": "#b22222", "fillcolor": "#f8dada", "style": "filled"}
@@ -243,13 +243,88 @@ def _legend(g: graphviz.Digraph, beliefs: bool) -> None:
         k.edge("__lg_act", "__lg_obs", label="action", style="dashed", fontsize="8")
 
 
+def conflicts_dot(graph: BeliefGraph, cover: Sequence[int]) -> graphviz.Graph:
+    """What a sensor must tell apart, as a graph over the observations.
+
+    Observations sit on a circle in the order of Y (or of the world's
+    ``neighbors`` chain or ring when it has one); a conflict pair is an edge,
+    a larger conflict a shaded hub joined to its members, and the essential
+    distinctions (no sufficient sensor may merge them) are thick red.
+    Worlds without stipulations only (SPEC section 9).
+    """
+    import math
+
+    from .distinguish import essential_distinctions
+    from .local import LocalCover, LocalSets
+
+    world = graph.world
+    if world.stipulations:
+        raise InputError(world.source, "--what", "conflicts need a world without stipulations")
+    ls = LocalSets(graph)
+    local = LocalCover.of(ls, ls.down_closure(cover))
+    essential = set(essential_distinctions(graph, ls))
+    ys = list(world.observations)
+    order_ = _neighbor_order(ys, world.neighbors) or ys
+    n = len(order_)
+    radius = max(1.5, 0.28 * n)
+    involved = 0
+    for k in local.conflicts:
+        involved |= k
+    g = graphviz.Graph(name="conflicts", engine="neato")
+    g.attr(
+        label=f"{world.name}: what the sensor must tell apart ({len(local.conflicts)} conflicts; "
+        "red: essential for every sufficient sensor)",
+        labelloc="t",
+        fontname="Helvetica",
+        fontsize="14",
+    )
+    g.attr("node", shape="ellipse", **_FONT)
+    for i, y in enumerate(order_):
+        a = 2 * math.pi * i / max(n, 1)
+        quiet = {} if involved >> ys.index(y) & 1 else {"color": "gray", "fontcolor": "gray"}
+        g.node(y, y, pos=f"{radius * math.cos(a):.2f},{radius * math.sin(a):.2f}!", **quiet)
+    for j, k in enumerate(local.conflicts):
+        members = [ys[i] for i in range(len(ys)) if k >> i & 1]
+        red = {"color": "#b22222", "penwidth": "3"} if k in essential else {"color": "#2f6db5"}
+        if len(members) == 2:
+            g.edge(members[0], members[1], **red)
+            continue
+        hub = f"__k{j}"
+        g.node(hub, "", shape="circle", width="0.18", style="filled", fillcolor="#cccccc")
+        for y in members:
+            g.edge(hub, y, style="dashed", **red)
+    return g
+
+
+def _neighbor_order(ys: list[str], neighbors) -> list[str] | None:
+    """The observations along the neighbour relation when it is one chain or ring."""
+    adj: dict[str, set[str]] = {y: set() for y in ys}
+    for pair in neighbors:
+        a, b = sorted(pair) if len(pair) == 2 else (next(iter(pair)),) * 2
+        if a != b:
+            adj[a].add(b)
+            adj[b].add(a)
+    if not neighbors or any(len(v) > 2 for v in adj.values()):
+        return None
+    ends = [y for y in ys if len(adj[y]) <= 1]
+    start = ends[0] if ends else ys[0]
+    out, prev, cur = [start], None, start
+    while True:
+        nxt = [z for z in adj[cur] if z != prev and z not in out]
+        if not nxt:
+            break
+        prev, cur = cur, nxt[0]
+        out.append(cur)
+    return out if len(out) == len(ys) else None
+
+
 def dot_available() -> bool:
     return shutil.which("dot") is not None
 
 
 def build(
     world: World, what: str, *, cover: Cover | None = None, graph: BeliefGraph | None = None
-) -> graphviz.Digraph:
+) -> graphviz.Digraph | graphviz.Graph:
     if what not in MODES:
         raise InputError("", "--what", f"must be one of {', '.join(MODES)}, got {what!r}")
     if what == "world":
@@ -268,6 +343,8 @@ def build(
         g = plan_dot(graph, cover)
         _legend(g, beliefs=True)
         return g
+    if what == "conflicts":
+        return conflicts_dot(graph, cover)
     return sensor_dot(world, cover)
 
 

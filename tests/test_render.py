@@ -86,3 +86,13 @@ def test_grid_worlds_are_drawn_as_grids():
 
 
 REF_DOOR = Path(__file__).resolve().parent / "data" / "reference" / "door.json"
+
+
+def test_conflicts_picture_has_an_edge_per_conflict_and_marks_essential_ones():
+    from jpsd.render import conflicts_dot
+
+    w = load_world(REF_DOOR)
+    g = BeliefGraph(w)
+    cover = next(iter(Enumeration(w, graph=g))).cover
+    src = conflicts_dot(g, cover).source
+    assert "a -- b" in src and "#b22222" in src  # {a, b} is a conflict, and essential
