@@ -206,6 +206,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--upper", type=int, metavar="N", help="use the N-th upper cover instead")
     _add_constraint_flags(p)
 
+    p = sub.add_parser("report", help="one self-contained HTML page: pictures, covers, cheapest")
+    p.add_argument("world")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.html")
+    p.add_argument("--limit", type=int, metavar="N", default=20, help="upper covers in the table")
+    p.add_argument("--pictures", type=int, metavar="N", default=3, help="conflict pictures")
+    p.add_argument("--time-limit", type=float, metavar="S", default=None)
+
     p = sub.add_parser("encode", help="write the encoding in DIMACS with a variable table")
     p.add_argument("world")
     _add_constraint_flags(p)

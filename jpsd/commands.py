@@ -603,7 +603,30 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     return 0 if r.optimal else 3
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from .batch import write_atomic
+    from .htmlreport import build_report
+    from .world import load_world
+
+    world = load_world(args.world)
+    if args.pictures < 0:
+        raise InputError("", "--pictures", f"must be 0 or more, got {args.pictures}")
+    page, data = build_report(
+        world, limit=args.limit, pictures=args.pictures, time_limit=args.time_limit
+    )
+    out = Path(args.output)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic(out, page)
+    except OSError as err:
+        raise InputError(str(out), "--output", f"cannot write: {err.strerror or err}") from None
+    n = len(data["covers"])
+    print(f"wrote {out} ({n} upper {'cover' if n == 1 else 'covers'}, {len(page) // 1024} KiB)")
+    return 0 if data["complete"] else 3
+
+
 HANDLERS = {
+    "report": cmd_report,
     "optimize": cmd_optimize,
     "distinctions": cmd_distinctions,
     "render": cmd_render,

@@ -67,12 +67,16 @@ def grid_dot(world: World, pos: dict[str, tuple[int, int]]) -> graphviz.Digraph:
     """A grid world drawn as its grid: one box per cell, at its coordinates."""
     g = graphviz.Digraph(name=world.name, engine="neato")
     g.attr(label=f"world {world.name}: grid", labelloc="t", fontname="Helvetica", fontsize="14")
-    g.attr("node", shape="box", fixedsize="true", width="1.1", height="0.75", **_FONT)
+    longest = max(
+        (len(lab) for v in pos for labs, _ in world.out_edges[v] for lab in labs), default=4
+    )
+    w = max(1.1, 0.09 * max(longest, len("c00_00 (start)")))  # inches, from the longest label
+    g.attr("node", shape="box", fixedsize="true", width=f"{w:.2f}", height="0.75", **_FONT)
     for v, (x, y) in pos.items():
         if not v.startswith("c"):
             continue
         seen = sorted({lab for labs, _ in world.out_edges[v] for lab in labs})
-        attrs: dict[str, str] = {"pos": f"{1.3 * x},{-1.0 * y}!"}
+        attrs: dict[str, str] = {"pos": f"{(w + 0.2) * x:.2f},{-1.0 * y}!"}
         if v in world.goal:
             attrs.update(_GOAL, peripheries="2")
         elif not world.out_edges[v]:

@@ -1,0 +1,135 @@
+"""``jpsd report``: one self-contained HTML page about a world and its sensors.
+
+The page holds the world picture, a table of upper covers with their
+conflicts in words, their sizes and properties, the conflict picture of the
+first few, the essential distinctions and free merges, the cheapest sensor
+(with its proof), and the witness plan of the first upper cover, folded.
+Every picture is inline SVG: the page needs no other file and no network.
+Without Graphviz's ``dot`` the pictures are left out and the page says so.
+Worlds with stipulations get the table and the plan only (SPEC section 9).
+"""
+
+from __future__ import annotations
+
+import html
+import re
+from typing import Any
+
+from .beliefs import BeliefGraph
+from .world import World
+
+_STYLE = """
+body { font-family: Helvetica, Arial, sans-serif; margin: 2em; max-width: 75em; color: #222; }
+h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 2em; }
+table { border-collapse: collapse; margin: 0.5em 0; }
+td, th { border: 1px solid #bbb; padding: 0.3em 0.6em; vertical-align: top; text-align: left; }
+th { background: #eee; } .note { color: #666; } svg { max-width: 100%; height: auto; }
+pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; }
+"""
+
+
+def _svg(build) -> str:
+    """Inline SVG of a Graphviz picture, or '' when dot is missing."""
+    from .render import dot_available
+
+    if not dot_available():
+        return ""
+    svg = build().pipe(format="svg").decode("utf-8")
+    svg = re.sub(r"^<\?xml[^>]*>\s*", "", svg)
+    return re.sub(r"<!DOCTYPE[^>]*>\s*", "", svg)
+
+
+def build_report(
+    world: World, *, limit: int = 20, pictures: int = 3, time_limit: float | None = None
+) -> tuple[str, dict[str, Any]]:
+    """(the HTML page, the data it shows) — the data is what the tests hold the page to."""
+    from . import render
+    from .engine import Enumeration
+    from .report import conflict_words, human_count, set_words
+
+    graph = BeliefGraph(world)
+    ys = world.observations
+    run = Enumeration(world, graph=graph, limit=limit, time_limit=time_limit)
+    covers = list(run)
+    data: dict[str, Any] = {
+        "instance": world.name,
+        "observations": list(ys),
+        "complete": run.complete,
+        "covers": [
+            {
+                "conflicts": [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in c.conflicts],
+                "properties": c.properties,
+            }
+            for c in covers
+        ],
+    }
+    parts = [f"<h1>{html.escape(world.name)}: which sensors suffice</h1>"]
+    if world.description:
+        parts.append(f"<p>{html.escape(world.description)}</p>")
+    parts.append(
+        f"<p>{len(ys)} observations, {len(graph)} beliefs, {len(covers)} upper covers shown"
+        + ("" if run.complete else f" (stopped: {html.escape(run.stop_reason)})")
+        + ".</p>"
+    )
+    pic = _svg(lambda: render.build(world, "world", graph=graph))
+    if not pic:
+        parts.append('<p class="note">Graphviz is not installed: no pictures.</p>')
+    else:
+        parts.append("<h2>The world</h2>" + pic)
+    rows = []
+    for i, c in enumerate(covers, start=1):
+        words = conflict_words(c.conflicts, ys) if c.conflicts else "no distinction needed"
+        p = c.properties
+        rows.append(
+            f"<tr><td>{i}</td><td>{html.escape(words)}</td>"
+            f"<td>{html.escape(human_count(p.get('outputs')))}</td>"
+            f"<td>{p.get('max_overlap')}</td><td>{p.get('partition')}</td></tr>"
+        )
+    parts.append(
+        "<h2>Upper covers: what each weakest sufficient sensor must tell apart</h2>"
+        '<table id="covers"><tr><th>#</th><th>must</th><th>readings</th>'
+        "<th>max overlap</th><th>partition</th></tr>" + "".join(rows) + "</table>"
+    )
+    if not world.stipulations and covers:
+        from .distinguish import distinctions
+
+        d = distinctions(world, graph=graph, why_limit=0, time_limit=time_limit)
+        data["essential"] = [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in d.essential]
+        data["free"] = [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in d.free]
+        ess = conflict_words(d.essential, ys) if d.essential else "none"
+        free = " ".join(set_words(m, ys) for m in d.free if m.bit_count() > 1) or "none"
+        parts.append(
+            "<h2>Over all upper covers</h2>"
+            f"<p><b>Essential distinctions</b> (every sufficient sensor makes them): "
+            f"{html.escape(ess)}</p><p><b>Free merges</b> (always safe): {html.escape(free)}</p>"
+        )
+        for i, c in enumerate(covers[:pictures], start=1):
+            svg = _svg(
+                lambda c=c: render.conflicts_dot(graph, c.local.local if c.local else c.cover)
+            )
+            if svg:
+                parts.append(f"<h2>Conflicts of upper cover {i}</h2>{svg}")
+        from .optimizer import optimize
+
+        best = optimize(world, graph=graph, time_limit=time_limit)
+        if best.cover is not None:
+            data["cheapest"] = {"cost": best.cost, "optimal": best.optimal, "sets": best.sets}
+            parts.append(
+                "<h2>The cheapest sufficient sensor</h2>"
+                f"<p>{best.cost} readings ({'proved optimal' if best.optimal else 'not proved'}"
+                f": {html.escape(best.proof)}): "
+                + html.escape("  ".join(set_words(m, ys) for m in best.cover))
+                + "</p>"
+            )
+    if covers:
+        plan = "\n".join(covers[0].plan.lines())
+        parts.append(
+            "<h2>A witness plan</h2><details><summary>the plan of upper cover 1</summary>"
+            f"<pre>{html.escape(plan)}</pre></details>"
+        )
+    page = (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+        f"<title>jpsd report: {html.escape(world.name)}</title><style>{_STYLE}</style></head>"
+        "<body>" + "\n".join(parts) + "</body></html>\n"
+    )
+    return page, data

@@ -1,0 +1,91 @@
+"""jpsd report: one self-contained page whose tables match the data behind them."""
+
+import subprocess
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+from helpers import REF
+
+from jpsd.htmlreport import build_report
+from jpsd.report import conflict_words
+from jpsd.world import load_world
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.stack, self.rows, self.cells, self.external, self.svgs = [], [], None, [], 0
+        self.in_covers = False
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag not in ("meta", "br", "img", "path", "polygon", "ellipse", "polyline", "text"):
+            self.stack.append(tag)
+        if tag == "svg":
+            self.svgs += 1
+        for key in ("src", "href"):
+            v = a.get(key) or a.get(f"xlink:{key}")
+            if v and not v.startswith("#"):
+                self.external.append(v)
+        if tag == "table" and a.get("id") == "covers":
+            self.in_covers = True
+        if self.in_covers and tag == "tr":
+            self.cells = []
+        if self.in_covers and tag == "td":
+            self.cells.append("")
+
+    def handle_endtag(self, tag):
+        if tag in ("meta", "br", "img", "path", "polygon", "ellipse", "polyline", "text"):
+            return
+        assert self.stack and self.stack[-1] == tag, (tag, self.stack[-5:])
+        self.stack.pop()
+        if self.in_covers and tag == "tr" and self.cells:
+            self.rows.append(self.cells)
+        if tag == "table":
+            self.in_covers = False
+
+    def handle_data(self, data):
+        if self.in_covers and self.cells is not None and self.cells:
+            self.cells[-1] += data
+
+
+@pytest.mark.parametrize(
+    "path",
+    [ROOT / "instances" / "motivating" / "harmful.json", REF / "door.json", REF / "privacy.json"],
+    ids=lambda p: p.name,
+)
+def test_page_parses_is_self_contained_and_matches_its_data(path):
+    w = load_world(path)
+    page, data = build_report(w, limit=10)
+    p = _Page()
+    p.feed(page)
+    p.close()
+    assert p.stack == []  # every element closed
+    assert p.external == []  # no image, style or script from elsewhere
+    assert len(p.rows) == len(data["covers"])
+    for row, cover in zip(p.rows, data["covers"], strict=True):
+        ys = w.observations
+        ks = [sum(1 << ys.index(y) for y in k) for k in cover["conflicts"]]
+        words = conflict_words(ks, ys) if ks else "no distinction needed"
+        assert row[1] == words
+    from jpsd.render import dot_available
+
+    if dot_available():
+        assert p.svgs >= 1
+    if not w.stipulations:
+        assert "cheapest" in data and "Essential distinctions" in page
+
+
+def test_report_cli_writes_the_page(tmp_path):
+    out = tmp_path / "r.html"
+    p = subprocess.run(
+        [sys.executable, "-m", "jpsd", "report", str(REF / "door.json"), "-o", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    assert out.read_text().startswith("<!DOCTYPE html>")
