@@ -133,6 +133,21 @@ class CoverResult:
                 self._props = properties(self.cover, w)
         return self._props
 
+    def _repr_html_(self) -> str:
+        """A notebook shows a cover by what it must tell apart, and its sizes."""
+        import html
+
+        from .report import conflict_words, human_count
+
+        ks = self.conflicts
+        words = conflict_words(ks, self.observations, most=12) if ks else "no distinction needed"
+        p = self.properties
+        return (
+            f"<p><b>must</b> {html.escape(words)}; every other merge is fine "
+            f"({html.escape(human_count(p.get('outputs')))} readings, "
+            f"max overlap {p.get('max_overlap')})</p>"
+        )
+
     def to_json(
         self,
         observations: Sequence[str] | None = None,
@@ -512,6 +527,27 @@ class Enumeration:
 
             raise InputError("", "--solver" if solver else "--backend", str(err)) from None
         self.stats["backend"] = self.backend.name
+
+    def _repr_html_(self) -> str:
+        """A notebook shows a run as a table of the covers found so far."""
+        import html
+
+        from .report import conflict_words
+
+        ys = self.world.observations
+        cells = []
+        for i, c in enumerate(self.covers, start=1):
+            if self.engine == "local":
+                what = conflict_words(LocalCover.of(self.enc.local_sets, c).conflicts, ys, most=8)
+            else:
+                what = f"{len(c)} sets"
+            cells.append(f"<tr><td>{i}</td><td>{html.escape(what)}</td></tr>")
+        rows = "".join(cells)
+        state = "complete" if self.complete else (self.stop_reason or "not run yet")
+        return (
+            f"<p>{html.escape(self.world.name)}: {len(self.covers)} upper covers ({state})</p>"
+            f"<table><tr><th>#</th><th>must</th></tr>{rows}</table>"
+        )
 
     def _choose(self, engine: str) -> str:
         fits = (

@@ -53,6 +53,13 @@ class World:
     def vertices(self) -> tuple[str, ...]:
         return self.observation_vertices + self.action_vertices
 
+    def _repr_svg_(self) -> str | None:
+        """A notebook shows the world as its picture (None without Graphviz)."""
+        from .htmlreport import _svg
+        from .render import build
+
+        return _svg(lambda: build(self, "world")) or None
+
     @property
     def actions(self) -> tuple[str, ...]:
         labels = {
