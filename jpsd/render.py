@@ -276,7 +276,8 @@ def conflicts_dot(graph: BeliefGraph, cover: Sequence[int]) -> graphviz.Graph:
         involved |= k
     g = graphviz.Graph(name="conflicts", engine="neato")
     g.attr(
-        label=f"{world.name}: what the sensor must tell apart ({len(local.conflicts)} conflicts; "
+        label=f"{world.name}: what the sensor must tell apart "
+        f"({len(local.conflicts)} {'conflict' if len(local.conflicts) == 1 else 'conflicts'}; "
         "red: essential for every sufficient sensor)",
         labelloc="t",
         fontname="Helvetica",
