@@ -237,6 +237,14 @@ def run_world(world_path: str, settings: dict[str, Any]) -> dict[str, Any]:
             cover = uppers[0] if items else None
             pic[what] = render_to_file(world, what, target, cover=cover, graph=graph)
         out["pictures"] = pic
+    if settings.get("report"):
+        from .htmlreport import build_report
+
+        left = None if limit is None else max(1.0, limit - (time.perf_counter() - t0))
+        page, _ = build_report(world, time_limit=left, constraints=cons, custom=custom)
+        target = Path(settings["out"]) / (Path(settings["name"]).stem + ".html")
+        write_atomic(target, page)
+        out["report"] = target.name
     out["seconds"] = round(time.perf_counter() - t0, 4)
     return out
 
@@ -320,6 +328,28 @@ def write_summary(out: Path, results: list[dict[str, Any]], note: str = "") -> N
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     head = f"{note}\n\n" if note else ""
     write_atomic(out / "summary.md", head + "\n".join(lines) + "\n")
+    if any(r.get("report") for r in results):
+        write_index(out, results)
+
+
+def write_index(out: Path, results: list[dict[str, Any]]) -> None:
+    """index.html: one row per world, linking its report page."""
+    import html
+
+    rows = []
+    for r in sorted(results, key=lambda r: str(r.get("world"))):
+        name = html.escape(str(r.get("instance") or r.get("world")))
+        link = f'<a href="{html.escape(r["report"])}">{name}</a>' if r.get("report") else name
+        rows.append(
+            f"<tr><td>{link}</td><td>{html.escape(str(r.get('status')))}</td>"
+            f"<td>{r.get('upper_covers', '')}</td><td>{r.get('beliefs', '')}</td></tr>"
+        )
+    page = (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>jpsd batch</title></head><body>"
+        "<h1>jpsd batch</h1><table><tr><th>world</th><th>status</th><th>upper covers</th>"
+        "<th>beliefs</th></tr>" + "".join(rows) + "</table></body></html>\n"
+    )
+    write_atomic(out / "index.html", page)
 
 
 def run_batch(

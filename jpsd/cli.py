@@ -193,6 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None, help="parallel worlds (default: CPUs)")
     p.add_argument("--compare", action="store_true", help="also run the explicit-search baseline")
     p.add_argument("--render", action="store_true", help="draw each world and its first plan")
+    p.add_argument("--report", action="store_true", help="an HTML page per world and an index.html")
     p.add_argument("--force", action="store_true", help="rerun worlds with complete results")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -212,6 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", type=int, metavar="N", default=20, help="upper covers in the table")
     p.add_argument("--pictures", type=int, metavar="N", default=3, help="conflict pictures")
     p.add_argument("--time-limit", type=float, metavar="S", default=None)
+    _add_constraint_flags(p)
 
     p = sub.add_parser("encode", help="write the encoding in DIMACS with a variable table")
     p.add_argument("world")

@@ -421,6 +421,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
         "time_limit": args.time_limit if args.time_limit is not None else DEFAULT_TIME_LIMIT,
         "compare": args.compare,
         "render": args.render,
+        "report": args.report,
         "custom": [str(Path(c).resolve()) for c in args.constraint],
     }
     out = Path(args.out)
@@ -612,7 +613,12 @@ def cmd_report(args: argparse.Namespace) -> int:
     if args.pictures < 0:
         raise InputError("", "--pictures", f"must be 0 or more, got {args.pictures}")
     page, data = build_report(
-        world, limit=args.limit, pictures=args.pictures, time_limit=args.time_limit
+        world,
+        limit=args.limit,
+        pictures=args.pictures,
+        time_limit=args.time_limit,
+        constraints=constraints_of(args),
+        custom=load_custom(args.constraint),
     )
     out = Path(args.output)
     try:

@@ -40,16 +40,27 @@ def _svg(build) -> str:
 
 
 def build_report(
-    world: World, *, limit: int = 20, pictures: int = 3, time_limit: float | None = None
+    world: World,
+    *,
+    limit: int = 20,
+    pictures: int = 3,
+    time_limit: float | None = None,
+    constraints=None,
+    custom=(),
 ) -> tuple[str, dict[str, Any]]:
     """(the HTML page, the data it shows) — the data is what the tests hold the page to."""
     from . import render
+    from .constraints import Constraints
     from .engine import Enumeration
     from .report import conflict_words, human_count, set_words
 
+    cons = constraints or Constraints()
+    plain = cons == Constraints() and not custom
     graph = BeliefGraph(world)
     ys = world.observations
-    run = Enumeration(world, graph=graph, limit=limit, time_limit=time_limit)
+    run = Enumeration(
+        world, cons, graph=graph, limit=limit, time_limit=time_limit, custom=list(custom)
+    )
     covers = list(run)
     data: dict[str, Any] = {
         "instance": world.name,
@@ -90,7 +101,11 @@ def build_report(
         '<table id="covers"><tr><th>#</th><th>must</th><th>readings</th>'
         "<th>max overlap</th><th>partition</th></tr>" + "".join(rows) + "</table>"
     )
-    if not world.stipulations and covers:
+    if not plain:
+        from .report import constraint_words
+
+        parts.insert(2, f"<p>Under {html.escape(constraint_words(cons.as_dict()))}.</p>")
+    if not world.stipulations and covers and plain:
         from .distinguish import distinctions
 
         d = distinctions(world, graph=graph, why_limit=0, time_limit=time_limit)

@@ -89,3 +89,47 @@ def test_report_cli_writes_the_page(tmp_path):
     )
     assert p.returncode == 0, p.stderr
     assert out.read_text().startswith("<!DOCTYPE html>")
+
+
+def test_batch_report_writes_a_page_per_world_and_an_index(tmp_path):
+    out = tmp_path / "o"
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "jpsd",
+            "batch",
+            str(REF / "door.json"),
+            str(REF / "waiting.json"),
+            "--out",
+            str(out),
+            "--report",
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    pages = sorted(f.name for f in out.glob("*.html") if f.name != "index.html")
+    index = (out / "index.html").read_text()
+    assert len(pages) == 2 and all(f'href="{name}"' in index for name in pages)
+
+
+def test_report_takes_constraint_flags(tmp_path):
+    out = tmp_path / "r.html"
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "jpsd",
+            "report",
+            str(REF / "door.json"),
+            "--partition",
+            "-o",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    assert "Under partition" in out.read_text()
