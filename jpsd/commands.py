@@ -612,6 +612,8 @@ def cmd_report(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     if args.pictures < 0:
         raise InputError("", "--pictures", f"must be 0 or more, got {args.pictures}")
+    if args.plan < 1:
+        raise InputError("", "--plan", f"must be at least 1, got {args.plan}")
     page, data = build_report(
         world,
         limit=args.limit,
@@ -619,6 +621,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         time_limit=args.time_limit,
         constraints=constraints_of(args),
         custom=load_custom(args.constraint),
+        plan=args.plan,
     )
     out = Path(args.output)
     try:

@@ -47,6 +47,7 @@ def build_report(
     time_limit: float | None = None,
     constraints=None,
     custom=(),
+    plan: int = 1,
 ) -> tuple[str, dict[str, Any]]:
     """(the HTML page, the data it shows) — the data is what the tests hold the page to."""
     from . import render
@@ -137,10 +138,11 @@ def build_report(
                 + "</p>"
             )
     if covers:
-        plan = "\n".join(covers[0].plan.lines())
+        k = min(max(plan, 1), len(covers))
+        lines = "\n".join(covers[k - 1].plan.lines())
         parts.append(
-            "<h2>A witness plan</h2><details><summary>the plan of upper cover 1</summary>"
-            f"<pre>{html.escape(plan)}</pre></details>"
+            f"<h2>A witness plan</h2><details><summary>the plan of upper cover {k}</summary>"
+            f"<pre>{html.escape(lines)}</pre></details>"
         )
     page = (
         "<!DOCTYPE html><html><head><meta charset='utf-8'>"
