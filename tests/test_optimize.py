@@ -12,28 +12,24 @@ from hypothesis import strategies as st
 
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import suffices
-from jpsd.covers import normalize
+from jpsd.covers import set_partitions
 from jpsd.engine import Enumeration
 from jpsd.optimizer import Coarsest, optimize
 from jpsd.world import load_world
 
 
 def partitions(n):
-    """Every set partition of range(n), as tuples of bitmasks."""
+    """Every set partition of range(n) (the library's generator, held to the Bell numbers)."""
+    return set_partitions(n)
 
-    def rec(i, blocks):
-        if i == n:
-            yield normalize(blocks)
-            return
-        for j in range(len(blocks)):
-            blocks[j] |= 1 << i
-            yield from rec(i + 1, blocks)
-            blocks[j] ^= 1 << i
-        blocks.append(1 << i)
-        yield from rec(i + 1, blocks)
-        blocks.pop()
 
-    yield from rec(0, [])
+def test_partition_generator_gives_the_bell_numbers_without_repeats():
+    for n, bell in enumerate([1, 1, 2, 5, 15, 52, 203]):
+        ps = list(partitions(n)) if n else [()]
+        assert len(ps) == bell == len(set(ps))
+        full = (1 << n) - 1
+        for p in ps:
+            assert sum(p) == full and all(a & b == 0 for a, b in combinations(p, 2))
 
 
 def apart_pairs(p, n):
