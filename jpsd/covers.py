@@ -24,7 +24,7 @@ from functools import lru_cache
 from math import comb
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, quote
 
 Cover = tuple[int, ...]
 
@@ -78,23 +78,27 @@ def parse_cover(doc: Any, observations: Sequence[str], source: str = "") -> Cove
     if isinstance(doc, list):
         for i, s in enumerate(doc):
             if not isinstance(s, list) or not s:
-                raise InputError(source, f"[{i}]", f"must be a non-empty list of labels, got {s!r}")
+                raise InputError(
+                    source, f"[{i}]", f"must be a non-empty list of labels, got {quote(s)}"
+                )
             for y in s:
                 if y not in yset:
-                    raise InputError(source, f"[{i}]", f"unknown observation {y!r} (Y = {ys})")
+                    raise InputError(source, f"[{i}]", f"unknown observation {quote(y)} (Y = {ys})")
             sets.append(set(s))
     elif isinstance(doc, dict):
         pre: dict[str, set[str]] = {}
         for y, readings in doc.items():
             if y not in yset:
-                raise InputError(source, str(y), f"unknown observation {y!r} (Y = {ys})")
+                raise InputError(source, str(y), f"unknown observation {quote(y)} (Y = {ys})")
             if not isinstance(readings, list) or not readings:
                 raise InputError(
-                    source, y, f"must be a non-empty list of readings, got {readings!r}"
+                    source, y, f"must be a non-empty list of readings, got {quote(readings)}"
                 )
             for r in readings:
                 if not isinstance(r, str | int | float | bool) or r is None:
-                    raise InputError(source, y, f"a reading must be a number or string, got {r!r}")
+                    raise InputError(
+                        source, y, f"a reading must be a number or string, got {quote(r)}"
+                    )
                 pre.setdefault(json_key(r), set()).add(y)
         sets = list(pre.values())
     else:
@@ -104,7 +108,9 @@ def parse_cover(doc: Any, observations: Sequence[str], source: str = "") -> Cove
     cover = from_labels(sets, ys)
     missing = [y for y in ys if not any(y in s for s in sets)]
     if missing:
-        raise InputError(source, "", f"does not cover Y: observation {missing[0]!r} is in no set")
+        raise InputError(
+            source, "", f"does not cover Y: observation {quote(missing[0])} is in no set"
+        )
     return cover
 
 

@@ -181,10 +181,9 @@ class Encoding:
         return InputError(
             self.graph.world.source,
             "observations",
-            f"{n} observations: the general encoding needs one variable per {what}, past "
-            f"its bound of {MAX_CANDIDATES}; {self.needs_explicit or 'this run'} needs "
-            "explicit sets. Without it (and without stipulations) the local engine runs at "
-            "any |Y|",
+            f"{n} observations: {self.needs_explicit or 'this run'} needs explicit sets, one "
+            f"per {what}, past the bound of {MAX_CANDIDATES}; the local engine (no such flag, "
+            "no stipulations) runs at any |Y|",
         )
 
     def _tick(self) -> None:

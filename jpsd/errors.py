@@ -25,7 +25,9 @@ class InputError(Exception):
         where = f"{source}: " if source else ""
         at = f"field '{field[:80]}': " if field else ""
         text = f"{where}{at}{message}".replace("\n", " ")
-        super().__init__(text if len(text) <= 400 else text[:397] + "...")
+        # one line a person reads: at most 280 characters (the CLI's line stays under
+        # 300), whatever the input
+        super().__init__(text if len(text) <= 280 else text[:277] + "...")
 
 
 class TimeLimit(Exception):

@@ -27,6 +27,8 @@ import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from .errors import quote
+
 
 class StipulationSyntaxError(ValueError):
     """A stipulation that does not parse; ``pos`` is the 0-based character offset."""
@@ -134,8 +136,8 @@ class _Parser:
 
     def expect(self, tok: str) -> None:
         if self.peek() != tok:
-            got = "end of text" if self.peek() is None else repr(self.peek())
-            raise StipulationSyntaxError(f"expected {tok!r}, found {got}", self.pos())
+            got = "end of text" if self.peek() is None else quote(self.peek())
+            raise StipulationSyntaxError(f"expected {quote(tok)}, found {got}", self.pos())
         self.i += 1
 
     def expr(self) -> Formula:
@@ -183,7 +185,7 @@ class _Parser:
                     raise StipulationSyntaxError("possible() takes exactly one vertex", self.pos())
                 return Possible(names[0])
             return Known(frozenset(names))
-        got = "end of text" if tok is None else repr(tok)
+        got = "end of text" if tok is None else quote(tok)
         raise StipulationSyntaxError(
             f"expected 'possible(', 'known(', 'not' or '(', found {got}", self.pos()
         )
@@ -191,10 +193,10 @@ class _Parser:
     def vertex(self) -> str:
         tok, at = self.tokens[self.i] if self.i < len(self.tokens) else (None, len(self.text))
         if tok is None or tok in "()," or tok in _KEYWORDS:
-            got = "end of text" if tok is None else repr(tok)
+            got = "end of text" if tok is None else quote(tok)
             raise StipulationSyntaxError(f"expected a vertex name, found {got}", at)
         if self.vertices is not None and tok not in self.vertices:
-            raise StipulationSyntaxError(f"unknown vertex {tok!r}", at)
+            raise StipulationSyntaxError(f"unknown vertex {quote(tok)}", at)
         self.i += 1
         return tok
 
@@ -204,5 +206,5 @@ def parse(text: str, vertices: Iterable[str] | None = None) -> Formula:
     p = _Parser(text, vertices)
     f = p.expr()
     if p.peek() is not None:
-        raise StipulationSyntaxError(f"unexpected {p.peek()!r}", p.pos())
+        raise StipulationSyntaxError(f"unexpected {quote(p.peek())}", p.pos())
     return f
