@@ -15,6 +15,10 @@ from jpsd.world import load_world
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "jpsd", *args], capture_output=True, text=True)
+
+
 class _Page(HTMLParser):
     def __init__(self):
         super().__init__()
@@ -82,32 +86,21 @@ def test_page_parses_is_self_contained_and_matches_its_data(path):
 
 def test_report_cli_writes_the_page(tmp_path):
     out = tmp_path / "r.html"
-    p = subprocess.run(
-        [sys.executable, "-m", "jpsd", "report", str(REF / "door.json"), "-o", str(out)],
-        capture_output=True,
-        text=True,
-    )
+    p = _cli("report", str(REF / "door.json"), "-o", str(out))
     assert p.returncode == 0, p.stderr
     assert out.read_text().startswith("<!DOCTYPE html>")
 
 
 def test_batch_report_writes_a_page_per_world_and_an_index(tmp_path):
     out = tmp_path / "o"
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "jpsd",
-            "batch",
-            str(REF / "door.json"),
-            str(REF / "waiting.json"),
-            "--out",
-            str(out),
-            "--report",
-            "--quiet",
-        ],
-        capture_output=True,
-        text=True,
+    p = _cli(
+        "batch",
+        str(REF / "door.json"),
+        str(REF / "waiting.json"),
+        "--out",
+        str(out),
+        "--report",
+        "--quiet",
     )
     assert p.returncode == 0, p.stderr
     pages = sorted(f.name for f in out.glob("*.html") if f.name != "index.html")
@@ -117,19 +110,6 @@ def test_batch_report_writes_a_page_per_world_and_an_index(tmp_path):
 
 def test_report_takes_constraint_flags(tmp_path):
     out = tmp_path / "r.html"
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "jpsd",
-            "report",
-            str(REF / "door.json"),
-            "--partition",
-            "-o",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-    )
+    p = _cli("report", str(REF / "door.json"), "--partition", "-o", str(out))
     assert p.returncode == 0, p.stderr
     assert "Under partition" in out.read_text()
