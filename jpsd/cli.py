@@ -189,8 +189,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR")
     _add_constraint_flags(p)
     _add_backend(p, solver=False)
-    p.add_argument("--time-limit", type=float, metavar="S", default=None, help="per world")
-    p.add_argument("--workers", type=int, default=None, help="parallel worlds (default: CPUs)")
+    p.add_argument(
+        "--world-time-limit",
+        "--time-limit",
+        dest="time_limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="per world, held where the world runs (default 600)",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="local processes at a time (default: CPUs)"
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run on a Dask cluster: a scheduler address (tcp://host:8786), or local[:N] "
+        "for a LocalCluster of N workers here (needs the dask extra)",
+    )
+    p.add_argument(
+        "--retries",
+        type=int,
+        metavar="N",
+        default=None,
+        help="with --scheduler local[:N]: rerun a world whose worker died N times (default 3)",
+    )
     p.add_argument("--compare", action="store_true", help="also run the explicit-search baseline")
     p.add_argument("--render", action="store_true", help="draw each world and its first plan")
     p.add_argument("--report", action="store_true", help="an HTML page per world and an index.html")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import signal
 import sys
@@ -28,19 +27,41 @@ def constraints_of(args: argparse.Namespace) -> Constraints:
     )
 
 
-def load_custom(paths: list[str]):
-    """Each file defines ``constrain(enc)``; return those functions."""
-    fns = []
+def read_custom(paths: list[str]) -> list[tuple[str, str]]:
+    """Each constraint file's (path, source text), read once; bad paths are refused."""
+    out = []
     for p in paths:
         path = Path(p)
         if not path.is_file():
             raise InputError(p, "--constraint", "no such file")
-        spec = importlib.util.spec_from_file_location(f"jpsd_custom_{path.stem}", path)
-        if path.suffix != ".py" or spec is None or spec.loader is None:
+        if path.suffix != ".py":
             raise InputError(p, "--constraint", "not a Python file (constraint files end in .py)")
-        mod = importlib.util.module_from_spec(spec)
         try:
-            spec.loader.exec_module(mod)
+            out.append((p, path.read_text(encoding="utf-8")))
+        except (OSError, UnicodeDecodeError) as err:
+            raise InputError(p, "--constraint", f"cannot read: {err}") from None
+    return out
+
+
+def load_custom(paths: list[str]):
+    """Each file defines ``constrain(enc)``; return those functions."""
+    return load_custom_sources(read_custom(paths))
+
+
+def load_custom_sources(sources: list[tuple[str, str]] | tuple[tuple[str, str], ...]):
+    """Run each (path, text) as a module; return its ``constrain`` functions.
+
+    A batch task carries the text, so a worker without the client's files runs
+    exactly what the client read; tracebacks still name ``path``.
+    """
+    import types
+
+    fns = []
+    for p, text in sources:
+        mod = types.ModuleType(f"jpsd_custom_{Path(p).stem}")
+        mod.__file__ = p
+        try:
+            exec(compile(text, p, "exec"), mod.__dict__)  # noqa: S102 - the user's own file
         except Exception as err:  # user code: report, don't crash
             raise InputError(
                 p, "--constraint", f"failed to load: {type(err).__name__}: {err}"
@@ -408,6 +429,8 @@ def cmd_batch(args: argparse.Namespace) -> int:
     load_custom(args.constraint)  # a bad constraint file fails here, once, not per world
     if args.workers is not None and args.workers < 1:
         raise InputError("", "--workers", f"must be at least 1, got {args.workers}")
+    if args.retries is not None and args.retries < 0:
+        raise InputError("", "--retries", f"must be 0 or more, got {args.retries}")
     for p in args.paths:
         if not Path(p).exists():
             raise InputError(p, "PATH", "no such file or folder")
@@ -426,7 +449,14 @@ def cmd_batch(args: argparse.Namespace) -> int:
     }
     out = Path(args.out)
     results, finished = run_batch(
-        args.paths, out, settings, workers=args.workers, force=args.force, progress=not args.quiet
+        args.paths,
+        out,
+        settings,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        retries=args.retries,
+        force=args.force,
+        progress=not args.quiet,
     )
     done = sum(1 for r in results if r.get("complete"))
     bad = [r for r in results if not r.get("complete")]

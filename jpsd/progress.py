@@ -67,3 +67,71 @@ class Progress:
         if self.bar is not None:
             self.bar.close()
             self.bar = None
+
+
+class BatchProgress:
+    """Finished / failed / running counts and the rate, for ``jpsd batch``.
+
+    A tqdm bar (its postfix the counts) on a terminal; otherwise a log line
+    every :attr:`EVERY` seconds and one at the end, so a batch under ``nohup``
+    or a job scheduler still says where it is.
+    """
+
+    EVERY = 5.0
+
+    def __init__(
+        self, total: int, resumed: int = 0, enabled: bool = True, stream: Any = None
+    ) -> None:
+        self.stream = stream or sys.stderr
+        self.enabled = enabled
+        self.tty = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.total, self.resumed = total, resumed
+        self.finished = self.failed = self.running = 0
+        self.t0 = self.last = time.monotonic()
+        self.bar = None
+        if self.tty:
+            from tqdm import tqdm
+
+            self.bar = tqdm(
+                total=total, initial=resumed, unit="world", file=self.stream, desc="jpsd batch"
+            )
+
+    def rate(self) -> float:
+        """Worlds finished per second in this run (resumed ones not counted)."""
+        return self.finished / max(time.monotonic() - self.t0, 1e-9)
+
+    def line(self) -> str:
+        done = self.resumed + self.finished
+        resumed = f" ({self.resumed} resumed)" if self.resumed else ""
+        return (
+            f"jpsd batch: {done}/{self.total} finished{resumed}, {self.failed} failed, "
+            f"{self.running} running, {self.rate():.2f} worlds/s, "
+            f"{time.monotonic() - self.t0:.0f} s"
+        )
+
+    def update(self, finished: int = 0, failed: int = 0, running: int | None = None) -> None:
+        self.finished += finished
+        self.failed += failed
+        if running is not None:
+            self.running = running
+        if not self.enabled:
+            return
+        if self.bar is not None:
+            self.bar.update(finished)
+            self.bar.set_postfix_str(
+                f"{self.failed} failed, {self.running} running, {self.rate():.2f}/s"
+            )
+            return
+        now = time.monotonic()
+        if now - self.last >= self.EVERY:
+            self.last = now
+            self.stream.write(self.line() + "\n")
+            self.stream.flush()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+        elif self.enabled and self.finished:
+            self.stream.write(self.line() + "\n")
+            self.stream.flush()

@@ -353,6 +353,40 @@ def build(
     return sensor_dot(world, cover)
 
 
+def picture(
+    world: World,
+    what: str,
+    fmt: str = "svg",
+    *,
+    cover: Cover | None = None,
+    graph: BeliefGraph | None = None,
+) -> tuple[str, bytes, str]:
+    """The picture's bytes: ``(format written, data, why not fmt or "")``.
+
+    Without Graphviz's ``dot`` program (or when it fails) the format is
+    ``dot`` and the data is the DOT source, so nothing is lost.
+    """
+    g = build(world, what, cover=cover, graph=graph)
+    if fmt == "dot":
+        return "dot", g.source.encode(), ""
+    if not dot_available():
+        return "dot", g.source.encode(), "Graphviz 'dot' not found"
+    try:
+        return fmt, g.pipe(format=fmt), ""
+    except (graphviz.ExecutableNotFound, graphviz.CalledProcessError) as err:
+        first = str(err).splitlines()[0][:200]
+        return "dot", g.source.encode(), f"Graphviz failed ({first})"
+
+
+def picture_message(target: Path, written: Path, why: str) -> str:
+    """One line saying what was written, and why not the target when it was not."""
+    if written == target:
+        return f"wrote {target}"
+    if why.endswith("not found"):
+        return f"{why}: wrote {written} instead of {target} (install graphviz)"
+    return f"{why}: wrote {written} instead of {target}"
+
+
 def render_to_file(
     world: World,
     what: str,
@@ -368,21 +402,8 @@ def render_to_file(
     """
     target = Path(target)
     fmt = target.suffix.lstrip(".").lower() or "svg"
-    g = build(world, what, cover=cover, graph=graph)
+    got, data, why = picture(world, what, fmt, cover=cover, graph=graph)
+    written = target if got == fmt else target.with_suffix(".dot")
     target.parent.mkdir(parents=True, exist_ok=True)
-    if fmt == "dot":
-        target.write_text(g.source)
-        return f"wrote {target}"
-    if not dot_available():
-        dot = target.with_suffix(".dot")
-        dot.write_text(g.source)
-        return f"Graphviz 'dot' not found: wrote {dot} instead of {target} (install graphviz)"
-    try:
-        data = g.pipe(format=fmt)
-    except (graphviz.ExecutableNotFound, graphviz.CalledProcessError) as err:
-        dot = target.with_suffix(".dot")
-        dot.write_text(g.source)
-        first = str(err).splitlines()[0][:200]
-        return f"Graphviz failed ({first}): wrote {dot} instead of {target}"
-    target.write_bytes(data)
-    return f"wrote {target}"
+    written.write_bytes(data)
+    return picture_message(target, written, why)

@@ -277,17 +277,11 @@ MAX_BYTES = 64 << 20
 MAX_DEPTH = 32
 
 
-def read_document(path: str | Path) -> Any:
-    """Parse a JSON or YAML file; any failure is an InputError naming the file.
-
-    Bounded before anything is built: the size is capped (``/dev/zero`` is
-    refused, not read), YAML aliases are refused (an alias bomb expands to
-    gigabytes), and so is nesting deeper than :data:`MAX_DEPTH`.
-    """
-    p = Path(path)
+def read_bytes(path: str | Path) -> bytes:
+    """A world file's bytes, capped at :data:`MAX_BYTES`; failures name the file."""
     src = str(path)
     try:
-        with open(p, "rb") as f:
+        with open(path, "rb") as f:
             raw = f.read(MAX_BYTES + 1)
     except FileNotFoundError:
         raise InputError(src, "", "no such file") from None
@@ -297,11 +291,28 @@ def read_document(path: str | Path) -> Any:
         raise InputError(src, "", f"cannot read: {err.strerror or err}") from None
     if len(raw) > MAX_BYTES:
         raise InputError(src, "", f"larger than {MAX_BYTES >> 20} MiB; not a world file")
+    return raw
+
+
+def read_document(path: str | Path) -> Any:
+    """Parse a JSON or YAML file; any failure is an InputError naming the file.
+
+    Bounded before anything is built: the size is capped (``/dev/zero`` is
+    refused, not read), YAML aliases are refused (an alias bomb expands to
+    gigabytes), and so is nesting deeper than :data:`MAX_DEPTH`.
+    """
+    return parse_document(read_bytes(path), str(path))
+
+
+def parse_document(raw: bytes, src: str) -> Any:
+    """Parse the bytes of a file named ``src`` (YAML when it ends .yaml/.yml)."""
+    if len(raw) > MAX_BYTES:
+        raise InputError(src, "", f"larger than {MAX_BYTES >> 20} MiB; not a world file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
         raise InputError(src, "", f"not UTF-8 text (byte {err.start})") from None
-    yaml_name = p.suffix.lower() in (".yaml", ".yml")
+    yaml_name = Path(src).suffix.lower() in (".yaml", ".yml")
     if yaml_name:
         doc = _yaml(text, src)
     else:
@@ -364,3 +375,11 @@ def _check_depth(doc: Any, src: str) -> None:
 def load_world(path: str | Path) -> World:
     """Load and validate a world file (JSON, or YAML by extension)."""
     return world_from_dict(read_document(path), source=str(path))
+
+
+def world_from_bytes(raw: bytes, source: str) -> World:
+    """The world in a file's bytes, read elsewhere (a batch task carries them).
+
+    Messages name ``source`` exactly as :func:`load_world` on that path would.
+    """
+    return world_from_dict(parse_document(raw, source), source=source)

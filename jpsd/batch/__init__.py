@@ -1,0 +1,187 @@
+"""``jpsd batch``: run every world under some folders, one result file each.
+
+The flow: find the world files (:mod:`.files`) → skip those whose result is
+up to date → a :class:`~.task.Task` per world, carrying its bytes →
+a runner (:mod:`.runners`: local child processes by default, or a Dask
+cluster with ``--scheduler``) → results and pictures written here, by this
+process alone → ``summary.md``, ``summary.csv`` (and ``index.html``).
+
+Invariants:
+
+- One world's crash, hang, bad file or lost worker is recorded for that world
+  and never stops or loses the others.
+- A result is up to date when it is complete and its ``key`` (sha256 of the
+  world's bytes, the settings and the constraint files' text) matches: a
+  rerun skips it, whichever runner wrote it (``--force`` reruns).
+- Ctrl-C stops every world in flight and still writes the summary of
+  everything finished; the run then returns ``finished=False``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from .files import (
+    DEFAULT_TIME_LIMIT,
+    LOCK_NAME,
+    find_worlds,
+    looks_like_world,
+    prepare_out,
+    result_name,
+    take_lock,
+    write_atomic,
+    write_index,
+    write_summary,
+)
+from .task import TIMING, Task, failure, hard_limit, run_world, strip_timing
+
+__all__ = [
+    "DEFAULT_TIME_LIMIT",
+    "LOCK_NAME",
+    "TIMING",
+    "Task",
+    "failure",
+    "find_worlds",
+    "hard_limit",
+    "looks_like_world",
+    "result_name",
+    "run_batch",
+    "run_world",
+    "strip_timing",
+    "write_atomic",
+    "write_index",
+    "write_summary",
+]
+
+
+def run_batch(
+    paths: list[str],
+    out: Path,
+    settings: dict[str, Any],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    retries: int | None = None,
+    force: bool = False,
+    progress: bool = True,
+) -> tuple[list[dict[str, Any]], bool]:
+    """Run every world; return (all results, finished without interruption).
+
+    ``scheduler`` is None (local processes, ``workers`` at a time),
+    ``"local"``/``"local:N"`` (a Dask LocalCluster of N workers) or a Dask
+    scheduler's address. ``retries`` bounds how often a world whose worker
+    died is rerun (LocalCluster only; a remote scheduler keeps its own).
+    """
+    from .runners import make_runner
+
+    prepare_out(out)
+    lock = take_lock(out)
+    try:
+        custom = _read_custom(settings.get("custom", []))
+        runner = make_runner(scheduler, workers, retries)
+        try:
+            return _run(paths, out, settings, custom, runner, force=force, progress=progress)
+        finally:
+            runner.close()
+    finally:
+        lock.close()
+
+
+def _read_custom(paths: list[str]) -> tuple[tuple[str, str], ...]:
+    from ..commands import read_custom
+
+    return tuple(read_custom(paths))
+
+
+def _settings_for(settings: dict[str, Any], target: Path) -> dict[str, Any]:
+    # no --out path in here: a folder of results can move and still resume
+    return {**settings, "name": target.name}
+
+
+def _run(paths, out, settings, custom, runner, *, force, progress):
+    from ..progress import BatchProgress
+    from ..world import read_bytes
+
+    found = find_worlds(paths)
+    worlds = [w for w in found if looks_like_world(w)]
+    skipped = [w for w in found if w not in set(worlds)]
+    for w in skipped:
+        print(f"jpsd batch: note: skipped {w}: not a world file", file=sys.stderr)
+    results: dict[str, dict[str, Any]] = {}
+    todo: list[Task] = []
+    unreadable: list[tuple[Path, dict[str, Any]]] = []
+    for w in worlds:
+        target = out / result_name(w)
+        s = _settings_for(settings, target)
+        try:
+            data = read_bytes(w)
+        except InputError as err:
+            res = {"world": str(w), "settings": s, "status": "bad input", "error": str(err)}
+            unreadable.append((target, {**res, "complete": False}))
+            continue
+        task = Task(str(w), data, s, custom)
+        if not force and _up_to_date(target, task.key):
+            results[task.world] = json.loads(target.read_text())
+            continue
+        todo.append(task)
+    bar = BatchProgress(len(worlds), resumed=len(results), enabled=progress)
+    finished = True
+    t0 = time.monotonic()
+
+    def record(task_world: str, target: Path, res: dict[str, Any], files: dict[str, str]) -> None:
+        for name, text in files.items():  # pictures and pages before the result naming them
+            write_atomic(out / name, text)
+        write_atomic(target, json.dumps(res) + "\n")
+        results[task_world] = res
+        bar.update(finished=1, failed=0 if res.get("complete") else 1)
+
+    try:
+        for target, res in unreadable:
+            record(res["world"], target, res, {})
+        queue: Iterator[Task] = iter(todo)
+        more = True
+        while True:
+            while more and runner.inflight() < runner.capacity():
+                task = next(queue, None)
+                if task is None:
+                    more = False
+                    break
+                runner.submit(task)
+            if not more and runner.inflight() == 0:
+                break
+            for task, res, files in runner.wait(0.5):
+                record(task.world, out / task.settings["name"], res, files)
+            bar.update(running=runner.running())
+    except KeyboardInterrupt:
+        finished = False
+        runner.stop()
+    finally:
+        bar.close()
+        limit = settings.get("time_limit")
+        wall = time.monotonic() - t0
+        ran = bar.finished
+        note = [f"Runner: {runner.description}."]
+        if limit is not None:
+            note.append(f"Per-world time limit: {limit} s.")
+        if ran:
+            note.append(f"{ran} worlds run in {wall:.1f} s ({ran / max(wall, 1e-9):.2f} worlds/s).")
+        if not finished:
+            note.append("INTERRUPTED: worlds in flight were not recorded.")
+        write_summary(out, list(results.values()), " ".join(note))
+    return list(results.values()), finished
+
+
+def _up_to_date(target: Path, key: str) -> bool:
+    if not target.exists():
+        return False
+    try:
+        old = json.loads(target.read_text())
+    except (OSError, json.JSONDecodeError):
+        return False
+    return bool(isinstance(old, dict) and old.get("complete") and old.get("key") == key)

@@ -1,0 +1,328 @@
+"""One world's work: a :class:`Task` in, a result and its files out.
+
+Invariants:
+
+- A task carries everything the work reads — the world file's bytes, the
+  settings and each custom constraint file's text — so it runs the same on
+  any machine, with no shared filesystem.
+- :func:`run_world` is a function of the task alone; every runner (local
+  processes, a Dask cluster) calls it through :func:`run_isolated`, so their
+  result files are the same, bar the wall-clock fields in :data:`TIMING`.
+- The work never writes files: pictures and report pages come back as text
+  and the client writes them, results last, each atomically.
+- :func:`run_isolated` runs it in a child process that dies with its parent
+  and is killed past the hard limit, so a hang, a crash or a solver that
+  ignores its time limit costs one world, never the worker.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+#: seconds past the limit (x2, x3 with --compare) before a world is killed
+GRACE = 30.0
+#: the wall-clock fields of a result: the only ones that differ between two runs
+TIMING = ("seconds", "stats.seconds", "stats.encode_seconds", "baseline.seconds")
+
+Result = dict[str, Any]
+Files = dict[str, str]
+
+
+def task_key(data: bytes, settings: dict[str, Any], custom: tuple[tuple[str, str], ...]) -> str:
+    """sha256 of the world's bytes, the settings and the constraint files' text.
+
+    A result whose ``key`` matches is up to date, whichever runner wrote it.
+    """
+    h = hashlib.sha256()
+    h.update(data)
+    h.update(json.dumps(settings, sort_keys=True).encode())
+    for _, text in custom:
+        h.update(text.encode())
+    return h.hexdigest()
+
+
+@dataclass(frozen=True)
+class Task:
+    """Everything one world's run needs; picklable and JSON-able."""
+
+    world: str  #: the world's path as the client found it; names it in messages
+    data: bytes
+    settings: dict[str, Any]
+    custom: tuple[tuple[str, str], ...] = ()  #: (path, text) of each --constraint file
+    key: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        if not self.key:
+            object.__setattr__(self, "key", task_key(self.data, self.settings, self.custom))
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "world": self.world,
+            "data": base64.b64encode(self.data).decode(),
+            "settings": self.settings,
+            "custom": [list(c) for c in self.custom],
+        }
+
+    @classmethod
+    def from_json(cls, doc: dict[str, Any]) -> Task:
+        return cls(
+            world=doc["world"],
+            data=base64.b64decode(doc["data"]),
+            settings=doc["settings"],
+            custom=tuple((p, t) for p, t in doc["custom"]),
+        )
+
+
+def hard_limit(settings: dict[str, Any]) -> float | None:
+    """When a world's process is killed: twice its limit (three times with the
+    baseline, which gets its own limit) plus :data:`GRACE`."""
+    limit = settings.get("time_limit")
+    if limit is None:
+        return None
+    return limit * (3 if settings.get("compare") else 2) + GRACE
+
+
+def strip_timing(res: Result) -> Result:
+    """The result without its wall-clock fields (for comparing two runs)."""
+    out = json.loads(json.dumps(res))
+    for path in TIMING:
+        *head, last = path.split(".")
+        node = out
+        for k in head:
+            node = node.get(k) if isinstance(node, dict) else None
+        if isinstance(node, dict):
+            node.pop(last, None)
+    return out
+
+
+def failure(task: Task, status: str, error: str, seconds: float | None = None) -> Result:
+    res: Result = {"world": task.world, "status": status, "complete": False, "error": error}
+    if seconds is not None:
+        res["seconds"] = round(seconds, 2)
+    res["key"] = task.key
+    return res
+
+
+# -- the work ------------------------------------------------------------------------
+
+
+def run_world(task: Task) -> tuple[Result, Files]:
+    """Everything batch records about one world, and the files it draws."""
+    from ..beliefs import BeliefGraph
+    from ..commands import load_custom_sources
+    from ..constraints import Constraints
+    from ..covers import count_union
+    from ..engine import Enumeration, count_covers
+    from ..errors import InputError, TimeLimit
+    from ..world import world_from_bytes
+
+    t0 = time.perf_counter()
+    settings = task.settings
+    base: Result = {"world": task.world, "settings": settings}
+    files: Files = {}
+    try:
+        world = world_from_bytes(task.data, task.world)
+        custom = load_custom_sources(task.custom)
+    except InputError as err:
+        return {**base, "status": "bad input", "error": str(err), "complete": False}, files
+    cons = Constraints(**settings["constraints"])
+    limit = settings.get("time_limit")
+    try:
+        graph = BeliefGraph(world, deadline=None if limit is None else time.monotonic() + limit)
+    except TimeLimit:
+        return {
+            **base,
+            "status": "time-out",
+            "instance": world.name,
+            "complete": False,
+            "error": "time limit while building the belief graph",
+        }, files
+    run = Enumeration(
+        world, cons, backend=settings["backend"], time_limit=limit, graph=graph, custom=custom
+    )
+    items = list(run)
+    small = len(world.observations) <= 16
+    # the explicit sets only where they are listed anyway; the local part otherwise
+    uppers = [r.cover if small else r.local.local for r in items]
+    count: int | None
+    if not small:
+        count, method = None, "not counted: exact counting needs 2^|Y| work past |Y| = 16"
+    elif run.complete and cons.outputs is None and not custom:
+        count = count_union(uppers, graph.full_y)
+        method = "inclusion-exclusion over upper covers"
+    elif run.complete:
+        left = None if limit is None else max(0.0, limit - (time.perf_counter() - t0))
+        res = count_covers(world, cons, backend=settings["backend"], time_limit=left, custom=custom)
+        count, method = (res.count if res.complete else None), res.method
+    else:
+        count, method = None, "not counted: enumeration incomplete"
+    out: Result = {
+        **base,
+        "status": "ok" if run.complete else "time-out",
+        "instance": world.name,
+        "states": len(world.vertices),
+        "observations": list(world.observations),
+        "beliefs": len(graph),
+        "upper_covers": len(items),
+        "covers": [r.sets for r in items] if small else None,
+        "conflicts": [[list(graph.labels_of(k)) for k in r.conflicts] for r in items],
+        "first_plan": items[0].plan.to_json() if items else None,
+        "count": count,
+        "count_method": method,
+        "complete": run.complete,
+        "stats": run.stats,
+    }
+    if settings.get("compare"):
+        from ..baseline import explicit_search
+
+        b = explicit_search(world, cons, time_limit=limit, graph=graph)
+        out["baseline"] = {
+            "finished": b.complete,
+            "seconds": b.seconds,
+            "tree_vertices": b.tree_vertices,
+            "agree": (set(b.covers) == set(uppers))
+            if b.complete and run.complete and small
+            else None,
+        }
+    stem = Path(settings["name"]).stem
+    if settings.get("render"):
+        from ..render import picture, picture_message
+
+        pic = {}
+        # the world always; the plan of the first upper cover when there is one
+        for what in ("world", "plan") if items else ("world",):
+            target = Path(f"{stem}.{what}.svg")  # beside the result, in --out
+            got, data, why = picture(
+                world, what, "svg", cover=uppers[0] if items else None, graph=graph
+            )
+            written = target.with_suffix(f".{got}")
+            files[written.name] = data.decode()
+            pic[what] = picture_message(target, written, why)
+        out["pictures"] = pic
+    if settings.get("report"):
+        from ..htmlreport import build_report
+
+        left = None if limit is None else max(1.0, limit - (time.perf_counter() - t0))
+        page, _ = build_report(world, time_limit=left, constraints=cons, custom=custom)
+        files[f"{stem}.html"] = page
+        out["report"] = f"{stem}.html"
+    out["seconds"] = round(time.perf_counter() - t0, 4)
+    return out, files
+
+
+def run_guarded(task: Task) -> tuple[Result, Files]:
+    """:func:`run_world`, with any exception recorded as the world's crash."""
+    try:
+        res, files = run_world(task)
+    except Exception as err:  # recorded per world; the batch goes on
+        res, files = failure(task, "crash", f"{type(err).__name__}: {err}"), {}
+        res["settings"] = task.settings
+    res["key"] = task.key
+    return res, files
+
+
+# -- one child process per world ------------------------------------------------------
+
+
+def run_isolated(
+    task: Task, stop: Callable[[], bool] | None = None, poll: float = 0.1
+) -> tuple[Result, Files] | None:
+    """Run the task in a child process; ``None`` when ``stop()`` said to give up.
+
+    The child is killed past :func:`hard_limit` (recorded as ``time-out
+    (killed)``); a child that dies (a segfault, the OOM killer) is recorded
+    as a crash with the last line it wrote to stderr.
+    """
+    hard = hard_limit(task.settings)
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="jpsd-task-") as tmp:
+        src, dst, err_path = Path(tmp, "task.json"), Path(tmp, "result.json"), Path(tmp, "err")
+        src.write_text(json.dumps(task.to_json()))
+        with open(err_path, "wb") as err:
+            # no preexec_fn: forking with it is unsafe beside threads (a Dask
+            # worker has several); the child sets its own death signal instead
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "jpsd.batch", str(src), str(dst), str(os.getpid())],
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.DEVNULL,
+                stderr=err,
+            )
+        killed = False
+        try:
+            while True:
+                try:
+                    proc.wait(timeout=poll)
+                    break
+                except subprocess.TimeoutExpired:
+                    pass
+                if stop is not None and stop():
+                    proc.kill()
+                    proc.wait()
+                    return None
+                if hard is not None and time.perf_counter() - t0 > hard:
+                    proc.kill()
+                    proc.wait()
+                    killed = True
+                    break
+        except BaseException:
+            proc.kill()
+            proc.wait()
+            raise
+        seconds = time.perf_counter() - t0
+        if killed:
+            return failure(
+                task, "time-out (killed)", f"still running after {hard:g} s", seconds
+            ), {}
+        try:
+            doc = json.loads(dst.read_text())
+            return doc["result"], doc["files"]
+        except (OSError, ValueError, KeyError):
+            lines = err_path.read_bytes().decode(errors="replace").strip().splitlines()
+            why = lines[-1][:280] if lines else f"exit code {proc.returncode}"
+            return failure(task, "crash", why, seconds), {}
+
+
+def _die_with_parent(parent: int) -> None:
+    """In the child: the kernel kills it when the thread that started it ends
+    (Linux), and a watch thread exits it once its parent is gone (elsewhere)."""
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except Exception:  # noqa: BLE001 - not Linux: the watch thread remains
+        pass
+    if os.getppid() != parent:  # the parent died before the signal was set
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def child_main(argv: list[str]) -> int:
+    """``python -m jpsd.batch TASK.json RESULT.json PARENT_PID``."""
+    src, dst, parent = argv
+    _die_with_parent(int(parent))
+    task = Task.from_json(json.loads(Path(src).read_text()))
+    res, files = run_guarded(task)
+    tmp = Path(dst).with_suffix(".tmp")
+    tmp.write_text(json.dumps({"result": res, "files": files}))
+    os.replace(tmp, dst)
+    return 0

@@ -1,0 +1,316 @@
+"""``jpsd batch --scheduler``: the same worlds on a Dask cluster as on local processes.
+
+Each test holds the cluster runner to the local one (the same result files,
+bar wall-clock fields) or to what a user sees when a worker dies, a world is
+broken, or the run is stopped.
+"""
+
+import io
+import json
+import logging
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from distributed import Client, LocalCluster
+from helpers import REF
+
+from jpsd import cli
+from jpsd.batch import Task, run_batch, strip_timing
+from jpsd.batch import runners as runners_mod
+from jpsd.batch import task as task_mod
+from jpsd.progress import BatchProgress
+
+SETTINGS = {
+    "constraints": {
+        "partition": False,
+        "contiguous": False,
+        "overlap": None,
+        "width": None,
+        "outputs": None,
+    },
+    "backend": "sat",
+    "time_limit": 60,
+    "compare": False,
+    "render": False,
+    "report": False,
+}
+BAD = Path(__file__).parent / "bad_worlds"
+SMALL = ["door.json", "waiting.json", "hopeless.json", "two-routes.json"]
+
+
+def _folder(tmp_path, names=SMALL, randoms=4):
+    src = tmp_path / "worlds"
+    src.mkdir()
+    for name in names:
+        shutil.copy(REF / name, src / name)
+    for i in range(randoms):
+        shutil.copy(REF / "random" / f"rand-8-4-{i}.json", src / f"rand-{i}.json")
+    shutil.copy(BAD / "not-json.json", src / "broken.json")  # corrupt: recorded, not fatal
+    return src
+
+
+def _constraint(tmp_path, name, body):
+    p = tmp_path / f"{name}.py"
+    p.write_text(body)
+    return str(p)
+
+
+def _files(out):
+    """Every file a run wrote, summary and lock aside (they name the runner and times)."""
+    skip = {"summary.md", "summary.csv", ".jpsd-batch.lock"}
+    return {p.name: p for p in sorted(out.iterdir()) if p.name not in skip}
+
+
+def _same_files(a, b):
+    fa, fb = _files(a), _files(b)
+    assert sorted(fa) == sorted(fb)
+    for name in fa:
+        if name.endswith(".json"):
+            ra, rb = (json.loads(f[name].read_text()) for f in (fa, fb))
+            assert strip_timing(ra) == strip_timing(rb), name
+        else:
+            assert fa[name].read_bytes() == fb[name].read_bytes(), name
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    ) as c:
+        yield c
+
+
+def test_local_runner_and_local_cluster_write_identical_result_files(tmp_path):
+    src = _folder(tmp_path)
+    s = {**SETTINGS, "render": True}
+    out = tmp_path / "out"
+    r1, ok1 = run_batch([str(src)], out, s, workers=2, progress=False)
+    out.rename(tmp_path / "local")
+    r2, ok2 = run_batch([str(src)], out, s, scheduler="local:2", progress=False)
+    assert ok1 and ok2 and len(r1) == len(r2) == len(SMALL) + 5
+    _same_files(tmp_path / "local", out)
+    by = {Path(r["world"]).name: r for r in r2}
+    assert (
+        by["broken.json"]["status"] == "bad input" and "broken.json" in by["broken.json"]["error"]
+    )
+    assert by["door.json"]["covers"] == [[["a"], ["b"]]]
+    assert by["two-routes.json"]["count"] == 16512441
+    assert all(r["complete"] for n, r in by.items() if n != "broken.json")
+    note = (out / "summary.md").read_text().splitlines()[0]
+    assert "Dask, a local cluster (2 worker threads" in note
+
+
+def test_killing_a_worker_mid_run_still_finishes_every_world(tmp_path):
+    src = _folder(tmp_path, names=["door.json", "waiting.json"], randoms=4)
+    (src / "broken.json").unlink()
+    slow = _constraint(tmp_path, "slow", "import time\n\ndef constrain(enc):\n    time.sleep(1)\n")
+    s = {**SETTINGS, "custom": [slow]}
+    expect, _ = run_batch([str(src)], tmp_path / "local", s, workers=2, progress=False)
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as c,
+        Client(c) as client,
+    ):
+        pids = client.run(os.getpid)
+        box = {}
+        run = threading.Thread(
+            target=lambda: box.update(
+                r=run_batch(
+                    [str(src)], tmp_path / "out", s, scheduler=c.scheduler_address, progress=False
+                )
+            )
+        )
+        run.start()
+        victim = None
+        for _ in range(200):  # kill a worker while it runs a world
+            time.sleep(0.1)
+            busy = [w for w, keys in client.processing().items() if keys]
+            if busy:
+                victim = busy[0]
+                time.sleep(0.3)
+                os.kill(pids[victim], signal.SIGKILL)
+                break
+        run.join(timeout=120)
+    assert victim is not None and not run.is_alive()
+    results, finished = box["r"]
+    assert finished and len(results) == 6 and all(r["complete"] for r in results)
+    got = {r["world"]: r["covers"] for r in results}
+    assert got == {r["world"]: r["covers"] for r in expect}
+
+
+def test_a_world_that_keeps_killing_its_worker_is_recorded_failed(tmp_path):
+    src = tmp_path / "w"
+    src.mkdir()
+    shutil.copy(REF / "door.json", src / "door.json")
+    doom = json.loads((REF / "door.json").read_text())
+    doom["name"] = "doom"
+    (src / "doom.json").write_text(json.dumps(doom))
+    # the world's process kills the Dask worker that started it, every time
+    kill = _constraint(
+        tmp_path,
+        "kill",
+        "import os, signal\n\ndef constrain(enc):\n"
+        "    if enc.graph.world.name == 'doom':\n"
+        "        os.kill(os.getppid(), signal.SIGKILL)\n",
+    )
+    s = {**SETTINGS, "custom": [kill]}
+    results, finished = run_batch(
+        [str(src)], tmp_path / "out", s, scheduler="local:2", retries=1, progress=False
+    )
+    by = {Path(r["world"]).name: r for r in results}
+    assert finished and by["door.json"]["complete"]
+    assert by["doom.json"]["status"] == "failed" and not by["doom.json"]["complete"]
+    assert "died 2 times" in by["doom.json"]["error"]
+    assert "failed" in (tmp_path / "out" / "summary.md").read_text()
+
+
+def test_resume_works_across_runners(tmp_path, cluster):
+    src = _folder(tmp_path, names=["door.json", "waiting.json"], randoms=2)
+    out = tmp_path / "out"
+    run_batch([str(src)], out, SETTINGS, workers=2, progress=False)
+    stamps = {n: p.stat().st_mtime_ns for n, p in _files(out).items()}
+    # the cluster skips what the local runner finished; only the broken world reruns
+    run_batch([str(src)], out, SETTINGS, scheduler=cluster.scheduler_address, progress=False)
+    after = {n: p.stat().st_mtime_ns for n, p in _files(out).items()}
+    assert [n for n in after if after[n] != stamps[n]] == [
+        n for n in after if "worlds__broken" in n
+    ]
+    # and the reverse: a world the cluster finished is skipped locally
+    door = next(p for n, p in _files(out).items() if "worlds__door" in n)
+    door.unlink()
+    run_batch([str(src)], out, SETTINGS, scheduler=cluster.scheduler_address, progress=False)
+    stamp = door.stat().st_mtime_ns
+    run_batch([str(src)], out, SETTINGS, workers=1, progress=False)
+    assert door.stat().st_mtime_ns == stamp
+
+
+def test_world_time_limit_holds_on_the_worker(tmp_path, cluster):
+    s = {**SETTINGS, "time_limit": 0.0}
+    paths = [str(REF / "two-routes.json")]
+    (r,) = run_batch(paths, tmp_path / "o", s, scheduler=cluster.scheduler_address, progress=False)[
+        0
+    ]
+    assert r["status"] == "time-out" and r["complete"] is False
+
+
+def test_a_world_past_its_hard_limit_is_killed(monkeypatch, tmp_path):
+    # one process per world, on any runner: the same run_isolated kills it
+    monkeypatch.setattr(task_mod, "GRACE", 1.0)
+    hang = _constraint(tmp_path, "hang", "import time\n\ndef constrain(enc):\n    time.sleep(60)\n")
+    task = Task(
+        str(REF / "door.json"),
+        (REF / "door.json").read_bytes(),
+        {**SETTINGS, "time_limit": 0.5, "name": "door.json"},
+        ((hang, Path(hang).read_text()),),
+    )
+    t0 = time.monotonic()
+    res, files = task_mod.run_isolated(task)
+    assert time.monotonic() - t0 < 10
+    assert res["status"] == "time-out (killed)" and res["key"] == task.key and files == {}
+
+
+def test_progress_names_finished_failed_running_and_rate():
+    stream = io.StringIO()
+    bar = BatchProgress(10, resumed=2, stream=stream)
+    bar.EVERY = 0.0
+    bar.update(finished=3, failed=1, running=2)
+    bar.close()
+    first = stream.getvalue().splitlines()[0]
+    assert first.startswith("jpsd batch: 5/10 finished (2 resumed), 1 failed, 2 running, ")
+    assert "worlds/s" in first
+
+
+def _cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "jpsd", "batch", *args], capture_output=True, text=True
+    )
+
+
+@pytest.mark.parametrize(
+    "extra, flag",
+    [
+        (["--scheduler", "local:0"], "--scheduler"),
+        (["--scheduler", "local:two"], "--scheduler"),
+        (["--scheduler", "local", "--workers", "2"], "--workers"),
+        (["--retries", "1"], "--retries"),
+        (["--scheduler", "tcp://127.0.0.1:8786", "--retries", "1"], "--retries"),
+        (["--scheduler", "local", "--retries", "-1"], "--retries"),
+    ],
+)
+def test_options_a_runner_cannot_honour_are_refused(tmp_path, extra, flag):
+    p = _cli(str(REF / "door.json"), "--out", str(tmp_path / "o"), *extra)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and flag in p.stderr, p.stderr
+
+
+def test_an_unreachable_scheduler_is_one_line(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(runners_mod, "CONNECT_TIMEOUT", 1.0)
+    code = cli.main(
+        [
+            "batch",
+            str(REF / "door.json"),
+            "--out",
+            str(tmp_path / "o"),
+            "--scheduler",
+            "tcp://127.0.0.1:9",
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 2 and "--scheduler" in err and "cannot reach tcp://127.0.0.1:9" in err
+
+
+def test_without_dask_the_scheduler_option_says_what_to_install(monkeypatch, tmp_path, capsys):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    code = cli.main(
+        ["batch", str(REF / "door.json"), "--out", str(tmp_path / "o"), "--scheduler", "local"]
+    )
+    assert code == 2 and "pip install 'jpsd[dask]'" in capsys.readouterr().err
+
+
+def test_ctrl_c_on_a_cluster_keeps_what_finished(tmp_path):
+    src = _folder(tmp_path, names=["door.json"], randoms=3)
+    slow = _constraint(tmp_path, "slow", "import time\n\ndef constrain(enc):\n    time.sleep(3)\n")
+    out = tmp_path / "o"
+    p = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "jpsd",
+            "batch",
+            str(src),
+            "--out",
+            str(out),
+            "--quiet",
+            "--scheduler",
+            "local:2",
+            "--constraint",
+            slow,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for _ in range(300):  # wait until the broken world is recorded: the run is under way
+        time.sleep(0.1)
+        if out.exists() and any("worlds__broken" in n for n in os.listdir(out)):
+            break
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    stdout, stderr = p.communicate(timeout=60)
+    assert p.returncode == 130, stderr
+    assert "INTERRUPTED" in stdout and "INTERRUPTED" in (out / "summary.md").read_text()
