@@ -20,14 +20,16 @@ Examples
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from itertools import combinations
-
-import networkx as nx
+from typing import TYPE_CHECKING
 
 from .errors import TimeLimit
 from .world import World
+
+if TYPE_CHECKING:  # networkx costs 0.13 s to import: only to_networkx needs it
+    import networkx as nx
 
 #: refuse to grow a belief graph past this many beliefs (``--max-beliefs`` sets it)
 MAX_BELIEFS = 500_000
@@ -59,6 +61,56 @@ def bits(mask: int) -> Iterator[int]:
         low = mask & -mask
         yield low.bit_length() - 1
         mask ^= low
+
+
+def strong_components(
+    nodes: Iterable[int], succ: Callable[[int], Iterable[int]]
+) -> list[list[int]]:
+    """Strongly connected components (iterative Tarjan; no recursion limit).
+
+    Written out rather than taken from networkx, whose import alone costs
+    every run 0.13 s; ``tests/test_beliefs.py`` holds it to networkx.
+
+    >>> sorted(map(sorted, strong_components([1, 2, 3], {1: [2], 2: [1, 3], 3: []}.get)))
+    [[1, 2], [3]]
+    """
+    index: dict[int, int] = {}
+    low: dict[int, int] = {}
+    on_stack: set[int] = set()
+    stack: list[int] = []
+    out: list[list[int]] = []
+    for root in nodes:
+        if root in index:
+            continue
+        work = [(root, iter(succ(root)))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            v, it = work[-1]
+            for w in it:
+                if w not in index:
+                    index[w] = low[w] = len(index)
+                    stack.append(w)
+                    on_stack.add(w)
+                    work.append((w, iter(succ(w))))
+                    break
+                if w in on_stack:
+                    low[v] = min(low[v], index[w])
+            else:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[v])
+                if low[v] == index[v]:
+                    comp = []
+                    while True:
+                        w = stack.pop()
+                        on_stack.discard(w)
+                        comp.append(w)
+                        if w == v:
+                            break
+                    out.append(comp)
+    return out
 
 
 @dataclass
@@ -246,6 +298,8 @@ class BeliefGraph:
         (open/goal/lose) and ``reason``; edges carry ``readings`` (list of
         observation tuples) or ``actions`` (list of action tuples).
         """
+        import networkx as nx
+
         g = nx.DiGraph()
         for b in self.beliefs:
             g.add_node(

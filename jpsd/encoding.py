@@ -45,10 +45,9 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
 
-import networkx as nx
 from pysat.formula import IDPool
 
-from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits, submasks
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits, strong_components, submasks
 from .constraints import Constraints
 from .covers import adjacency_of
 from .errors import InputError, TimeLimit
@@ -275,15 +274,12 @@ class Encoding:
                 self.clauses.append([-R(b.id)])
 
         # strongly connected components of the open part: where ranks are needed
-        dg = nx.DiGraph()
-        dg.add_nodes_from(open_ids)
-        for b in open_ids:
-            for t in g[b].successors():
-                if g[t].status == OPEN:
-                    dg.add_edge(b, t)
+        def open_succ(b: int) -> list[int]:
+            return [t for t in g[b].successors() if g[t].status == OPEN]
+
         comp: dict[int, int] = {}
         comp_size: dict[int, int] = {}
-        for ci, nodes in enumerate(nx.strongly_connected_components(dg)):
+        for ci, nodes in enumerate(strong_components(open_ids, open_succ)):
             if len(nodes) > 1:
                 for n in nodes:
                     comp[n] = ci
