@@ -434,19 +434,17 @@ def cmd_batch(args: argparse.Namespace) -> int:
     for p in args.paths:
         if not Path(p).exists():
             raise InputError(p, "PATH", "no such file or folder")
-    from .batch import DEFAULT_TIME_LIMIT
+    from .batch import DEFAULT_TIME_LIMIT, make_settings
 
-    settings = {
-        "constraints": {
-            k: getattr(cons, k) for k in ("partition", "contiguous", "overlap", "width", "outputs")
-        },
-        "backend": args.backend,
-        "time_limit": args.time_limit if args.time_limit is not None else DEFAULT_TIME_LIMIT,
-        "compare": args.compare,
-        "render": args.render,
-        "report": args.report,
-        "custom": [str(Path(c).resolve()) for c in args.constraint],
-    }
+    settings = make_settings(
+        cons,
+        backend=args.backend,
+        time_limit=args.time_limit if args.time_limit is not None else DEFAULT_TIME_LIMIT,
+        compare=args.compare,
+        render=args.render,
+        report=args.report,
+        custom=args.constraint,
+    )
     out = Path(args.out)
     results, finished = run_batch(
         args.paths,

@@ -34,25 +34,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from jpsd.batch import Task, run_batch, run_world, strip_timing
+from jpsd.batch import Task, make_settings, run_batch, run_world, strip_timing
 from jpsd.batch.files import find_worlds, result_name
 from jpsd.generators import grid_localisation, random_world
 
-SETTINGS = {
-    "constraints": {
-        "partition": False,
-        "contiguous": False,
-        "overlap": None,
-        "width": None,
-        "outputs": None,
-    },
-    "backend": "sat",
-    "time_limit": 60.0,
-    "compare": False,
-    "render": False,
-    "report": False,
-    "custom": [],
-}
+SETTINGS = make_settings(time_limit=60.0)
 
 
 def make_worlds(folder: Path, n: int, seed: int) -> None:
@@ -123,8 +109,11 @@ def main() -> int:
         )
         start = time.perf_counter() - t
         try:
-            measure(f"LocalCluster({args.workers}), started before", start,
-                    scheduler=cluster.scheduler_address)
+            measure(
+                f"LocalCluster({args.workers}), started before",
+                start,
+                scheduler=cluster.scheduler_address,
+            )
         finally:
             cluster.close()
         measure(f"--scheduler local:{args.workers}", None, scheduler=f"local:{args.workers}")

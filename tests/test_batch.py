@@ -6,21 +6,9 @@ from pathlib import Path
 
 from helpers import REF
 
-from jpsd.batch import find_worlds, run_batch
+from jpsd.batch import find_worlds, make_settings, run_batch
 
-SETTINGS = {
-    "constraints": {
-        "partition": False,
-        "contiguous": False,
-        "overlap": None,
-        "width": None,
-        "outputs": None,
-    },
-    "backend": "sat",
-    "time_limit": 20,
-    "compare": False,
-    "render": False,
-}
+SETTINGS = make_settings(time_limit=20)
 BAD = Path(__file__).parent / "bad_worlds"
 
 

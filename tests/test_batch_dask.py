@@ -22,25 +22,13 @@ from distributed import Client, LocalCluster
 from helpers import REF
 
 from jpsd import cli
-from jpsd.batch import Task, run_batch, strip_timing
+from jpsd.batch import Task, make_settings, run_batch, strip_timing
+from jpsd.batch import child as child_mod
 from jpsd.batch import runners as runners_mod
 from jpsd.batch import task as task_mod
 from jpsd.progress import BatchProgress
 
-SETTINGS = {
-    "constraints": {
-        "partition": False,
-        "contiguous": False,
-        "overlap": None,
-        "width": None,
-        "outputs": None,
-    },
-    "backend": "sat",
-    "time_limit": 60,
-    "compare": False,
-    "render": False,
-    "report": False,
-}
+SETTINGS = make_settings(time_limit=60)
 BAD = Path(__file__).parent / "bad_worlds"
 SMALL = ["door.json", "waiting.json", "hopeless.json", "two-routes.json"]
 
@@ -220,7 +208,7 @@ def test_a_world_past_its_hard_limit_is_killed(monkeypatch, tmp_path):
         ((hang, Path(hang).read_text()),),
     )
     t0 = time.monotonic()
-    res, files = task_mod.run_isolated(task)
+    res, files = child_mod.run_isolated(task)
     assert time.monotonic() - t0 < 10
     assert res["status"] == "time-out (killed)" and res["key"] == task.key and files == {}
 
@@ -282,7 +270,8 @@ def test_without_dask_the_scheduler_option_says_what_to_install(monkeypatch, tmp
     assert code == 2 and "pip install 'jpsd[dask]'" in capsys.readouterr().err
 
 
-def test_ctrl_c_on_a_cluster_keeps_what_finished(tmp_path):
+@pytest.mark.parametrize("runner", [[], ["--scheduler", "local:2"]], ids=["local", "dask"])
+def test_ctrl_c_at_the_terminal_stops_quietly_and_keeps_what_finished(tmp_path, runner):
     src = _folder(tmp_path, names=["door.json"], randoms=3)
     slow = _constraint(tmp_path, "slow", "import time\n\ndef constrain(enc):\n    time.sleep(3)\n")
     out = tmp_path / "o"
@@ -296,21 +285,24 @@ def test_ctrl_c_on_a_cluster_keeps_what_finished(tmp_path):
             "--out",
             str(out),
             "--quiet",
-            "--scheduler",
-            "local:2",
             "--constraint",
             slow,
+            *runner,
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=True,  # its own process group, as at a terminal
     )
     for _ in range(300):  # wait until the broken world is recorded: the run is under way
         time.sleep(0.1)
         if out.exists() and any("worlds__broken" in n for n in os.listdir(out)):
             break
     time.sleep(1.0)
-    p.send_signal(signal.SIGINT)
+    os.killpg(p.pid, signal.SIGINT)  # what Ctrl-C at a terminal does: the whole group
     stdout, stderr = p.communicate(timeout=60)
     assert p.returncode == 130, stderr
+    assert "Traceback" not in stderr and "CRITICAL" not in stderr, stderr
     assert "INTERRUPTED" in stdout and "INTERRUPTED" in (out / "summary.md").read_text()
+    recorded = [json.loads(f.read_text()) for f in out.glob("*.json")]
+    assert recorded and not [r for r in recorded if r["status"] == "crash"]

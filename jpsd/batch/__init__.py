@@ -50,6 +50,7 @@ __all__ = [
     "find_worlds",
     "hard_limit",
     "looks_like_world",
+    "make_settings",
     "result_name",
     "run_batch",
     "run_world",
@@ -58,6 +59,40 @@ __all__ = [
     "write_index",
     "write_summary",
 ]
+
+
+def make_settings(
+    constraints: Any = None,
+    *,
+    backend: str = "sat",
+    time_limit: float | None = DEFAULT_TIME_LIMIT,
+    compare: bool = False,
+    render: bool = False,
+    report: bool = False,
+    custom: list[str] | tuple[str, ...] = (),
+) -> dict[str, Any]:
+    """The settings every world of a batch runs with (plain data: they go into the key).
+
+    ``constraints`` is a :class:`~jpsd.constraints.Constraints` (default: none);
+    ``custom`` are constraint file paths, recorded resolved.
+
+    >>> make_settings(time_limit=20)["constraints"]["partition"]
+    False
+    """
+    from ..constraints import Constraints
+
+    cons = constraints if constraints is not None else Constraints()
+    return {
+        "constraints": {
+            k: getattr(cons, k) for k in ("partition", "contiguous", "overlap", "width", "outputs")
+        },
+        "backend": backend,
+        "time_limit": time_limit,
+        "compare": compare,
+        "render": render,
+        "report": report,
+        "custom": [str(Path(c).resolve()) for c in custom],
+    }
 
 
 def run_batch(

@@ -1,7 +1,9 @@
-"""``python -m jpsd.batch TASK.json RESULT.json PARENT_PID``: one world, in its own process."""
+"""``python -m jpsd.batch --serve PARENT_PID``: a warm world process (see :mod:`.child`)."""
 
 import sys
 
-from .task import child_main
+from .child import serve
 
-sys.exit(child_main(sys.argv[1:]))
+if len(sys.argv) != 3 or sys.argv[1] != "--serve":
+    sys.exit("usage: python -m jpsd.batch --serve PARENT_PID (started by jpsd batch)")
+sys.exit(serve(int(sys.argv[2])))

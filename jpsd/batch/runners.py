@@ -2,7 +2,7 @@
 
 Both runners take :class:`~jpsd.batch.task.Task` objects and hand back
 ``(task, result, files)``; neither writes a file. Each world runs through
-:func:`~jpsd.batch.task.run_isolated` (a child process with a hard time
+:func:`~jpsd.batch.child.run_isolated` (a warm child process, hard time
 limit), on this machine or on a Dask worker, so the result is the same.
 
 A runner has a small interface, read by the loop in :mod:`jpsd.batch`:
@@ -25,7 +25,8 @@ import uuid
 from typing import Any
 
 from ..errors import InputError
-from .task import Files, Result, Task, failure, run_isolated
+from .child import close_children, run_isolated
+from .task import Files, Result, Task, failure
 
 Done = list[tuple[Task, Result, Files]]
 
@@ -87,6 +88,7 @@ class ProcessRunner:
 
     def close(self) -> None:
         self.pool.shutdown(wait=True, cancel_futures=True)
+        close_children()
 
 
 def parse_scheduler(value: str) -> tuple[str | None, int | None]:
@@ -177,6 +179,7 @@ class DaskRunner:
                         processes=True,
                         dashboard_address=None,
                         silence_logs=logging.ERROR,
+                        preload=["jpsd.batch.worker_setup"],
                     )
                 self.client = distributed.Client(self.cluster, timeout=CONNECT_TIMEOUT)
             else:
@@ -283,6 +286,8 @@ class DaskRunner:
         return out
 
     def stop(self) -> None:
+        # closing mid-flight makes the scheduler log a CRITICAL "closed comm": expected here
+        logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
         try:
             self._distributed.Event(self.stop_name, client=self.client).set()
             self.client.cancel(list(self.futures))

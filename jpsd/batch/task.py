@@ -6,13 +6,13 @@ Invariants:
   settings and each custom constraint file's text — so it runs the same on
   any machine, with no shared filesystem.
 - :func:`run_world` is a function of the task alone; every runner (local
-  processes, a Dask cluster) calls it through :func:`run_isolated`, so their
+  processes, a Dask cluster) calls it the same way, so their
   result files are the same, bar the wall-clock fields in :data:`TIMING`.
 - The work never writes files: pictures and report pages come back as text
   and the client writes them, results last, each atomically.
-- :func:`run_isolated` runs it in a child process that dies with its parent
-  and is killed past the hard limit, so a hang, a crash or a solver that
-  ignores its time limit costs one world, never the worker.
+- Runners call it in a child process (:mod:`.child`) that is killed past
+  :func:`hard_limit`, so a hang, a crash or a solver that ignores its time
+  limit costs one world, never the batch or the Dask worker.
 """
 
 from __future__ import annotations
@@ -20,13 +20,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import json
-import os
-import subprocess
-import sys
-import tempfile
-import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -231,98 +225,3 @@ def run_guarded(task: Task) -> tuple[Result, Files]:
         res["settings"] = task.settings
     res["key"] = task.key
     return res, files
-
-
-# -- one child process per world ------------------------------------------------------
-
-
-def run_isolated(
-    task: Task, stop: Callable[[], bool] | None = None, poll: float = 0.1
-) -> tuple[Result, Files] | None:
-    """Run the task in a child process; ``None`` when ``stop()`` said to give up.
-
-    The child is killed past :func:`hard_limit` (recorded as ``time-out
-    (killed)``); a child that dies (a segfault, the OOM killer) is recorded
-    as a crash with the last line it wrote to stderr.
-    """
-    hard = hard_limit(task.settings)
-    t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="jpsd-task-") as tmp:
-        src, dst, err_path = Path(tmp, "task.json"), Path(tmp, "result.json"), Path(tmp, "err")
-        src.write_text(json.dumps(task.to_json()))
-        with open(err_path, "wb") as err:
-            # no preexec_fn: forking with it is unsafe beside threads (a Dask
-            # worker has several); the child sets its own death signal instead
-            proc = subprocess.Popen(
-                [sys.executable, "-m", "jpsd.batch", str(src), str(dst), str(os.getpid())],
-                stdin=subprocess.DEVNULL,
-                stdout=subprocess.DEVNULL,
-                stderr=err,
-            )
-        killed = False
-        try:
-            while True:
-                try:
-                    proc.wait(timeout=poll)
-                    break
-                except subprocess.TimeoutExpired:
-                    pass
-                if stop is not None and stop():
-                    proc.kill()
-                    proc.wait()
-                    return None
-                if hard is not None and time.perf_counter() - t0 > hard:
-                    proc.kill()
-                    proc.wait()
-                    killed = True
-                    break
-        except BaseException:
-            proc.kill()
-            proc.wait()
-            raise
-        seconds = time.perf_counter() - t0
-        if killed:
-            return failure(
-                task, "time-out (killed)", f"still running after {hard:g} s", seconds
-            ), {}
-        try:
-            doc = json.loads(dst.read_text())
-            return doc["result"], doc["files"]
-        except (OSError, ValueError, KeyError):
-            lines = err_path.read_bytes().decode(errors="replace").strip().splitlines()
-            why = lines[-1][:280] if lines else f"exit code {proc.returncode}"
-            return failure(task, "crash", why, seconds), {}
-
-
-def _die_with_parent(parent: int) -> None:
-    """In the child: the kernel kills it when the thread that started it ends
-    (Linux), and a watch thread exits it once its parent is gone (elsewhere)."""
-    try:
-        import ctypes
-        import signal
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except Exception:  # noqa: BLE001 - not Linux: the watch thread remains
-        pass
-    if os.getppid() != parent:  # the parent died before the signal was set
-        os._exit(1)
-
-    def watch() -> None:
-        while True:
-            time.sleep(1.0)
-            if os.getppid() != parent:
-                os._exit(1)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
-def child_main(argv: list[str]) -> int:
-    """``python -m jpsd.batch TASK.json RESULT.json PARENT_PID``."""
-    src, dst, parent = argv
-    _die_with_parent(int(parent))
-    task = Task.from_json(json.loads(Path(src).read_text()))
-    res, files = run_guarded(task)
-    tmp = Path(dst).with_suffix(".tmp")
-    tmp.write_text(json.dumps({"result": res, "files": files}))
-    os.replace(tmp, dst)
-    return 0
