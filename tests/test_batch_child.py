@@ -88,3 +88,20 @@ def test_the_child_refuses_to_be_run_by_hand():
 
     p = subprocess.run([sys.executable, "-m", "jpsd.batch"], capture_output=True, text=True)
     assert p.returncode == 1 and "started by jpsd batch" in p.stderr
+
+
+def test_a_task_reads_no_file_the_client_read(tmp_path):
+    # the paths name files that do not exist where the task runs: only the text counts
+    body = "def constrain(enc):\n    pass\n"
+    task = Task(
+        "/nowhere/door.json",
+        (REF / "door.json").read_bytes(),
+        {**SETTINGS, "custom": ["/nowhere/c.py"]},
+        (("/nowhere/c.py", body),),
+    )
+    try:
+        res, _ = child_mod.run_isolated(task)
+        assert res["status"] == "ok" and res["covers"] == [[["a"], ["b"]]]
+        assert res["world"] == "/nowhere/door.json"
+    finally:
+        child_mod.close_children()

@@ -306,3 +306,27 @@ def test_ctrl_c_at_the_terminal_stops_quietly_and_keeps_what_finished(tmp_path, 
     assert "INTERRUPTED" in stdout and "INTERRUPTED" in (out / "summary.md").read_text()
     recorded = [json.loads(f.read_text()) for f in out.glob("*.json")]
     assert recorded and not [r for r in recorded if r["status"] == "crash"]
+
+
+def test_a_big_world_goes_to_a_worker_not_into_the_task_graph(tmp_path, cluster, recwarn):
+    doc = json.loads((REF / "door.json").read_text())
+    doc["description"] = "x" * (12 << 20)  # past Dask's 10 MB large-graph warning
+    src = tmp_path / "big"
+    src.mkdir()
+    (src / "big.json").write_text(json.dumps(doc))
+    (r,), finished = run_batch(
+        [str(src)], tmp_path / "o", SETTINGS, scheduler=cluster.scheduler_address, progress=False
+    )
+    assert finished and r["complete"] and r["covers"] == [[["a"], ["b"]]]
+    assert not [w for w in recwarn if "large graph" in str(w.message)]
+
+
+def test_not_attached_the_batch_says_what_it_runs_and_where_it_got(tmp_path):
+    args = [str(REF / "door.json"), "--out", str(tmp_path / "o"), "--workers", "1"]
+    first = _cli(*args)
+    assert first.returncode == 0, first.stderr
+    lines = first.stderr.splitlines()
+    assert lines[0] == "jpsd batch: 1 of 1 worlds to run, on 1 local process"
+    assert lines[-1].startswith("jpsd batch: 1/1 finished, 0 failed, 0 running, ")
+    again = _cli(*args).stderr.splitlines()
+    assert again == ["jpsd batch: 0 of 1 worlds to run (1 up to date), on 1 local process"]

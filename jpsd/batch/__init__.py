@@ -165,6 +165,13 @@ def _run(paths, out, settings, custom, runner, *, force, progress):
             results[task.world] = json.loads(target.read_text())
             continue
         todo.append(task)
+    if progress:
+        up = f" ({len(results)} up to date)" if results else ""
+        print(
+            f"jpsd batch: {len(todo) + len(unreadable)} of {len(worlds)} worlds to run{up}, "
+            f"on {runner.description}",
+            file=sys.stderr,
+        )
     bar = BatchProgress(len(worlds), resumed=len(results), enabled=progress)
     finished = True
     t0 = time.monotonic()

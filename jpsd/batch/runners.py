@@ -32,6 +32,8 @@ Done = list[tuple[Task, Result, Files]]
 
 #: seconds to reach a scheduler, and then to see a first worker there
 CONNECT_TIMEOUT = 10.0
+#: a world file larger than this is scattered to a worker rather than sent in the task
+SCATTER_BYTES = 1 << 20
 #: how often a world's task asks whether the batch was stopped
 STOP_POLL = 1.0
 
@@ -247,9 +249,12 @@ class DaskRunner:
         return min(self.nthreads, sum(1 for f in self.futures if f.key in busy))
 
     def submit(self, task: Task) -> None:
+        arg: Any = task
+        if len(task.data) > SCATTER_BYTES:  # a big world goes to a worker, not into the graph
+            arg = self.client.scatter(task, hash=False)
         f = self.client.submit(
             dask_task,
-            task,
+            arg,
             self.stop_name,
             key=f"jpsd-world-{task.key[:16]}-{uuid.uuid4().hex[:8]}",
             pure=False,
