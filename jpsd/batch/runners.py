@@ -186,7 +186,7 @@ class DaskRunner:
                 self.client = distributed.Client(self.cluster, timeout=CONNECT_TIMEOUT)
             else:
                 self.client = distributed.Client(address, timeout=CONNECT_TIMEOUT)
-        except (OSError, TimeoutError) as err:
+        except (OSError, TimeoutError, ValueError) as err:
             self.close()
             where = address or "a local cluster"
             raise InputError("", "--scheduler", f"cannot reach {where}: {err}") from None
@@ -195,7 +195,9 @@ class DaskRunner:
         except TimeoutError:
             self.close()
             raise InputError(
-                "", "--scheduler", f"no worker joined {address} in {CONNECT_TIMEOUT:g} s"
+                "",
+                "--scheduler",
+                f"no worker joined {address or 'the local cluster'} in {CONNECT_TIMEOUT:g} s",
             ) from None
         self._check_versions()
         self.retries = self.client.run_on_scheduler(_allowed_failures)
