@@ -315,7 +315,8 @@ def _neighbor_order(ys: list[str], neighbors) -> list[str] | None:
     start = ends[0] if ends else ys[0]
     out, prev, cur = [start], None, start
     while True:
-        nxt = [z for z in adj[cur] if z != prev and z not in out]
+        # in the order of Y, not of a set: the picture must not depend on the hash seed
+        nxt = [z for z in ys if z in adj[cur] and z != prev and z not in out]
         if not nxt:
             break
         prev, cur = cur, nxt[0]

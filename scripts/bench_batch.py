@@ -104,7 +104,7 @@ def main() -> int:
             n_workers=args.workers,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",
             silence_logs=logging.ERROR,
         )
         start = time.perf_counter() - t

@@ -73,7 +73,7 @@ def cluster():
         n_workers=2,
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        dashboard_address=":0",
         silence_logs=logging.ERROR,
     ) as c:
         yield c
@@ -81,7 +81,7 @@ def cluster():
 
 def test_local_runner_and_local_cluster_write_identical_result_files(tmp_path):
     src = _folder(tmp_path)
-    s = {**SETTINGS, "render": True}
+    s = {**SETTINGS, "render": True, "report": True}
     out = tmp_path / "out"
     r1, ok1 = run_batch([str(src)], out, s, workers=2, progress=False)
     out.rename(tmp_path / "local")
@@ -97,6 +97,40 @@ def test_local_runner_and_local_cluster_write_identical_result_files(tmp_path):
     assert all(r["complete"] for n, r in by.items() if n != "broken.json")
     note = (out / "summary.md").read_text().splitlines()[0]
     assert "Dask, a local cluster (2 worker threads" in note
+    assert by["door.json"]["report"] in (out / "index.html").read_text()
+    assert {"world", "plan"} <= set(by["door.json"]["pictures"])
+
+
+def test_a_worker_at_another_jpsd_version_is_refused(monkeypatch, tmp_path, cluster, capsys):
+    import jpsd
+
+    monkeypatch.setattr(jpsd, "__version__", "0.0.0-other")
+    code = cli.main(
+        [
+            "batch",
+            str(REF / "door.json"),
+            "--out",
+            str(tmp_path / "o"),
+            "--scheduler",
+            cluster.scheduler_address,
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 2 and "runs jpsd" in err and "this client 0.0.0-other" in err
+    assert not list((tmp_path / "o").glob("*.json"))  # refused before any work
+
+
+def test_progress_on_a_terminal_is_a_bar_with_the_counts():
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    stream = Tty()
+    bar = BatchProgress(4, stream=stream)
+    bar.update(finished=2, failed=1, running=2)
+    bar.close()
+    text = stream.getvalue()
+    assert "2/4" in text and "1 failed, 2 running" in text and "/s" in text
 
 
 def test_killing_a_worker_mid_run_still_finishes_every_world(tmp_path):
@@ -110,7 +144,7 @@ def test_killing_a_worker_mid_run_still_finishes_every_world(tmp_path):
             n_workers=2,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",
             silence_logs=logging.ERROR,
         ) as c,
         Client(c) as client,

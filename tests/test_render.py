@@ -96,3 +96,39 @@ def test_conflicts_picture_has_an_edge_per_conflict_and_marks_essential_ones():
     cover = next(iter(Enumeration(w, graph=g))).cover
     src = conflicts_dot(g, cover).source
     assert "a -- b" in src and "#b22222" in src  # {a, b} is a conflict, and essential
+
+
+@pytest.mark.parametrize("what", ["world", "conflicts", "plan", "sensor", "beliefs"])
+def test_pictures_do_not_depend_on_the_hash_seed(tmp_path, what):
+    """The same world gives the same picture in every process (batch runs compare files)."""
+    import os
+    import subprocess
+    import sys
+
+    from helpers import REF
+
+    world = REF / "random" / "rand-8-4-0.json"  # its neighbours form a ring
+    extra = [] if what in ("world", "beliefs") else ["--upper", "1"]
+    texts = []
+    for seed in ("1", "2", "3"):
+        out = tmp_path / f"{seed}.dot"
+        p = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "jpsd",
+                "render",
+                str(world),
+                "-o",
+                str(out),
+                "--what",
+                what,
+                *extra,
+            ],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "PYTHONHASHSEED": seed},
+        )
+        assert p.returncode == 0, p.stderr
+        texts.append(out.read_text())
+    assert texts[0] == texts[1] == texts[2]

@@ -179,7 +179,7 @@ class DaskRunner:
                         n_workers=n_workers,
                         threads_per_worker=1,
                         processes=True,
-                        dashboard_address=None,
+                        dashboard_address=":0",  # a free port: two clusters never clash
                         silence_logs=logging.ERROR,
                         preload=["jpsd.batch.worker_setup"],
                     )
