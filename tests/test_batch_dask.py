@@ -105,16 +105,7 @@ def test_a_worker_at_another_jpsd_version_is_refused(monkeypatch, tmp_path, clus
     import jpsd
 
     monkeypatch.setattr(jpsd, "__version__", "0.0.0-other")
-    code = cli.main(
-        [
-            "batch",
-            str(REF / "door.json"),
-            "--out",
-            str(tmp_path / "o"),
-            "--scheduler",
-            cluster.scheduler_address,
-        ]
-    )
+    code = _main(tmp_path, "--scheduler", cluster.scheduler_address)
     err = capsys.readouterr().err
     assert code == 2 and "runs jpsd" in err and "this client 0.0.0-other" in err
     assert not list((tmp_path / "o").glob("*.json"))  # refused before any work
@@ -258,6 +249,11 @@ def test_progress_names_finished_failed_running_and_rate():
     assert "worlds/s" in first
 
 
+def _main(tmp_path, *args):
+    """``jpsd batch door.json --out tmp/o ARGS`` in this process (so tests can patch it)."""
+    return cli.main(["batch", str(REF / "door.json"), "--out", str(tmp_path / "o"), *args])
+
+
 def _cli(*args):
     return subprocess.run(
         [sys.executable, "-m", "jpsd", "batch", *args], capture_output=True, text=True
@@ -282,25 +278,14 @@ def test_options_a_runner_cannot_honour_are_refused(tmp_path, extra, flag):
 
 def test_an_unreachable_scheduler_is_one_line(monkeypatch, tmp_path, capsys):
     monkeypatch.setattr(runners_mod, "CONNECT_TIMEOUT", 1.0)
-    code = cli.main(
-        [
-            "batch",
-            str(REF / "door.json"),
-            "--out",
-            str(tmp_path / "o"),
-            "--scheduler",
-            "tcp://127.0.0.1:9",
-        ]
-    )
+    code = _main(tmp_path, "--scheduler", "tcp://127.0.0.1:9")
     err = capsys.readouterr().err
     assert code == 2 and "--scheduler" in err and "cannot reach tcp://127.0.0.1:9" in err
 
 
 def test_without_dask_the_scheduler_option_says_what_to_install(monkeypatch, tmp_path, capsys):
     monkeypatch.setitem(sys.modules, "distributed", None)
-    code = cli.main(
-        ["batch", str(REF / "door.json"), "--out", str(tmp_path / "o"), "--scheduler", "local"]
-    )
+    code = _main(tmp_path, "--scheduler", "local")
     assert code == 2 and "pip install 'jpsd[dask]'" in capsys.readouterr().err
 
 
