@@ -349,3 +349,55 @@ def test_not_attached_the_batch_says_what_it_runs_and_where_it_got(tmp_path):
     assert lines[-1].startswith("jpsd batch: 1/1 finished, 0 failed, 0 running, ")
     again = _cli(*args).stderr.splitlines()
     assert again == ["jpsd batch: 0 of 1 worlds to run (1 up to date), on 1 local process"]
+
+
+def test_ctrl_c_stops_the_worlds_running_on_a_remote_cluster(tmp_path, cluster):
+    """The cluster outlives the batch: its workers must still kill the worlds in flight."""
+    src = _folder(tmp_path, names=["door.json"], randoms=3)
+    hang = _constraint(tmp_path, "hang", "import time\n\ndef constrain(enc):\n    time.sleep(60)\n")
+    with Client(cluster) as client:
+        workers = list(client.run(os.getpid).values())
+
+        def serving():
+            return [k for w in workers for k in _children(w)]
+
+        p = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "jpsd",
+                "batch",
+                str(src),
+                "--out",
+                str(tmp_path / "o"),
+                "--quiet",
+                "--constraint",
+                hang,
+                "--scheduler",
+                cluster.scheduler_address,
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(200):  # both workers busy with a hanging world
+            time.sleep(0.1)
+            if sum(1 for keys in client.processing().values() if keys) == 2:
+                break
+        time.sleep(1.0)
+        assert len(serving()) == 2
+        p.send_signal(signal.SIGINT)
+        p.communicate(timeout=30)
+        assert p.returncode == 130
+        for _ in range(50):
+            time.sleep(0.1)
+            if not serving():
+                break
+        assert not serving()  # well before the 60 s the worlds would have taken
+
+
+def _children(pid):
+    out = subprocess.run(
+        ["pgrep", "-P", str(pid), "-f", "jpsd.batch --serve"], capture_output=True, text=True
+    ).stdout
+    return [int(x) for x in out.split()]
