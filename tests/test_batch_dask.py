@@ -50,6 +50,23 @@ def _constraint(tmp_path, name, body):
     return str(p)
 
 
+def _sleepy(tmp_path, seconds):
+    """A constraint file that only waits: a world that takes ``seconds`` and more."""
+    body = f"import time\n\ndef constrain(enc):\n    time.sleep({seconds})\n"
+    return _constraint(tmp_path, f"sleep{seconds}", body)
+
+
+def _start(*args, **kw):
+    """``jpsd batch ARGS`` started in the background."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "jpsd", "batch", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kw,
+    )
+
+
 def _files(out):
     """Every file a run wrote, summary and lock aside (they name the runner and times)."""
     skip = {"summary.md", "summary.csv", ".jpsd-batch.lock"}
@@ -127,7 +144,7 @@ def test_progress_on_a_terminal_is_a_bar_with_the_counts():
 def test_killing_a_worker_mid_run_still_finishes_every_world(tmp_path):
     src = _folder(tmp_path, names=["door.json", "waiting.json"], randoms=4)
     (src / "broken.json").unlink()
-    slow = _constraint(tmp_path, "slow", "import time\n\ndef constrain(enc):\n    time.sleep(1)\n")
+    slow = _sleepy(tmp_path, 1)
     s = {**SETTINGS, "custom": [slow]}
     expect, _ = run_batch([str(src)], tmp_path / "local", s, workers=2, progress=False)
     with (
@@ -225,7 +242,7 @@ def test_world_time_limit_holds_on_the_worker(tmp_path, cluster):
 def test_a_world_past_its_hard_limit_is_killed(monkeypatch, tmp_path):
     # one process per world, on any runner: the same run_isolated kills it
     monkeypatch.setattr(task_mod, "GRACE", 1.0)
-    hang = _constraint(tmp_path, "hang", "import time\n\ndef constrain(enc):\n    time.sleep(60)\n")
+    hang = _sleepy(tmp_path, 60)
     task = Task(
         str(REF / "door.json"),
         (REF / "door.json").read_bytes(),
@@ -292,26 +309,18 @@ def test_without_dask_the_scheduler_option_says_what_to_install(monkeypatch, tmp
 @pytest.mark.parametrize("runner", [[], ["--scheduler", "local:2"]], ids=["local", "dask"])
 def test_ctrl_c_at_the_terminal_stops_quietly_and_keeps_what_finished(tmp_path, runner):
     src = _folder(tmp_path, names=["door.json"], randoms=3)
-    slow = _constraint(tmp_path, "slow", "import time\n\ndef constrain(enc):\n    time.sleep(3)\n")
+    slow = _sleepy(tmp_path, 3)
     out = tmp_path / "o"
-    p = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "jpsd",
-            "batch",
-            str(src),
-            "--out",
-            str(out),
-            "--quiet",
-            "--constraint",
-            slow,
-            *runner,
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,  # its own process group, as at a terminal
+    # its own process group, as at a terminal
+    p = _start(
+        str(src),
+        "--out",
+        str(out),
+        "--quiet",
+        "--constraint",
+        slow,
+        *runner,
+        start_new_session=True,
     )
     for _ in range(300):  # wait until the broken world is recorded: the run is under way
         time.sleep(0.1)
@@ -354,31 +363,23 @@ def test_not_attached_the_batch_says_what_it_runs_and_where_it_got(tmp_path):
 def test_ctrl_c_stops_the_worlds_running_on_a_remote_cluster(tmp_path, cluster):
     """The cluster outlives the batch: its workers must still kill the worlds in flight."""
     src = _folder(tmp_path, names=["door.json"], randoms=3)
-    hang = _constraint(tmp_path, "hang", "import time\n\ndef constrain(enc):\n    time.sleep(60)\n")
+    hang = _sleepy(tmp_path, 60)
     with Client(cluster) as client:
         workers = list(client.run(os.getpid).values())
 
         def serving():
             return [k for w in workers for k in _children(w)]
 
-        p = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "jpsd",
-                "batch",
-                str(src),
-                "--out",
-                str(tmp_path / "o"),
-                "--quiet",
-                "--constraint",
-                hang,
-                "--scheduler",
-                cluster.scheduler_address,
-            ],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
+        out = str(tmp_path / "o")
+        p = _start(
+            str(src),
+            "--out",
+            out,
+            "--quiet",
+            "--constraint",
+            hang,
+            "--scheduler",
+            cluster.scheduler_address,
         )
         for _ in range(200):  # both workers busy with a hanging world
             time.sleep(0.1)
