@@ -434,7 +434,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
     for p in args.paths:
         if not Path(p).exists():
             raise InputError(p, "PATH", "no such file or folder")
-    from .batch import DEFAULT_TIME_LIMIT, make_settings
+    from .batch import DEFAULT_TIME_LIMIT, BatchStopped, make_settings
 
     settings = make_settings(
         cons,
@@ -446,21 +446,26 @@ def cmd_batch(args: argparse.Namespace) -> int:
         custom=args.constraint,
     )
     out = Path(args.out)
-    results, finished = run_batch(
-        args.paths,
-        out,
-        settings,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        retries=args.retries,
-        force=args.force,
-        progress=not args.quiet,
-    )
+    stopped = None
+    try:
+        results, finished = run_batch(
+            args.paths,
+            out,
+            settings,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            retries=args.retries,
+            force=args.force,
+            progress=not args.quiet,
+        )
+    except BatchStopped as err:
+        results, finished, stopped = err.results, False, err
     done = sum(1 for r in results if r.get("complete"))
     bad = [r for r in results if not r.get("complete")]
+    why = f"STOPPED: {stopped}; rerun to resume" if stopped else "INTERRUPTED"
     print(
         f"{len(results)} {'world' if len(results) == 1 else 'worlds'}: {done} complete, "
-        f"{len(bad)} not" + ("" if finished else " (INTERRUPTED: unfinished worlds not recorded)")
+        f"{len(bad)} not" + ("" if finished else f" ({why}: unfinished worlds not recorded)")
     )
     for r in bad:
         print(
@@ -468,6 +473,8 @@ def cmd_batch(args: argparse.Namespace) -> int:
         )
     print(f"per-world time limit: {settings['time_limit']} s")
     print(f"summary: {out / 'summary.md'}, {out / 'summary.csv'}")
+    if stopped is not None:
+        return 3
     if not finished:
         return 130
     return 0 if not bad else 3

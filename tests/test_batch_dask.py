@@ -402,3 +402,69 @@ def _children(pid):
         ["pgrep", "-P", str(pid), "-f", "jpsd.batch --serve"], capture_output=True, text=True
     ).stdout
     return [int(x) for x in out.split()]
+
+
+def _free_port():
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_a_lost_scheduler_stops_the_batch_keeping_what_finished(tmp_path):
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    sched = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "distributed.cli.dask_scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--no-dashboard",
+        ],
+        **quiet,
+    )
+    work = None
+    try:
+        work = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_worker",
+                address,
+                "--nthreads",
+                "1",
+                "--no-dashboard",
+            ],
+            **quiet,
+        )
+        src = _folder(tmp_path, names=["door.json"], randoms=4)
+        out = tmp_path / "o"
+        slow = _sleepy(tmp_path, 1)
+        p = _start(str(src), "--out", str(out), "--constraint", slow, "--scheduler", address)
+        for _ in range(300):  # the first results are in
+            time.sleep(0.1)
+            if out.exists() and len(list(out.glob("*.json"))) >= 2:
+                break
+        sched.kill()
+        stdout, stderr = p.communicate(timeout=60)
+    finally:
+        for proc in (sched, work):
+            if proc is not None:
+                proc.kill()
+                proc.wait()
+    assert p.returncode == 3, stderr
+    assert "STOPPED: lost the connection to the Dask scheduler" in stdout
+    assert "Traceback" not in stderr and "ERROR" not in stderr, stderr
+    kept = {f: f.stat().st_mtime_ns for f in out.glob("*.json") if "broken" not in f.name}
+    assert kept and "STOPPED" in (out / "summary.md").read_text()
+    # what finished is kept: a rerun on local processes does only the rest
+    again = _cli(str(src), "--out", str(out), "--quiet", "--constraint", slow)
+    assert again.returncode == 3  # the broken world
+    assert "6 worlds: 5 complete, 1 not" in again.stdout
+    assert {f: f.stat().st_mtime_ns for f in kept} == kept

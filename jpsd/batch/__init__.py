@@ -39,9 +39,11 @@ from .files import (
     write_index,
     write_summary,
 )
+from .runners import BatchStopped
 from .task import TIMING, Task, failure, hard_limit, run_world, strip_timing
 
 __all__ = [
+    "BatchStopped",
     "DEFAULT_TIME_LIMIT",
     "LOCK_NAME",
     "TIMING",
@@ -174,6 +176,7 @@ def _run(paths, out, settings, custom, runner, *, force, progress):
         )
     bar = BatchProgress(len(worlds), resumed=len(results), enabled=progress)
     finished = True
+    stopped: BatchStopped | None = None
     t0 = time.monotonic()
 
     def record(task_world: str, target: Path, res: dict[str, Any], files: dict[str, str]) -> None:
@@ -203,6 +206,9 @@ def _run(paths, out, settings, custom, runner, *, force, progress):
     except KeyboardInterrupt:
         finished = False
         runner.stop()
+    except BatchStopped as err:
+        finished, stopped = False, err
+        runner.stop()
     finally:
         bar.close()
         limit = settings.get("time_limit")
@@ -213,9 +219,14 @@ def _run(paths, out, settings, custom, runner, *, force, progress):
             note.append(f"Per-world time limit: {limit} s.")
         if ran:
             note.append(f"{ran} worlds run in {wall:.1f} s ({ran / max(wall, 1e-9):.2f} worlds/s).")
-        if not finished:
+        if stopped is not None:
+            note.append(f"STOPPED: {stopped}; worlds in flight were not recorded.")
+        elif not finished:
             note.append("INTERRUPTED: worlds in flight were not recorded.")
         write_summary(out, list(results.values()), " ".join(note))
+    if stopped is not None:
+        stopped.results = list(results.values())
+        raise stopped
     return list(results.values()), finished
 
 

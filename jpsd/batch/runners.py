@@ -38,6 +38,15 @@ SCATTER_BYTES = 1 << 20
 STOP_POLL = 1.0
 
 
+class BatchStopped(Exception):
+    """The runner cannot go on (its Dask scheduler is gone); what finished is kept.
+
+    ``results`` holds every result recorded when the batch stopped.
+    """
+
+    results: list[dict[str, Any]] = []  # noqa: RUF012 - set per instance by the batch loop
+
+
 class ProcessRunner:
     """At most ``workers`` child processes at a time, on this machine."""
 
@@ -171,6 +180,10 @@ class DaskRunner:
             ) from None
         self._distributed = distributed
         self.cluster = None
+        # Dask logs a lost connection or a closed comm as tracebacks; the batch says
+        # what happened in its own words (a failed world, STOPPED), so quiet them
+        self._levels: dict[str, int] = {}
+        self._quiet_logs()
         try:
             if address is None:
                 bound = 3 if retries is None else retries
@@ -190,6 +203,7 @@ class DaskRunner:
             self.close()
             where = address or "a local cluster"
             raise InputError("", "--scheduler", f"cannot reach {where}: {err}") from None
+        self._quiet_logs()  # again: LocalCluster's silence_logs set its own levels
         try:
             self.client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
         except TimeoutError:
@@ -203,6 +217,8 @@ class DaskRunner:
         self.retries = self.client.run_on_scheduler(_allowed_failures)
         nthreads = self.nthreads = sum(self.client.nthreads().values())
         where = "a local cluster" if address is None else f"the cluster at {address}"
+        self.where = "the local cluster" if address is None else address
+        self.lost = False
         self.description = (
             f"Dask, {where} ({nthreads} worker {'thread' if nthreads == 1 else 'threads'}, "
             f"a world retried {self.retries} times when its worker dies)"
@@ -211,6 +227,14 @@ class DaskRunner:
         self.stop_name = f"jpsd-stop-{uuid.uuid4().hex}"
         self._capacity_at = 0.0
         self._capacity = 2
+
+    def _quiet_logs(self) -> None:
+        """Silence every ``distributed`` logger (Dask gives some their own level)."""
+        names = [n for n in logging.root.manager.loggerDict if n.split(".")[0] == "distributed"]
+        for name in ["distributed", *names]:
+            log = logging.getLogger(name)
+            self._levels.setdefault(name, log.level)
+            log.setLevel(logging.CRITICAL + 1)
 
     def _check_versions(self) -> None:
         from .. import __version__
@@ -272,8 +296,12 @@ class DaskRunner:
             )
         except TimeoutError:
             return []
+        except cf.CancelledError:
+            raise self._lost() from None
         out: Done = []
         for f in [f for f in self.futures if f.done()]:
+            if f.cancelled():  # not by us: the client lost its scheduler
+                raise self._lost()
             task = self.futures.pop(f)
             if f.status == "finished":
                 got = f.result()
@@ -292,9 +320,15 @@ class DaskRunner:
             out.append((task, res, {}))
         return out
 
+    def _lost(self) -> BatchStopped:
+        self.lost = True
+        return BatchStopped(f"lost the connection to the Dask scheduler ({self.where})")
+
     def stop(self) -> None:
-        # closing mid-flight makes the scheduler log a CRITICAL "closed comm": expected here
-        logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
+        if self.lost:  # nobody to tell: just let go
+            self.futures.clear()
+            self.close()
+            return
         try:
             self._distributed.Event(self.stop_name, client=self.client).set()
             self.client.cancel(list(self.futures))
@@ -306,10 +340,16 @@ class DaskRunner:
     def close(self) -> None:
         client = getattr(self, "client", None)
         if client is not None:
-            client.close()
+            try:
+                client.close(timeout=5)
+            except Exception:  # noqa: BLE001 - a lost scheduler: nothing left to close
+                pass
         if self.cluster is not None:
             self.cluster.close()
             self.cluster = None
+        for name, level in self._levels.items():
+            logging.getLogger(name).setLevel(level)
+        self._levels.clear()
 
 
 def make_runner(
