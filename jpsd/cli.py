@@ -185,8 +185,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=["text", "json"], default="text")
 
     p = sub.add_parser("batch", help="run every world under some folders; tables of results")
-    p.add_argument("paths", nargs="+", metavar="PATH")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("paths", nargs="+", metavar="PATH", help="world files, or folders of them")
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="one result file per world, summary.md and summary.csv; a rerun resumes",
+    )
     _add_constraint_flags(p)
     _add_backend(p, solver=False)
     p.add_argument(
@@ -199,7 +204,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="per world, held where the world runs (default 600)",
     )
     p.add_argument(
-        "--workers", type=int, default=None, help="local processes at a time (default: CPUs)"
+        "--workers",
+        type=int,
+        metavar="N",
+        default=None,
+        help="local processes at a time (default: CPUs)",
     )
     p.add_argument(
         "--scheduler",
