@@ -1,7 +1,7 @@
 """Batch benchmark: the local process runner against a Dask LocalCluster.
 
     python scripts/bench_batch.py [--worlds 200] [--workers 2] [--seed 0]
-                                  [--out docs/bench_batch.md]
+                                  [--repeat 3] [--out docs/bench_batch.md]
 
 Generates ``--worlds`` seeded worlds (grid localisation maps with 4-9
 colours and random p-graphs with 8-16 observation vertices, about half
@@ -13,10 +13,11 @@ each), then runs the same folder three ways on this machine:
 - ``--scheduler local:N``, start-up included (what a user types).
 
 For each: wall seconds, worlds per second, and the task overhead per world:
-(wall x workers - the worlds' own compute seconds) / worlds, i.e. what one
-world costs a worker beyond its own work (its process start, imports, the
-task's trip through the scheduler, the client writing its files). The
-compute seconds come from an in-process run of every world first. The
+(wall x workers - the worlds' own seconds) / worlds, i.e. what one world
+costs a worker beyond its own work (its trip to a child process, through
+the scheduler, the client writing its files, idle time at the end). The
+worlds' own seconds are those each child measured in that run; an
+in-process pass over every world first gives the serial figure. The
 result files of every runner are compared with the local runner's (bar the
 wall-clock fields); the table says whether they are identical.
 """
@@ -29,6 +30,7 @@ import logging
 import os
 import platform
 import shutil
+import statistics
 import sys
 import tempfile
 import time
@@ -66,6 +68,7 @@ def main() -> int:
     ap.add_argument("--worlds", type=int, default=200)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeat", type=int, default=3, help="runs per runner; the median is shown")
     ap.add_argument("--out", default=None, help="also write the Markdown here")
     args = ap.parse_args()
 
@@ -90,12 +93,20 @@ def main() -> int:
 
         def measure(label, startup, **kw):
             out = tmp / label.replace(" ", "-")
-            t = time.perf_counter()
-            results, finished = run_batch([str(src)], out, SETTINGS, progress=False, **kw)
-            wall = time.perf_counter() - t
-            assert finished and len(results) == len(worlds)
+            runs = []
+            for _ in range(args.repeat):  # the median of fresh runs (--force: no resume)
+                t = time.perf_counter()
+                results, finished = run_batch(
+                    [str(src)], out, SETTINGS, progress=False, force=True, **kw
+                )
+                wall = time.perf_counter() - t
+                assert finished and len(results) == len(worlds)
+                # the worlds' own seconds, as each child measured them in this run
+                own = sum(r.get("seconds", 0.0) for r in results)
+                runs.append((wall, (wall * args.workers - own) / len(worlds)))
+            runs.sort()
+            wall, over = runs[len(runs) // 2]
             ok = sum(1 for r in results if r.get("complete"))
-            over = (wall * args.workers - compute) / len(worlds)
             rows.append((label, startup, wall, len(worlds) / wall, over, ok, out))
 
         measure(f"local processes ({args.workers})", None, workers=args.workers)
@@ -126,6 +137,8 @@ def main() -> int:
             f"{platform.python_version()}. The worlds' own work: {compute:.1f} s in all "
             f"({1000 * compute / len(worlds):.1f} ms a world; {serial:.1f} s serially in one "
             f"process).",
+            "",
+            f"Wall seconds are the median of {args.repeat} runs.",
             "",
             "| runner | cluster start-up s | wall s | worlds/s | overhead per world, "
             "worker-ms | complete | result files same as local |",
