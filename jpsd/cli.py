@@ -228,6 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--render", action="store_true", help="draw each world and its first plan")
     p.add_argument("--report", action="store_true", help="an HTML page per world and an index.html")
     p.add_argument("--force", action="store_true", help="rerun worlds with complete results")
+    p.add_argument("--format", choices=["text", "json"], default="text", help="of the last words")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("render", help="draw the world, its beliefs, a plan or a sensor")

@@ -435,6 +435,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
         if not Path(p).exists():
             raise InputError(p, "PATH", "no such file or folder")
     from .batch import DEFAULT_TIME_LIMIT, BatchStopped, make_settings
+    from .report import emit
 
     settings = make_settings(
         cons,
@@ -463,16 +464,33 @@ def cmd_batch(args: argparse.Namespace) -> int:
     done = sum(1 for r in results if r.get("complete"))
     bad = [r for r in results if not r.get("complete")]
     why = f"STOPPED: {stopped}; rerun to resume" if stopped else "INTERRUPTED"
-    print(
-        f"{len(results)} {'world' if len(results) == 1 else 'worlds'}: {done} complete, "
-        f"{len(bad)} not" + ("" if finished else f" ({why}: unfinished worlds not recorded)")
-    )
-    for r in bad:
-        print(
-            f"  {r.get('world')}: {r.get('status')}" + (f": {r['error']}" if r.get("error") else "")
-        )
-    print(f"per-world time limit: {settings['time_limit']} s")
-    print(f"summary: {out / 'summary.md'}, {out / 'summary.csv'}")
+    doc = {
+        "worlds": len(results),
+        "complete": done,
+        "incomplete": [
+            {"world": r.get("world"), "status": r.get("status"), "error": r.get("error")}
+            for r in bad
+        ],
+        "finished": finished,
+        "stopped": None if stopped is None else str(stopped),
+        "time_limit": settings["time_limit"],
+        "out": str(out),
+        "summary": [str(out / "summary.md"), str(out / "summary.csv")],
+    }
+
+    def text() -> list[str]:
+        lines = [
+            f"{len(results)} {'world' if len(results) == 1 else 'worlds'}: {done} complete, "
+            f"{len(bad)} not" + ("" if finished else f" ({why}: unfinished worlds not recorded)")
+        ]
+        for r in bad:
+            err = f": {r['error']}" if r.get("error") else ""
+            lines.append(f"  {r.get('world')}: {r.get('status')}{err}")
+        lines.append(f"per-world time limit: {settings['time_limit']} s")
+        lines.append(f"summary: {out / 'summary.md'}, {out / 'summary.csv'}")
+        return lines
+
+    emit(args.format, doc, text)
     if stopped is not None:
         return 3
     if not finished:

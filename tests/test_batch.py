@@ -267,3 +267,29 @@ def test_non_world_json_is_skipped_with_a_note(tmp_path):
     )
     assert p.returncode == 0, p.stderr
     assert p.stderr.count("note: skipped") == 2 and "1 world: 1 complete" in p.stdout
+
+
+def test_batch_json_names_what_is_not_complete(tmp_path):
+    src = _folder(tmp_path)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "jpsd",
+            "batch",
+            str(src),
+            "--out",
+            str(tmp_path / "o"),
+            "--quiet",
+            "--format",
+            "json",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    doc = json.loads(p.stdout)
+    assert p.returncode == 3 and doc["worlds"] == 4 and doc["complete"] == 3
+    assert doc["finished"] and doc["stopped"] is None
+    (bad,) = doc["incomplete"]
+    assert bad["world"].endswith("broken.json") and bad["status"] == "bad input"
+    assert all(Path(f).is_file() for f in doc["summary"])
