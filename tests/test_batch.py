@@ -78,24 +78,15 @@ def test_time_out_is_recorded(tmp_path):
     assert r["complete"] is False and r["status"] == "time-out"
 
 
+def _batch(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "jpsd", "batch", *args], capture_output=True, text=True
+    )
+
+
 def test_batch_cli(tmp_path):
     src = _folder(tmp_path)
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "jpsd.cli",
-            "batch",
-            str(src),
-            "--out",
-            str(tmp_path / "o"),
-            "--quiet",
-            "--workers",
-            "2",
-        ],
-        capture_output=True,
-        text=True,
-    )
+    p = _batch(str(src), "--out", str(tmp_path / "o"), "--quiet", "--workers", "2")
     assert p.returncode == 3  # one world not complete (the broken file)
     assert "4 worlds: 3 complete, 1 not" in p.stdout
 
@@ -271,22 +262,7 @@ def test_non_world_json_is_skipped_with_a_note(tmp_path):
 
 def test_batch_json_names_what_is_not_complete(tmp_path):
     src = _folder(tmp_path)
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "jpsd",
-            "batch",
-            str(src),
-            "--out",
-            str(tmp_path / "o"),
-            "--quiet",
-            "--format",
-            "json",
-        ],
-        capture_output=True,
-        text=True,
-    )
+    p = _batch(str(src), "--out", str(tmp_path / "o"), "--quiet", "--format", "json")
     doc = json.loads(p.stdout)
     assert p.returncode == 3 and doc["worlds"] == 4 and doc["complete"] == 3
     assert doc["finished"] and doc["stopped"] is None
