@@ -269,3 +269,18 @@ def test_batch_json_names_what_is_not_complete(tmp_path):
     (bad,) = doc["incomplete"]
     assert bad["world"].endswith("broken.json") and bad["status"] == "bad input"
     assert all(Path(f).is_file() for f in doc["summary"])
+
+
+def test_a_world_named_twice_runs_once_and_no_worlds_is_one_line(tmp_path):
+    src = _folder(tmp_path)
+    door = str(src / "door.json")
+    p = _batch(
+        door, door, str(src), "--out", str(tmp_path / "o"), "--format", "json", "--workers", "2"
+    )
+    assert json.loads(p.stdout)["worlds"] == 4
+    assert p.stderr.splitlines()[0] == "jpsd batch: 4 of 4 worlds to run, on 2 local processes"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    p = _batch(str(empty), "--out", str(tmp_path / "o2"))
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "no world files" in p.stderr
+    assert not (tmp_path / "o2").exists()

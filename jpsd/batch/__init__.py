@@ -117,13 +117,14 @@ def run_batch(
     """
     from .runners import make_runner
 
+    worlds = _worlds(paths)  # before the lock and the runner: nothing to run is one line
     prepare_out(out)
     lock = take_lock(out)
     try:
         custom = _read_custom(settings.get("custom", []))
         runner = make_runner(scheduler, workers, retries)
         try:
-            return _run(paths, out, settings, custom, runner, force=force, progress=progress)
+            return _run(worlds, out, settings, custom, runner, force=force, progress=progress)
         finally:
             runner.close()
     finally:
@@ -141,15 +142,30 @@ def _settings_for(settings: dict[str, Any], target: Path) -> dict[str, Any]:
     return {**settings, "name": target.name}
 
 
-def _run(paths, out, settings, custom, runner, *, force, progress):
+def _worlds(paths: list[str]) -> list[Path]:
+    """The world files under ``paths``, each once (a file named twice, or also by its
+    folder, runs once); none at all is refused."""
+    found, seen = [], set()
+    for w in find_worlds(paths):
+        if w.resolve() not in seen:
+            seen.add(w.resolve())
+            found.append(w)
+    worlds = [w for w in found if looks_like_world(w)]
+    kept = set(worlds)
+    for w in found:
+        if w not in kept:
+            print(f"jpsd batch: note: skipped {w}: not a world file", file=sys.stderr)
+    if not worlds:
+        raise InputError(
+            ", ".join(paths)[:200], "PATH", "no world files here (*.json, *.yaml, *.yml)"
+        )
+    return worlds
+
+
+def _run(worlds, out, settings, custom, runner, *, force, progress):
     from ..progress import BatchProgress
     from ..world import read_bytes
 
-    found = find_worlds(paths)
-    worlds = [w for w in found if looks_like_world(w)]
-    skipped = [w for w in found if w not in set(worlds)]
-    for w in skipped:
-        print(f"jpsd batch: note: skipped {w}: not a world file", file=sys.stderr)
     results: dict[str, dict[str, Any]] = {}
     todo: list[Task] = []
     unreadable: list[tuple[Path, dict[str, Any]]] = []
