@@ -284,3 +284,15 @@ def test_a_world_named_twice_runs_once_and_no_worlds_is_one_line(tmp_path):
     p = _batch(str(empty), "--out", str(tmp_path / "o2"))
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "no world files" in p.stderr
     assert not (tmp_path / "o2").exists()
+
+
+def test_a_world_too_big_to_read_is_recorded_without_a_worker(tmp_path):
+    src = tmp_path / "w"
+    src.mkdir()
+    shutil.copy(REF / "door.json", src / "door.json")
+    with open(src / "huge.json", "wb") as f:  # sparse: 65 MiB of nothing, past the 64 MiB cap
+        f.truncate(65 << 20)
+    results, finished = run_batch([str(src)], tmp_path / "o", SETTINGS, workers=1, progress=False)
+    r = _by_name(results)
+    assert finished and r["door.json"]["complete"]
+    assert r["huge.json"]["status"] == "bad input" and "64 MiB" in r["huge.json"]["error"]

@@ -167,27 +167,25 @@ def _run(worlds, out, settings, custom, runner, *, force, progress):
     from ..world import read_bytes
 
     results: dict[str, dict[str, Any]] = {}
-    todo: list[Task] = []
-    unreadable: list[tuple[Path, dict[str, Any]]] = []
+    # (world, its settings) only: the bytes are read again when the task is made, so
+    # a batch of thousands of worlds never holds them all
+    todo: list[tuple[Path, dict[str, Any]]] = []
     for w in worlds:
         target = out / result_name(w)
         s = _settings_for(settings, target)
-        try:
-            data = read_bytes(w)
-        except InputError as err:
-            res = {"world": str(w), "settings": s, "status": "bad input", "error": str(err)}
-            unreadable.append((target, {**res, "complete": False}))
-            continue
-        task = Task(str(w), data, s, custom)
-        if not force and _up_to_date(target, task.key):
-            results[task.world] = json.loads(target.read_text())
-            continue
-        todo.append(task)
+        if not force:
+            try:
+                key = Task(str(w), read_bytes(w), s, custom).key
+            except InputError:
+                key = None
+            if key is not None and _up_to_date(target, key):
+                results[str(w)] = json.loads(target.read_text())
+                continue
+        todo.append((w, s))
     if progress:
         up = f" ({len(results)} up to date)" if results else ""
         print(
-            f"jpsd batch: {len(todo) + len(unreadable)} of {len(worlds)} worlds to run{up}, "
-            f"on {runner.description}",
+            f"jpsd batch: {len(todo)} of {len(worlds)} worlds to run{up}, on {runner.description}",
             file=sys.stderr,
         )
     bar = BatchProgress(len(worlds), resumed=len(results), enabled=progress)
@@ -203,17 +201,24 @@ def _run(worlds, out, settings, custom, runner, *, force, progress):
         bar.update(finished=1, failed=0 if res.get("complete") else 1)
 
     try:
-        for target, res in unreadable:
-            record(res["world"], target, res, {})
-        queue: Iterator[Task] = iter(todo)
+        queue: Iterator[tuple[Path, dict[str, Any]]] = iter(todo)
         more = True
         while True:
             while more and runner.inflight() < runner.capacity():
-                task = next(queue, None)
-                if task is None:
+                item = next(queue, None)
+                if item is None:
                     more = False
                     break
-                runner.submit(task)
+                w, s = item
+                try:
+                    data = read_bytes(w)
+                except InputError as err:  # recorded here: nothing for a worker to do
+                    res = {"world": str(w), "settings": s, "status": "bad input"}
+                    record(
+                        str(w), out / s["name"], {**res, "error": str(err), "complete": False}, {}
+                    )
+                    continue
+                runner.submit(Task(str(w), data, s, custom))
             if not more and runner.inflight() == 0:
                 break
             for task, res, files in runner.wait(0.5):
