@@ -296,3 +296,12 @@ def test_a_world_too_big_to_read_is_recorded_without_a_worker(tmp_path):
     r = _by_name(results)
     assert finished and r["door.json"]["complete"]
     assert r["huge.json"]["status"] == "bad input" and "64 MiB" in r["huge.json"]["error"]
+
+
+def test_a_cut_short_result_file_is_run_again(tmp_path):
+    out = tmp_path / "o"
+    run_batch([str(REF / "door.json")], out, SETTINGS, workers=1, progress=False)
+    (res,) = [p for p in out.glob("*.json")]
+    res.write_text(res.read_text()[:40])  # as after a disk filled up mid-write elsewhere
+    (r,), _ = run_batch([str(REF / "door.json")], out, SETTINGS, workers=1, progress=False)
+    assert r["complete"] and json.loads(res.read_text())["covers"] == [[["a"], ["b"]]]

@@ -178,8 +178,9 @@ def _run(worlds, out, settings, custom, runner, *, force, progress):
                 key = Task(str(w), read_bytes(w), s, custom).key
             except InputError:
                 key = None
-            if key is not None and _up_to_date(target, key):
-                results[str(w)] = json.loads(target.read_text())
+            old = None if key is None else _up_to_date(target, key)
+            if old is not None:
+                results[str(w)] = old
                 continue
         todo.append((w, s))
     if progress:
@@ -251,11 +252,12 @@ def _run(worlds, out, settings, custom, runner, *, force, progress):
     return list(results.values()), finished
 
 
-def _up_to_date(target: Path, key: str) -> bool:
-    if not target.exists():
-        return False
+def _up_to_date(target: Path, key: str) -> dict[str, Any] | None:
+    """The result in ``target`` when it is complete and its key is ``key``; else None."""
     try:
         old = json.loads(target.read_text())
-    except (OSError, json.JSONDecodeError):
-        return False
-    return bool(isinstance(old, dict) and old.get("complete") and old.get("key") == key)
+    except (OSError, ValueError):  # absent, unreadable or cut short: run the world again
+        return None
+    if isinstance(old, dict) and old.get("complete") and old.get("key") == key:
+        return old
+    return None
