@@ -468,3 +468,29 @@ def test_a_lost_scheduler_stops_the_batch_keeping_what_finished(tmp_path):
     assert again.returncode == 3  # the broken world
     assert "6 worlds: 5 complete, 1 not" in again.stdout
     assert {f: f.stat().st_mtime_ns for f in kept} == kept
+
+
+@pytest.mark.parametrize("variant", ["none", "partition"])
+def test_every_reference_world_on_the_cluster_gives_the_reference_answer(
+    tmp_path, cluster, variant
+):
+    """Held to answers computed by independent methods (tests/data/reference)."""
+    from helpers import canon, reference_worlds
+
+    answers = {str(p): a for p, a in reference_worlds()}
+    s = {**SETTINGS, "constraints": {**SETTINGS["constraints"], "partition": variant != "none"}}
+    results, finished = run_batch(
+        [str(REF)], tmp_path / "o", s, scheduler=cluster.scheduler_address, progress=False
+    )
+    assert finished and {r["world"] for r in results} == set(answers)
+    held = 0
+    for r in results:
+        want = answers[r["world"]]
+        assert r["complete"], r["world"]
+        if variant not in want:  # no reference answer for this variant
+            continue
+        held += 1
+        assert canon(r["covers"]) == canon(want[variant]), r["world"]
+        if variant == "none" and "count" in want:
+            assert r["count"] == want["count"], r["world"]
+    assert held >= 70
