@@ -118,9 +118,8 @@ class BatchProgress:
             return
         if self.bar is not None:
             self.bar.update(finished)
-            self.bar.set_postfix_str(
-                f"{self.failed} failed, {self.running} running, {self.rate():.2f}/s"
-            )
+            # tqdm shows the rate itself
+            self.bar.set_postfix_str(f"{self.failed} failed, {self.running} running")
             return
         now = time.monotonic()
         if now - self.last >= self.EVERY:

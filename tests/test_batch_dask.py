@@ -138,7 +138,7 @@ def test_progress_on_a_terminal_is_a_bar_with_the_counts():
     bar.update(finished=2, failed=1, running=2)
     bar.close()
     text = stream.getvalue()
-    assert "2/4" in text and "1 failed, 2 running" in text and "/s" in text
+    assert "2/4" in text and "1 failed, 2 running" in text and "world/s" in text
 
 
 def test_killing_a_worker_mid_run_still_finishes_every_world(tmp_path):
