@@ -2,6 +2,7 @@
 
     python scripts/bench_batch.py [--worlds 200] [--workers 2] [--seed 0]
                                   [--repeat 3] [--out docs/bench_batch.md]
+                                  [--scheduler ADDRESS]
 
 Generates ``--worlds`` seeded worlds (grid localisation maps with 4-9
 colours and random p-graphs with 8-16 observation vertices, about half
@@ -69,6 +70,12 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeat", type=int, default=3, help="runs per runner; the median is shown")
     ap.add_argument("--out", default=None, help="also write the Markdown here")
+    ap.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="also run on this Dask cluster (yours: its overhead per world assumes --workers)",
+    )
     args = ap.parse_args()
 
     from distributed import LocalCluster
@@ -127,6 +134,8 @@ def main() -> int:
         finally:
             cluster.close()
         measure(f"--scheduler local:{args.workers}", None, scheduler=f"local:{args.workers}")
+        if args.scheduler:
+            measure(f"--scheduler {args.scheduler}", None, scheduler=args.scheduler)
 
         base = results_of(rows[0][-1])
         lines = [
