@@ -69,7 +69,7 @@ def strong_components(
     """Strongly connected components (iterative Tarjan; no recursion limit).
 
     Written out rather than taken from networkx, whose import alone costs
-    every run 0.13 s; ``tests/test_beliefs.py`` holds it to networkx.
+    every run 0.13 s; ``tests/test_components.py`` holds it to networkx.
 
     >>> sorted(map(sorted, strong_components([1, 2, 3], {1: [2], 2: [1, 3], 3: []}.get)))
     [[1, 2], [3]]

@@ -40,7 +40,7 @@ from .files import (
     write_summary,
 )
 from .runners import BatchStopped
-from .task import TIMING, Task, failure, hard_limit, run_world, strip_timing
+from .task import TIMING, Task, failure, hard_limit, run_world, strip_timing, task_key
 
 __all__ = [
     "BatchStopped",
@@ -175,7 +175,7 @@ def _run(worlds, out, settings, custom, runner, *, force, progress):
         s = _settings_for(settings, target)
         if not force:
             try:
-                key = Task(str(w), read_bytes(w), s, custom).key
+                key = task_key(read_bytes(w), s, custom)
             except InputError:
                 key = None
             old = None if key is None else _up_to_date(target, key)

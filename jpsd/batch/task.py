@@ -67,6 +67,7 @@ class Task:
             "data": base64.b64encode(self.data).decode(),
             "settings": self.settings,
             "custom": [list(c) for c in self.custom],
+            "key": self.key,  # the client hashed the bytes already: the child need not
         }
 
     @classmethod
@@ -76,6 +77,7 @@ class Task:
             data=base64.b64decode(doc["data"]),
             settings=doc["settings"],
             custom=tuple((p, t) for p, t in doc["custom"]),
+            key=doc.get("key", ""),
         )
 
 
