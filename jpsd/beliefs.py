@@ -20,7 +20,7 @@ Examples
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
 from typing import TYPE_CHECKING
@@ -137,8 +137,135 @@ class Belief:
         return {t for _, t in self.actions}
 
 
+class Dynamics:
+    """What the world does to a belief, whatever the sensor: one table for every search.
+
+    Keyed by belief mask, never by belief id, so one ``Dynamics`` serves every
+    graph of a run (the all-sensors graph, and each sensor's own lazy graph in
+    the oracle engine). Invariant: nothing here depends on a cover — the
+    classification of a belief, its Y(B), the successor set of each single
+    observation and of each action.
+    """
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self.vertex_names = world.vertices
+        self.vindex = {v: i for i, v in enumerate(self.vertex_names)}
+        self.yindex = {y: i for i, y in enumerate(world.observations)}
+        self.full_y = (1 << len(world.observations)) - 1
+        self.obs_mask = sum(1 << self.vindex[v] for v in world.observation_vertices)
+        self.goal_mask = sum(1 << self.vindex[v] for v in world.goal)
+        self.initial = sum(1 << self.vindex[v] for v in world.initial)
+        # per vertex: observation -> target mask (observation vertices),
+        # action -> target mask (action vertices)
+        self.by_label: list[dict[str, int]] = []
+        for v in self.vertex_names:
+            d: dict[str, int] = {}
+            for labels, t in world.out_edges[v]:
+                for lab in labels:
+                    d[lab] = d.get(lab, 0) | (1 << self.vindex[t])
+            self.by_label.append(d)
+        # per observation vertex: (y bit, target mask) pairs
+        self._per_vertex_y = [
+            [(self.yindex[lab], t) for lab, t in d.items()] if (self.obs_mask >> i) & 1 else []
+            for i, d in enumerate(self.by_label)
+        ]
+        self._status: dict[int, tuple[str, str]] = {}
+        self._per_y: dict[int, dict[int, int]] = {}
+        self._succ: dict[tuple[int, int], int] = {}
+
+    def is_obs(self, mask: int) -> bool:
+        return bool(mask & self.obs_mask)
+
+    def classify(self, mask: int) -> tuple[str, str]:
+        """(status, reason) of a belief: open, goal or lose (SPEC section 2)."""
+        got = self._status.get(mask)
+        if got is None:
+            got = self._status[mask] = self._classify(mask)
+        return got
+
+    def _classify(self, mask: int) -> tuple[str, str]:
+        if self.world.stipulations:
+            names = frozenset(self.names_of_mask(mask))
+            for st in self.world.stipulations:
+                if not st.holds(names):
+                    return LOSE, f"breaks stipulation '{st}'"
+        if mask & ~self.goal_mask == 0:
+            return GOAL, ""
+        # name a non-goal dead end first: that is what makes the belief lose
+        for i in [*bits(mask & ~self.goal_mask), *bits(mask & self.goal_mask)]:
+            if not self.by_label[i]:
+                return LOSE, f"vertex {self.vertex_names[i]!r} has no out-edges"
+        if not self.is_obs(mask) and not self.common_actions(mask):
+            return LOSE, "no action is available at every vertex"
+        return OPEN, ""
+
+    def common_actions(self, mask: int) -> list[str]:
+        common: set[str] | None = None
+        for i in bits(mask):
+            labs = set(self.by_label[i])
+            common = labs if common is None else common & labs
+        return sorted(common or ())
+
+    def per_y(self, mask: int) -> dict[int, int]:
+        """Observation belief: y -> every target of an edge bearing y (the keys are Y(B))."""
+        got = self._per_y.get(mask)
+        if got is None:
+            got = {}
+            for i in bits(mask):
+                for y, t in self._per_vertex_y[i]:
+                    got[y] = got.get(y, 0) | t
+            self._per_y[mask] = got
+        return got
+
+    def ymask(self, mask: int) -> int:
+        return sum(1 << y for y in self.per_y(mask))
+
+    def after(self, mask: int, s: int) -> int:
+        """The belief after reading projection ``s`` (a Y-bitmask inside Y(B))."""
+        key = (mask, s)
+        got = self._succ.get(key)
+        if got is None:
+            py = self.per_y(mask)
+            got = 0
+            for y in bits(s):
+                got |= py[y]
+            self._succ[key] = got
+        return got
+
+    def actions(self, mask: int) -> list[tuple[tuple[str, ...], int]]:
+        """Action belief: (action labels, successor mask) per allowed choice (SPEC 2, 6)."""
+        common = self.common_actions(mask)
+        per_a: dict[str, int] = {}
+        for a in common:
+            per_a[a] = 0
+            for i in bits(mask):
+                per_a[a] |= self.by_label[i][a]
+        if self.world.stipulations:
+            choices = [c for r in range(1, len(common) + 1) for c in combinations(common, r)]
+        else:
+            choices = [(a,) for a in common]
+        acts = []
+        for c in choices:
+            t = 0
+            for a in c:
+                t |= per_a[a]
+            acts.append((c, t))
+        return acts
+
+    def names_of_mask(self, mask: int) -> tuple[str, ...]:
+        return tuple(sorted(self.vertex_names[i] for i in bits(mask)))
+
+
 class BeliefGraph:
-    """Every belief reachable from the initial belief under some sensor and plan."""
+    """Every belief reachable from the initial belief under some sensor and plan.
+
+    With ``cover`` (Y-bitmasks), only the beliefs reachable under *that* sensor
+    (SPEC section 10, the lazy check): the readings at observation belief B are
+    ``{G ∩ Y(B) : G ∈ cover} \\ {∅}``, at most ``len(cover)``, never 2^|Y(B)|,
+    so no size bound on Y(B) applies. :mod:`jpsd.checker` decides the cover on
+    it exactly as on the all-sensors graph (the same beliefs, restricted).
+    """
 
     def __init__(
         self,
@@ -146,29 +273,24 @@ class BeliefGraph:
         max_beliefs: int | None = None,
         deadline: float | None = None,
         tick=None,
+        *,
+        cover: Sequence[int] | None = None,
+        dynamics: Dynamics | None = None,
     ) -> None:
         self.world = world
         max_beliefs = MAX_BELIEFS if max_beliefs is None else max_beliefs
-        self.vertex_names = world.vertices
-        self.vindex = {v: i for i, v in enumerate(self.vertex_names)}
-        self.yindex = {y: i for i, y in enumerate(world.observations)}
-        self.full_y = (1 << len(world.observations)) - 1
-        obs_set = set(world.observation_vertices)
-        self.obs_mask = sum(1 << self.vindex[v] for v in obs_set)
-        self.goal_mask = sum(1 << self.vindex[v] for v in world.goal)
-        # per vertex: observation -> target mask (observation vertices),
-        # action -> target mask (action vertices)
-        self._by_label: list[dict[str, int]] = []
-        for v in self.vertex_names:
-            d: dict[str, int] = {}
-            for labels, t in world.out_edges[v]:
-                for lab in labels:
-                    d[lab] = d.get(lab, 0) | (1 << self.vindex[t])
-            self._by_label.append(d)
+        self.dyn = dyn = dynamics or Dynamics(world)
+        self.cover = None if cover is None else tuple(cover)
+        self.vertex_names = dyn.vertex_names
+        self.vindex = dyn.vindex
+        self.yindex = dyn.yindex
+        self.full_y = dyn.full_y
+        self.obs_mask = dyn.obs_mask
+        self.goal_mask = dyn.goal_mask
+        self._by_label = dyn.by_label
         self.beliefs: list[Belief] = []
         self.index: dict[int, int] = {}
-        init = sum(1 << self.vindex[v] for v in world.initial)
-        self.initial = self._add(init)
+        self.initial = self._add(dyn.initial)
         todo = [self.initial]
         while todo:
             b = self.beliefs[todo.pop()]
@@ -195,74 +317,42 @@ class BeliefGraph:
     # -- construction -------------------------------------------------------
     def _add(self, mask: int) -> int:
         bid = len(self.beliefs)
-        is_obs = bool(mask & self.obs_mask)
-        status, reason = self._classify(mask, is_obs)
-        self.beliefs.append(Belief(bid, mask, is_obs, status, reason))
+        status, reason = self.dyn.classify(mask)
+        self.beliefs.append(Belief(bid, mask, self.dyn.is_obs(mask), status, reason))
         self.index[mask] = bid
         return bid
 
-    def _classify(self, mask: int, is_obs: bool) -> tuple[str, str]:
-        names = frozenset(self.names_of_mask(mask))
-        for st in self.world.stipulations:
-            if not st.holds(names):
-                return LOSE, f"breaks stipulation '{st}'"
-        if mask & ~self.goal_mask == 0:
-            return GOAL, ""
-        # name a non-goal dead end first: that is what makes the belief lose
-        for i in [*bits(mask & ~self.goal_mask), *bits(mask & self.goal_mask)]:
-            if not self._by_label[i]:
-                return LOSE, f"vertex {self.vertex_names[i]!r} has no out-edges"
-        if not is_obs and not self._common_actions(mask):
-            return LOSE, "no action is available at every vertex"
-        return OPEN, ""
-
-    def _common_actions(self, mask: int) -> list[str]:
-        common: set[str] | None = None
-        for i in bits(mask):
-            labs = set(self._by_label[i])
-            common = labs if common is None else common & labs
-        return sorted(common or ())
-
     def _expand(self, b: Belief) -> list[int]:
         """Fill ``b``'s transitions with successor *masks*; return them."""
-        if b.is_obs:
-            per_y: dict[int, int] = {}
-            for i in bits(b.mask):
-                for lab, tmask in self._by_label[i].items():
-                    y = self.yindex[lab]
-                    per_y[y] = per_y.get(y, 0) | tmask
-            b.ymask = sum(1 << y for y in per_y)
-            if len(per_y) > MAX_VISIBLE:
-                raise GraphTooLarge(
-                    f"belief {self.label_of_mask(b.mask)} can see {len(per_y)} observations at "
-                    f"once: 2^{len(per_y)} readings, past the bound of 2^{MAX_VISIBLE}"
-                )
-            succ: dict[int, int] = {}
-            for s in sorted(submasks(b.ymask)):
-                low = s & -s
-                rest = s ^ low
-                single = per_y[low.bit_length() - 1]
-                succ[s] = single | succ[rest] if rest else single
+        dyn = self.dyn
+        if not b.is_obs:
+            b.actions = dyn.actions(b.mask)
+            return [t for _, t in b.actions]
+        per_y = dyn.per_y(b.mask)
+        b.ymask = ymask = sum(1 << y for y in per_y)
+        succ: dict[int, int] = {}
+        if self.cover is not None:
+            for g in self.cover:
+                s = g & ymask
+                if s and s not in succ:
+                    succ[s] = dyn.after(b.mask, s)
             b.readings = succ
             return list(set(succ.values()))
-        common = self._common_actions(b.mask)
-        per_a: dict[str, int] = {}
-        for a in common:
-            per_a[a] = 0
-            for i in bits(b.mask):
-                per_a[a] |= self._by_label[i][a]
-        if self.world.stipulations:
-            choices = [c for r in range(1, len(common) + 1) for c in combinations(common, r)]
-        else:
-            choices = [(a,) for a in common]
-        acts = []
-        for c in choices:
-            t = 0
-            for a in c:
-                t |= per_a[a]
-            acts.append((c, t))
-        b.actions = acts
-        return [t for _, t in acts]
+        if len(per_y) > MAX_VISIBLE:
+            raise GraphTooLarge(
+                f"belief {self.label_of_mask(b.mask)} can see {len(per_y)} observations at "
+                f"once: 2^{len(per_y)} readings, past the bound of 2^{MAX_VISIBLE}"
+            )
+        for s in sorted(submasks(ymask)):
+            low = s & -s
+            rest = s ^ low
+            single = per_y[low.bit_length() - 1]
+            succ[s] = single | succ[rest] if rest else single
+        b.readings = succ
+        return list(set(succ.values()))
+
+    def _common_actions(self, mask: int) -> list[str]:
+        return self.dyn.common_actions(mask)
 
     # -- access -------------------------------------------------------------
     def __len__(self) -> int:

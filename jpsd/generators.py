@@ -197,3 +197,59 @@ def grid_localisation(
     used = sorted({paint[c] for c in floor}, key=lambda s: int(s[1:]))
     doc["observations"] = used
     return doc
+
+
+def global_localisation(
+    n_colors: int,
+    *,
+    seed: int | None = None,
+    width: int = 5,
+    height: int = 5,
+    n_stairs: int = 2,
+    wall_density: float = 0.0,
+    harmful_walls: bool = False,
+) -> dict[str, Any]:
+    """A robot that may start anywhere: every free cell that is not the charger or stairs.
+
+    Global localisation, as in the classic POMDP benchmarks' uniform start.
+    The charger and ``n_stairs`` stairs go on random floor cells; every floor
+    cell is painted one of ``n_colors`` colours (each used at least once, so
+    the map needs that many floor cells); walls are benign unless
+    ``harmful_walls``. The all-sensors belief graph of such a world explodes
+    (SPEC section 10) while any single sensor reaches a few hundred beliefs.
+
+    >>> doc = global_localisation(8, seed=1, width=4, height=4)
+    >>> len(doc["initial"]), len(doc["observations"])
+    (13, 8)
+    """
+    rng = random.Random(seed)
+    cells = [(x, y) for y in range(height) for x in range(width)]
+    grid = {c: "." for c in cells}
+    for c in cells:
+        if rng.random() < wall_density:
+            grid[c] = "#"
+    free = [c for c in cells if grid[c] == "."]
+    if len(free) < n_colors + n_stairs:
+        raise ValueError(f"{len(free)} free cells cannot show {n_colors} colours")
+    rng.shuffle(free)
+    charger, *rest = free
+    grid[charger] = "C"
+    for c in rest[:n_stairs]:
+        grid[c] = "S"
+    for c in rest[n_stairs:]:
+        grid[c] = "1"
+    floor = [c for c in cells if grid[c] not in "#S"]
+    rng.shuffle(floor)
+    colors = [f"k{i}" for i in range(n_colors)]
+    paint = {c: colors[i] if i < n_colors else rng.choice(colors) for i, c in enumerate(floor)}
+    rows = ["".join(grid[(x, y)] for x in range(width)) for y in range(height)]
+    doc = grid_world(
+        rows,
+        lambda x, y, ch: paint[(x, y)],
+        name=f"global-{width}x{height}-{n_colors}-{seed}",
+        actions="NESW",
+        harmful_walls=harmful_walls,
+        description=f"global localisation (every free cell a start), map {rows}",
+    )
+    doc["observations"] = sorted({paint[c] for c in floor}, key=lambda s: int(s[1:]))
+    return doc

@@ -1,0 +1,440 @@
+"""The exploration loop, shaped like MARCO's ``MarcoPolo.py``: seed → oracle → grow | shrink → block.
+
+Three roles, handed in by a *setting*:
+
+map solver
+    Owns the variables of the lattice being explored and everything said
+    about them: ``next_seed`` (a point outside every blocked region),
+    ``block_down`` (nothing at or below a maximal point is asked again) and
+    ``block_up`` (nothing at or above a fatal core is).
+oracle
+    Decides one point: sufficient or not (for partitions, the lazy
+    per-sensor check of :mod:`jpsd.oracle`).
+grow / shrink
+    A sufficient seed is grown to a maximal point; an insufficient one is
+    shrunk to a minimal core. Both may ask the oracle many times; neither
+    touches the map solver, except to hand it the cores they meet on the way.
+
+:class:`Exploration` is the one loop: it owns the time limit, the UNKNOWN
+status, Ctrl-C, the statistics and the closing of the map solver, so every
+setting stops the same way (``complete``, ``stop_reason``).
+
+Settings here: :class:`PartitionSearch`, the coarsest sufficient partitions
+of a world without stipulations (SPEC section 10), over pair-merge
+variables ``("same", a, b)`` with transitivity.
+
+Examples
+--------
+>>> from jpsd.examples import door
+>>> run = Exploration(PartitionSearch(door()))
+>>> [found.point for found in run], run.complete
+([(1, 2)], True)
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from itertools import combinations
+from typing import Any, Protocol
+
+from .backends import Status, make_backend
+from .beliefs import Dynamics, bits
+from .covers import normalize
+from .errors import TimeLimit
+from .oracle import Oracle, Verdict
+from .world import World
+
+
+@dataclass
+class Formula:
+    """Clauses over named variables, in the shape every backend loads (see :mod:`backends`).
+
+    The plain-data counterpart of :class:`~jpsd.encoding.Encoding` for map
+    solvers: ``user_vars`` are the variables a model reports.
+    """
+
+    pool: Any
+    clauses: list[list[int]] = field(default_factory=list)
+    cards: list = field(default_factory=list)
+    orders: list = field(default_factory=list)
+    user_vars: list[int] = field(default_factory=list)
+
+    def var(self, key: object) -> int:
+        return self.pool.id(key)
+
+    def add_clause(self, lits: Sequence[int]) -> None:
+        self.clauses.append(list(lits))
+
+
+@dataclass
+class Found:
+    """A maximal point the loop reports, with what the oracle said of it."""
+
+    point: tuple[int, ...]
+    verdict: Verdict
+    seconds: float
+
+
+class Setting(Protocol):
+    """What :class:`Exploration` needs from a search."""
+
+    stats: dict[str, Any]
+
+    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]: ...
+
+    def check(self, point: tuple[int, ...]) -> Verdict: ...
+
+    def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Verdict]: ...
+
+    def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[Pair, ...]:
+        """A minimal set of pair merges whose closure fails (empty: the finest fails).
+
+        Each trial drops one merge; a trial that still fails hands over its own
+        trap, whose closure is strictly finer, so the core only shrinks.
+        """
+        if verdict.trap is None:  # check() assumes nothing, so this is a safeguard
+            verdict = self.oracle.decide(point)
+        won = set(verdict.win)  # won under a coarsening of every later trial
+        core = forest_of(verdict.trap or ())
+        i = 0
+        while i < len(core):
+            self._tick()
+            rest = core[:i] + core[i + 1 :]
+            v = self.oracle.decide(blocks_of_pairs(self.n, rest), assume_win=won)
+            if v.sufficient:
+                i += 1  # core[i] is needed, given the rest
+                continue
+            won |= v.win
+            core = forest_of(v.trap) if v.trap is not None else rest
+            i = 0
+        out = tuple(core)
+        if out and out not in self.cores:
+            self.cores.append(out)
+        return out
+
+    def close(self) -> None: ...
+
+
+class Exploration:
+    """Iterate the maximal sufficient points of a setting (MARCO's loop).
+
+    After iteration: ``complete`` (every maximal point was reported),
+    ``stop_reason`` (``"limit"``, ``"time limit"``, ``"interrupted"``) and
+    ``stats`` (the setting's, plus ``seconds`` and ``solver_calls``).
+    """
+
+    def __init__(
+        self,
+        setting: Setting,
+        *,
+        limit: int | None = None,
+        time_limit: float | None = None,
+        progress=None,
+    ) -> None:
+        self.setting = setting
+        self.limit = limit
+        self.time_limit = time_limit
+        self.progress = progress
+        self.t0 = time.perf_counter()
+        self.deadline = None if time_limit is None else time.monotonic() + time_limit
+        setting.deadline = self.deadline  # type: ignore[attr-defined]
+        self.complete = False
+        self.stop_reason = ""
+        self.found: list[tuple[int, ...]] = []
+        self.stats = setting.stats
+        self._used = False
+
+    def _left(self) -> float | None:
+        return None if self.deadline is None else self.deadline - time.monotonic()
+
+    def __iter__(self) -> Iterator[Found]:
+        if self._used:
+            raise RuntimeError("an Exploration runs once; build a new one to run again")
+        self._used = True
+        s = self.setting
+        old = _install_sigint()
+        try:
+            while True:
+                if self.limit is not None and len(self.found) >= self.limit:
+                    self.stop_reason = "limit"
+                    break
+                st, seed = s.next_seed(self._left())
+                if st is Status.UNSAT:
+                    self.complete = True
+                    break
+                if st is not Status.SAT:
+                    self.stop_reason = "time limit"
+                    break
+                verdict = s.check(seed)
+                if verdict.sufficient:
+                    point, verdict = s.grow(seed, verdict)
+                    self.found.append(point)
+                    if self.progress is not None:
+                        self.progress.found(len(self.found))
+                    more = s.block_down(point)
+                    yield Found(point, verdict, round(time.perf_counter() - self.t0, 4))
+                else:
+                    more = s.block_up(s.shrink(seed, verdict))
+                if not more:  # the map is empty
+                    self.complete = True
+                    break
+        except TimeLimit:
+            self.stop_reason = "time limit"
+        except KeyboardInterrupt:
+            self.stop_reason = "interrupted"
+        finally:
+            if old is not None:
+                signal.signal(signal.SIGINT, old)
+            self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
+            s.close()
+
+
+def _install_sigint():
+    """Make Ctrl-C raise KeyboardInterrupt if it was disabled; keep a caller's own handler."""
+    try:
+        if signal.getsignal(signal.SIGINT) in (signal.SIG_DFL, signal.SIG_IGN, None):
+            return signal.signal(signal.SIGINT, signal.default_int_handler)
+    except ValueError:  # not the main thread
+        pass
+    return None
+
+
+# -- the partition lattice -----------------------------------------------------
+
+Pair = tuple[int, int]
+
+
+def blocks_of_pairs(n: int, pairs: Sequence[Pair]) -> tuple[int, ...]:
+    """The partition of ``range(n)`` that the pair merges generate (as Y-bitmasks).
+
+    >>> blocks_of_pairs(4, [(0, 1), (1, 2)])
+    (7, 8)
+    """
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for a, b in pairs:
+        parent[find(a)] = find(b)
+    out: dict[int, int] = {}
+    for i in range(n):
+        r = find(i)
+        out[r] = out.get(r, 0) | 1 << i
+    return normalize(out.values())
+
+
+def forest_of(sets: Sequence[int]) -> list[Pair]:
+    """Pairs that join each set's observations into one block, with no redundant pair."""
+    parent: dict[int, int] = {}
+
+    def find(i: int) -> int:
+        while parent.setdefault(i, i) != i:
+            i = parent[i]
+        return i
+
+    out: list[Pair] = []
+    for s in sets:
+        ys = list(bits(s))
+        for y in ys[1:]:
+            a, b = find(ys[0]), find(y)
+            if a != b:
+                parent[a] = b
+                out.append((min(ys[0], y), max(ys[0], y)))
+    return sorted(out)
+
+
+class PartitionSearch:
+    """The coarsest sufficient partitions: MARCO over pair merges, the lazy check as oracle.
+
+    The map solver has ``("same", a, b)`` for every pair of observations,
+    with transitivity, so a model is a partition; its default phase (false)
+    proposes the finest partition the blocks allow.
+
+    grow
+        Merge whole blocks while the sensor suffices. A merge of two blocks
+        that no observation belief of the current plan sees together leaves
+        the plan winning: done with no oracle call. Other merges are tried
+        once each (a merge that fails fails under every coarsening), fewest
+        plan beliefs disturbed first, with the beliefs already lost under
+        the current partition assumed lost (they lose under coarsenings).
+    shrink
+        The oracle's trap names the merged readings it uses; the merges that
+        keep them together already fail. Deletion then makes that core
+        minimal, each trial with the beliefs won so far assumed won (they win
+        under refinements). The map then blocks "all of these merges".
+    cores
+        Every core met is kept: a trial partition that holds one fails
+        without an oracle call, and the map solver blocks it.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        backend: str = "sat",
+        dynamics: Dynamics | None = None,
+    ) -> None:
+        from pysat.formula import IDPool
+
+        self.world = world
+        self.n = n = len(world.observations)
+        self.oracle = Oracle(world, dynamics)
+        self.deadline: float | None = None
+        f = Formula(IDPool())
+        self.same: dict[Pair, int] = {p: f.var(("same", *p)) for p in combinations(range(n), 2)}
+        for a, b, c in combinations(range(n), 3):
+            ab, ac, bc = self.same[(a, b)], self.same[(a, c)], self.same[(b, c)]
+            f.add_clause([-ab, -bc, ac])
+            f.add_clause([-ab, -ac, bc])
+            f.add_clause([-ac, -bc, ab])
+        f.user_vars = list(self.same.values())
+        self.formula = f
+        self.map = make_backend(backend, f)
+        self.cores: list[tuple[Pair, ...]] = []
+        self.stats: dict[str, Any] = {
+            "engine": "oracle (coarsest partitions)",
+            "backend": self.map.name,
+        }
+
+    # -- map solver -------------------------------------------------------------
+    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
+        st, true = self.map.solve(time_limit=left)
+        if st is not Status.SAT:
+            return st, ()
+        pairs = [p for p, v in self.same.items() if v in true]
+        return st, blocks_of_pairs(self.n, pairs)
+
+    def block_down(self, point: tuple[int, ...]) -> bool:
+        """Every later seed merges some pair that ``point`` tells apart."""
+        block = self._block_ids(point)
+        clause = [v for (a, b), v in self.same.items() if block[a] != block[b]]
+        if not clause:
+            return False
+        self.map.add_clause(clause)
+        return True
+
+    def block_up(self, core: object) -> bool:
+        """No later seed makes every merge of ``core``."""
+        pairs: tuple[Pair, ...] = core  # type: ignore[assignment]
+        if not pairs:
+            return False  # the finest partition fails: nothing suffices
+        self.map.add_clause([-self.same[p] for p in pairs])
+        return True
+
+    # -- oracle, grow, shrink -----------------------------------------------------
+    def check(self, point: tuple[int, ...]) -> Verdict:
+        self._tick()
+        return self.oracle.decide(point)
+
+    def _tick(self) -> None:
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            raise TimeLimit("growth")
+
+    def _block_ids(self, point: Sequence[int]) -> list[int]:
+        block = [0] * self.n
+        for i, m in enumerate(point):
+            for y in bits(m):
+                block[y] = i
+        return block
+
+    def _holds_core(self, point: Sequence[int]) -> bool:
+        block = self._block_ids(point)
+        return any(all(block[a] == block[b] for a, b in c) for c in self.cores)
+
+    def _learn(self, verdict: Verdict) -> None:
+        """Keep (and block) the core a failed trial's trap names, when it stands alone."""
+        if verdict.trap is not None:
+            core = tuple(forest_of(verdict.trap))
+            if core and core not in self.cores:
+                self.cores.append(core)
+                self.block_up(core)
+
+    def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Verdict]:
+        blocks = list(point)
+        lost = set(verdict.lose)
+        plan = verdict.plan_masks or ()
+        failed: list[tuple[int, int]] = []  # block pairs whose merge fails (as masks)
+
+        def known_bad(x: int, y: int) -> bool:
+            return any(
+                (i & x == i and j & y == j) or (i & y == i and j & x == j) for i, j in failed
+            )
+
+        while True:
+            # merges the plan never notices: free
+            touch = {b: sum(1 << k for k, m in enumerate(plan) if m & b) for b in blocks}
+            merged = True
+            while merged:
+                merged = False
+                for x, y in combinations(blocks, 2):
+                    if not touch[x] & touch[y] and not known_bad(x, y):
+                        blocks.remove(x)
+                        blocks.remove(y)
+                        blocks.append(x | y)
+                        touch[x | y] = touch[x] | touch[y]
+                        merged = True
+                        break
+            trials = sorted(
+                ((touch[x] & touch[y]).bit_count(), x, y)
+                for x, y in combinations(blocks, 2)
+                if not known_bad(x, y)
+            )
+            accepted = False
+            for _, x, y in trials:
+                self._tick()
+                trial = [b for b in blocks if b != x and b != y] + [x | y]
+                if self._holds_core(trial):
+                    failed.append((x, y))
+                    continue
+                v = self.oracle.decide(trial, assume_lose=lost)
+                if v.sufficient:
+                    blocks, verdict = trial, v
+                    lost |= v.lose
+                    plan = v.plan_masks or ()
+                    accepted = True
+                    break
+                failed.append((x, y))
+                self._learn(v)
+            if not accepted:
+                return normalize(blocks), verdict
+
+    def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[Pair, ...]:
+        """A minimal set of pair merges whose closure fails (empty: the finest fails)."""
+        if verdict.trap is None:  # cannot happen: check() assumes nothing
+            verdict = self.oracle.decide(point)
+        won = set(verdict.win)
+        core = forest_of(verdict.trap or ())
+        i = 0
+        while i < len(core):
+            self._tick()
+            rest = core[:i] + core[i + 1 :]
+            trial = blocks_of_pairs(self.n, rest)
+            v = self.oracle.decide(trial, assume_win=won)
+            if v.sufficient:
+                i += 1  # core[i] is needed
+                continue
+            # still fails: its own trap may need even fewer merges
+            smaller = forest_of(v.trap) if v.trap is not None else rest
+            won |= v.win
+            core = sorted(set(smaller) & set(rest)) if set(smaller) <= set(rest) else rest
+            core = forest_of([1 << a | 1 << b for a, b in core])
+            i = 0 if len(core) < len(rest) else i
+        out = tuple(core)
+        if out and out not in self.cores:
+            self.cores.append(out)
+        return out
+
+    def close(self) -> None:
+        self.stats["oracle_calls"] = self.oracle.calls
+        self.stats["beliefs_explored"] = self.oracle.beliefs
+        self.stats["most_beliefs_one_sensor"] = self.oracle.most_beliefs
+        self.stats["cores"] = len(self.cores)
+        self.stats["solver_calls"] = self.map.calls
+        self.map.close()

@@ -1,0 +1,308 @@
+"""The lazy per-sensor check as an oracle (SPEC section 10): one sensor, its own beliefs.
+
+:meth:`Oracle.decide` explores only the beliefs reachable under one sensor
+(a family of Y-bitmasks; for the partition engine its blocks) and takes the
+least fixpoint of SPEC section 4 over them. Observation belief B gets one
+transition per distinct ``G ∩ Y(B) ≠ ∅`` — at most one per set, never
+2^|Y(B)| — so a sensor is decided at any |Y| in milliseconds, whatever the
+size of the all-sensors belief graph.
+
+Invariants
+----------
+- World-level facts (classification, Y(B), successors) live in one
+  :class:`~jpsd.beliefs.Dynamics` shared by every call: only the grouping of
+  Y(B) into readings depends on the sensor.
+- ``assume_lose`` / ``assume_win`` are belief masks the *caller* knows to
+  lose / win under this sensor (SPEC section 10: a belief that loses under a
+  sensor loses under every coarsening; one that wins, under every
+  refinement). They are leaves here, so a wrong assumption gives a wrong
+  verdict; :class:`Verdict` marks whether its trap rests on an assumption.
+- A verdict's ``win`` and ``lose`` are exact for this sensor (given the
+  assumptions), never guesses: ``lose`` holds only beliefs proved losing.
+- Without stipulations only. With stipulations a finer sensor may reveal
+  too much, so none of the monotonicity above holds.
+
+Examples
+--------
+>>> from jpsd.examples import door
+>>> o = Oracle(door())
+>>> o.decide([0b01, 0b10]).sufficient, o.decide([0b11]).sufficient
+(True, False)
+>>> o.decide([0b11]).trap  # the merged reading that keeps the robot from its goal
+(3,)
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+from .beliefs import GOAL, LOSE, Dynamics, bits
+from .world import World
+
+# node kinds of one exploration
+_WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
+
+
+@dataclass
+class Verdict:
+    """One oracle answer.
+
+    ``plan_masks``: the Y(B) of every observation belief a winning plan
+    visits (sufficient, and no assumed winner used; else ``None``): a merge of blocks that no such Y(B) meets twice
+    leaves the plan winning, with no call at all. ``trap``: the reading
+    projections with two or more observations that a trap of losing beliefs
+    uses (insufficient only); every sensor that keeps each of them inside one
+    reading still fails. ``None`` when the trap rests on an assumed loser.
+    """
+
+    sufficient: bool
+    win: set[int] = field(default_factory=set)
+    lose: set[int] = field(default_factory=set)
+    plan_masks: tuple[int, ...] | None = None
+    trap: tuple[int, ...] | None = None
+    beliefs: int = 0
+
+
+class Oracle:
+    """Decide sensors one at a time on their own lazily built belief graphs."""
+
+    def __init__(self, world: World, dynamics: Dynamics | None = None) -> None:
+        if world.stipulations:
+            raise ValueError("the oracle engine needs a world without stipulations")
+        self.world = world
+        self.dyn = dynamics or Dynamics(world)
+        self.n = len(world.observations)
+        self.calls = 0
+        self.beliefs = 0  # summed over calls
+        self.most_beliefs = 0  # the largest single sensor's graph
+
+    def decide(
+        self,
+        sets: Sequence[int],
+        assume_lose: Iterable[int] | set[int] = frozenset(),
+        assume_win: Iterable[int] | set[int] = frozenset(),
+    ) -> Verdict:
+        """Does the sensor with these preimages (Y-bitmasks covering Y) suffice?"""
+        self.calls += 1
+        dyn = self.dyn
+        assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
+        assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
+        partition = sum(m.bit_count() for m in sets) == self.n
+        blockof = [0] * self.n
+        if partition:
+            for m in sets:
+                for y in bits(m):
+                    blockof[y] = m
+        ids: dict[int, int] = {}
+        masks: list[int] = []
+        kind: list[int] = []
+        succ: list[list[int]] = []  # per node: successor ids (obs: parallel to proj)
+        proj: list[list[int]] = []  # obs nodes: the reading projections
+        ymasks: list[int] = []
+        preds: list[list[int]] = []
+        alive: list[int] = []  # action nodes: successors not yet proved losing
+        dead: list[int] = []  # -1 alive; else the successor id that killed it (-2: a leaf)
+        assumed = False  # a proof of loss used an assumed loser
+
+        def node(m: int) -> int:
+            i = ids.get(m)
+            if i is not None:
+                return i
+            i = len(masks)
+            ids[m] = i
+            masks.append(m)
+            if m in assume_win:
+                k = _WIN
+            elif m in assume_lose:
+                k = _LOSE
+            else:
+                st = dyn.classify(m)[0]
+                k = _WIN if st == GOAL else _LOSE if st == LOSE else _OBS if dyn.is_obs(m) else _ACT
+            kind.append(k)
+            succ.append([])
+            proj.append([])
+            ymasks.append(0)
+            preds.append([])
+            alive.append(0)
+            dead.append(-2 if k == _LOSE else -1)
+            return i
+
+        def kill(i: int) -> bool:
+            """Propagate the loss of node i to its predecessors; True if the root falls."""
+            work = [i]
+            while work:
+                t = work.pop()
+                if t == 0:
+                    return True
+                for p in preds[t]:
+                    if dead[p] != -1:
+                        continue
+                    if kind[p] == _OBS:
+                        dead[p] = t
+                        work.append(p)
+                    else:
+                        alive[p] -= 1
+                        if alive[p] == 0:
+                            dead[p] = t
+                            work.append(p)
+            return False
+
+        root = node(dyn.initial)
+        fell = kind[root] == _LOSE
+        stack = [root]
+        while stack and not fell:
+            i = stack.pop()
+            k = kind[i]
+            if (k != _OBS and k != _ACT) or succ[i]:
+                continue  # a leaf, or expanded already
+            m = masks[i]
+            out = succ[i]
+            if k == _OBS:
+                per_y = dyn.per_y(m)
+                ym = 0
+                for y in per_y:
+                    ym |= 1 << y
+                ymasks[i] = ym
+                ps = proj[i]
+                if partition:
+                    rest = ym
+                    while rest:
+                        s = blockof[(rest & -rest).bit_length() - 1] & ym
+                        rest &= ~s
+                        ps.append(s)
+                else:
+                    seen = set()
+                    for g in sets:
+                        s = g & ym
+                        if s and s not in seen:
+                            seen.add(s)
+                            ps.append(s)
+                for s in ps:
+                    out.append(node(dyn.after(m, s)))
+            else:
+                out.extend({node(t) for _, t in dyn.actions(m)})
+                alive[i] = len(out)
+            for t in out:
+                preds[t].append(i)
+                if dead[t] != -1:
+                    if kind[i] == _OBS:
+                        if dead[i] == -1:
+                            dead[i] = t
+                            if kill(i):
+                                fell = True
+                                break
+                    else:
+                        alive[i] -= 1
+                        if alive[i] == 0:
+                            dead[i] = t
+                            if kill(i):
+                                fell = True
+                                break
+                elif kind[t] >= _OBS and not succ[t]:
+                    stack.append(t)
+        n_nodes = len(masks)
+        self.beliefs += n_nodes
+        self.most_beliefs = max(self.most_beliefs, n_nodes)
+        if fell:
+            lose = {masks[i] for i in range(n_nodes) if dead[i] != -1}
+            trap, assumed = self._trap_of_deaths(root, kind, succ, proj, dead, masks, assume_lose)
+            return Verdict(False, set(), lose, None, None if assumed else trap, n_nodes)
+        # complete exploration: the least fixpoint by a backward attractor
+        rank = [-1] * n_nodes
+        missing = [0] * n_nodes
+        queue: deque[int] = deque()
+        for i in range(n_nodes):
+            if kind[i] == _WIN:
+                rank[i] = 0
+                queue.append(i)
+            elif kind[i] == _OBS:
+                missing[i] = len(set(succ[i]))
+        back: list[list[int]] = [[] for _ in range(n_nodes)]
+        for i in range(n_nodes):
+            if kind[i] >= _OBS:
+                for t in set(succ[i]):
+                    back[t].append(i)
+        while queue:
+            t = queue.popleft()
+            for p in back[t]:
+                if rank[p] >= 0:
+                    continue
+                if kind[p] == _OBS:
+                    missing[p] -= 1
+                    if missing[p]:
+                        continue
+                rank[p] = rank[t] + 1
+                queue.append(p)
+        win = {masks[i] for i in range(n_nodes) if rank[i] >= 0}
+        lose = {masks[i] for i in range(n_nodes) if rank[i] < 0}
+        if rank[root] >= 0:
+            plan: set[int] = set()
+            seen_nodes = {root}
+            work = [root]
+            while work:
+                i = work.pop()
+                if kind[i] == _OBS:
+                    plan.add(ymasks[i])
+                    nxt = succ[i]
+                elif kind[i] == _ACT:
+                    r = rank[i]
+                    nxt = [next(t for t in succ[i] if 0 <= rank[t] < r)]
+                else:
+                    continue
+                for t in nxt:
+                    if t not in seen_nodes:
+                        seen_nodes.add(t)
+                        work.append(t)
+            # a plan that ends at assumed winners is no certificate of its own
+            masks_of_plan = None if assume_win else tuple(plan)
+            return Verdict(True, win, lose, masks_of_plan, None, n_nodes)
+        # a trap: losing beliefs closed under "some reading stays" / "every action stays"
+        needed: set[int] = set()
+        seen_nodes = {root}
+        work = [root]
+        while work:
+            i = work.pop()
+            if kind[i] == _LOSE:
+                assumed = assumed or masks[i] in assume_lose
+                continue
+            if kind[i] == _OBS:
+                choices = [(proj[i][j].bit_count(), j) for j, t in enumerate(succ[i]) if rank[t] < 0]
+                _, j = min(choices)
+                if proj[i][j].bit_count() > 1:
+                    needed.add(proj[i][j])
+                nxt = [succ[i][j]]
+            else:
+                nxt = succ[i]
+            for t in nxt:
+                if t not in seen_nodes:
+                    seen_nodes.add(t)
+                    work.append(t)
+        return Verdict(False, win, lose, None, None if assumed else tuple(sorted(needed)), n_nodes)
+
+    @staticmethod
+    def _trap_of_deaths(root, kind, succ, proj, dead, masks, assume_lose):
+        """The readings of the death certificate (a finite tree of losses) below the root."""
+        needed: set[int] = set()
+        assumed = False
+        seen = {root}
+        work = [root]
+        while work:
+            i = work.pop()
+            if kind[i] == _LOSE:
+                assumed = assumed or masks[i] in assume_lose
+                continue
+            if kind[i] == _OBS:
+                t = dead[i]
+                j = min((j for j, u in enumerate(succ[i]) if u == t), key=lambda j: proj[i][j])
+                if proj[i][j].bit_count() > 1:
+                    needed.add(proj[i][j])
+                nxt = [t]
+            else:
+                nxt = [t for t in succ[i] if dead[t] != -1]
+            for t in nxt:
+                if t not in seen:
+                    seen.add(t)
+                    work.append(t)
+        return tuple(sorted(needed)), assumed
