@@ -1,4 +1,4 @@
-"""The exploration loop, shaped like MARCO's ``MarcoPolo.py``: seed → oracle → grow | shrink → block.
+"""The exploration loop, shaped like MARCO's: seed → oracle → grow | shrink → block.
 
 Three roles, handed in by a *setting*:
 

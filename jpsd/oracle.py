@@ -50,8 +50,9 @@ class Verdict:
     """One oracle answer.
 
     ``plan_masks``: the Y(B) of every observation belief a winning plan
-    visits (sufficient, and no assumed winner used; else ``None``): a merge of blocks that no such Y(B) meets twice
-    leaves the plan winning, with no call at all. ``trap``: the reading
+    visits (sufficient, and no assumed winner used; else ``None``): a merge
+    of blocks that no such Y(B) meets twice leaves the plan winning, with no
+    call at all. ``trap``: the reading
     projections with two or more observations that a trap of losing beliefs
     uses (insufficient only); every sensor that keeps each of them inside one
     reading still fails. ``None`` when the trap rests on an assumed loser.
@@ -268,8 +269,9 @@ class Oracle:
                 assumed = assumed or masks[i] in assume_lose
                 continue
             if kind[i] == _OBS:
-                choices = [(proj[i][j].bit_count(), j) for j, t in enumerate(succ[i]) if rank[t] < 0]
-                _, j = min(choices)
+                _, j = min(
+                    (proj[i][j].bit_count(), j) for j, t in enumerate(succ[i]) if rank[t] < 0
+                )
                 if proj[i][j].bit_count() > 1:
                     needed.add(proj[i][j])
                 nxt = [succ[i][j]]
