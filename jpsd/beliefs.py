@@ -172,7 +172,10 @@ class Dynamics:
         ]
         self._status: dict[int, tuple[str, str]] = {}
         self._per_y: dict[int, dict[int, int]] = {}
+        self._ymask: dict[int, int] = {}
         self._succ: dict[tuple[int, int], int] = {}
+        self._actions: dict[int, list[tuple[tuple[str, ...], int]]] = {}
+        self._targets: dict[int, tuple[int, ...]] = {}
 
     def is_obs(self, mask: int) -> bool:
         return bool(mask & self.obs_mask)
@@ -219,7 +222,11 @@ class Dynamics:
         return got
 
     def ymask(self, mask: int) -> int:
-        return sum(1 << y for y in self.per_y(mask))
+        """Y(B) as a Y-bitmask."""
+        got = self._ymask.get(mask)
+        if got is None:
+            got = self._ymask[mask] = sum(1 << y for y in self.per_y(mask))
+        return got
 
     def after(self, mask: int, s: int) -> int:
         """The belief after reading projection ``s`` (a Y-bitmask inside Y(B))."""
@@ -235,6 +242,19 @@ class Dynamics:
 
     def actions(self, mask: int) -> list[tuple[tuple[str, ...], int]]:
         """Action belief: (action labels, successor mask) per allowed choice (SPEC 2, 6)."""
+        got = self._actions.get(mask)
+        if got is None:
+            got = self._actions[mask] = self._make_actions(mask)
+        return got
+
+    def targets(self, mask: int) -> tuple[int, ...]:
+        """Action belief: its distinct successor masks."""
+        got = self._targets.get(mask)
+        if got is None:
+            got = self._targets[mask] = tuple({t for _, t in self.actions(mask)})
+        return got
+
+    def _make_actions(self, mask: int) -> list[tuple[tuple[str, ...], int]]:
         common = self.common_actions(mask)
         per_a: dict[str, int] = {}
         for a in common:
@@ -326,10 +346,10 @@ class BeliefGraph:
         """Fill ``b``'s transitions with successor *masks*; return them."""
         dyn = self.dyn
         if not b.is_obs:
-            b.actions = dyn.actions(b.mask)
-            return [t for _, t in b.actions]
+            b.actions = list(dyn.actions(b.mask))  # the graph rewrites it with ids
+            return list(dyn.targets(b.mask))
         per_y = dyn.per_y(b.mask)
-        b.ymask = ymask = sum(1 << y for y in per_y)
+        b.ymask = ymask = dyn.ymask(b.mask)
         succ: dict[int, int] = {}
         if self.cover is not None:
             for g in self.cover:

@@ -120,10 +120,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--engine",
-        choices=["auto", "local", "general"],
+        choices=["auto", "local", "general", "oracle"],
         default="auto",
         help="local: SPEC section 9, no 2^|Y| (default whenever it applies); "
-        "general: explicit sets",
+        "general: explicit sets; oracle: one sensor's own beliefs at a time (SPEC section 10; "
+        "--partition --coarsest, chosen when the all-sensors graph would be large)",
     )
 
     p = sub.add_parser(

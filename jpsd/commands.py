@@ -157,16 +157,24 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     if args.coarsest and not args.partition:
         raise InputError("", "--coarsest", "needs --partition (it orders partitions by refinement)")
     try:
+        finest = None if world.stipulations else _finest(world)
+        if args.coarsest and (args.all or args.constraint or cons != Constraints(partition=True)):
+            raise InputError("", "--coarsest", "takes no other constraint and no --all")
         if args.coarsest:
-            from .optimizer import Coarsest
-
-            if args.all or args.constraint or cons != Constraints(partition=True):
-                raise InputError("", "--coarsest", "takes no other constraint and no --all")
-            run = Coarsest(
-                world, backend=args.backend, limit=args.limit, time_limit=args.time_limit
-            )
             constraints["coarsest"] = True
+        if finest is not None and not finest.sufficient:
+            run = _NoSensor(finest)  # nothing can suffice: said in well under a second
+        elif args.coarsest:
+            run = _coarsest_run(world, args, finest, progress)
         else:
+            if args.engine == "oracle":
+                raise InputError(
+                    "",
+                    "--engine",
+                    "the oracle engine lists partitions: add --partition --coarsest, "
+                    "or use jpsd optimize",
+                )
+            _refuse_wide(world, finest)
             run = Enumeration(
                 world,
                 cons,
@@ -238,8 +246,10 @@ def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
     clash = cons.conflicts_in(len(world.observations))
     if clash:
         return f"these constraints admit no cover: {clash}"
-    finest = tuple(1 << i for i in range(len(world.observations)))
-    res = check(run.graph, finest)
+    from .beliefs import BeliefGraph
+
+    finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
+    res = check(BeliefGraph(world, cover=finest), finest)
     if not res.sufficient and not world.stipulations:
         last = res.reason.splitlines()[-1] if res.reason else ""
         return (
@@ -261,6 +271,66 @@ class _EmptyRun:
         self.graph = None
         self.engine = "none"
         self.stats: dict = {"solver_calls": 0, "seconds": 0}
+
+
+def _finest(world):
+    from .explore import finest_first
+
+    return finest_first(world)
+
+
+def _coarsest_run(world, args, finest, progress):
+    """The coarsest partitions on the engine ``--engine`` names, or the one that fits."""
+    from .explore import CoarsestPartitions, choose_engine
+
+    engine = choose_engine(world, args.engine, finest, task="coarsest")
+    if engine == "oracle":
+        return CoarsestPartitions(
+            world,
+            backend=args.backend,
+            limit=args.limit,
+            time_limit=args.time_limit,
+            progress=progress,
+            finest=finest,
+        )
+    from .optimizer import Coarsest
+
+    _refuse_wide(world, finest)
+    return Coarsest(world, backend=args.backend, limit=args.limit, time_limit=args.time_limit)
+
+
+def _refuse_wide(world, finest) -> None:
+    """Refuse the all-sensors graph up front where one belief alone would have 2^k readings."""
+    from .beliefs import MAX_VISIBLE, GraphTooLarge
+
+    if finest is not None and finest.widest > MAX_VISIBLE:
+        raise GraphTooLarge(
+            f"a belief can see {finest.widest} observations at once: 2^{finest.widest} readings "
+            "in the all-sensors belief graph, past the bound of "
+            f"2^{MAX_VISIBLE}; the oracle engine runs at this size (jpsd check, "
+            "jpsd enumerate --partition --coarsest, jpsd optimize)"
+        )
+
+
+class _NoSensor:
+    """The finest sensor fails (no stipulations): no sensor suffices, and that is complete."""
+
+    engine = "finest-sensor check"
+
+    def __init__(self, finest) -> None:
+        self.complete = True
+        self.stop_reason = ""
+        self.graph = None
+        self.finest = finest
+        self.stats: dict = {
+            "engine": self.engine,
+            "beliefs": finest.beliefs,
+            "solver_calls": 0,
+            "seconds": 0,
+        }
+
+    def __iter__(self):
+        return iter(())
 
 
 def cmd_count(args: argparse.Namespace) -> int:

@@ -438,3 +438,150 @@ class PartitionSearch:
         self.stats["cores"] = len(self.cores)
         self.stats["solver_calls"] = self.map.calls
         self.map.close()
+
+
+# -- finest sensor first, and the choice of engine -------------------------------
+
+#: the all-sensors engines are chosen (``--engine auto``) up to this estimate of their graph
+ALL_SENSORS_BELIEFS = 20_000
+
+
+@dataclass
+class Finest:
+    """The finest sensor, checked lazily: whether anything can suffice, and the size to expect.
+
+    ``estimate`` sums 2^|Y(B)| over the observation beliefs the finest sensor
+    reaches: each of them alone has that many readings in the all-sensors
+    belief graph (SPEC section 10), so it is what that graph would cost.
+    ``widest`` is the largest |Y(B)| among them.
+    """
+
+    sufficient: bool
+    reason: str
+    beliefs: int
+    estimate: int
+    widest: int
+
+
+def finest_first(world: World, dynamics: Dynamics | None = None) -> Finest:
+    """Check the finest sensor on its own lazily built graph (milliseconds at any |Y|).
+
+    >>> from jpsd.examples import door
+    >>> f = finest_first(door())
+    >>> f.sufficient, f.beliefs
+    (True, 5)
+    """
+    from .beliefs import OPEN, BeliefGraph
+    from .checker import check
+
+    finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
+    g = BeliefGraph(world, cover=finest, dynamics=dynamics)
+    res = check(g, finest)
+    widths = [b.ymask.bit_count() for b in g.beliefs if b.is_obs and b.status == OPEN]
+    estimate = len(g) + sum((1 << w) - 1 for w in widths)
+    return Finest(res.sufficient, res.reason, len(g), estimate, max(widths, default=0))
+
+
+def all_sensors_fits(world: World, finest: Finest | None, cap: int = ALL_SENSORS_BELIEFS) -> bool:
+    """Would the all-sensors belief graph stay within ``cap`` beliefs? Tried, not guessed.
+
+    The finest sensor's estimate rules out the hopeless cases at once; otherwise
+    the graph is built up to ``cap`` beliefs (a fraction of a second) and dropped.
+    """
+    from .beliefs import BeliefGraph, GraphTooLarge
+
+    if finest is not None and finest.estimate > cap:
+        return False
+    try:
+        BeliefGraph(world, max_beliefs=cap)
+    except GraphTooLarge:
+        return False
+    return True
+
+
+def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str) -> str:
+    """``oracle`` or ``local`` (the all-sensors engine) for a partition ``task``.
+
+    ``engine`` is the user's ``--engine``. Under ``auto``: the coarsest
+    partitions always take the oracle engine (measured faster on every world
+    tried, small ones included: docs/benchmarks.md); ``optimize`` takes it
+    when the all-sensors graph would pass :data:`ALL_SENSORS_BELIEFS`. The
+    oracle engine needs a world without stipulations.
+    """
+    from .errors import InputError
+
+    if engine not in ("auto", "oracle", "local"):
+        raise InputError("", "--engine", f"partitions run on auto, oracle or local, not {engine}")
+    if engine == "oracle" and world.stipulations:
+        raise InputError(
+            world.source, "--engine", "the oracle engine needs a world without stipulations"
+        )
+    if engine != "auto":
+        return engine
+    if world.stipulations:
+        return "local"
+    if task == "coarsest":
+        return "oracle"
+    return "local" if all_sensors_fits(world, finest) else "oracle"
+
+
+class CoarsestPartitions:
+    """``enumerate --partition --coarsest`` on the oracle engine, as an Enumeration-like run.
+
+    Yields :class:`~jpsd.engine.CoverResult` objects whose graph is the
+    partition's own lazily built belief graph; each is re-decided there by the
+    solver-free :func:`jpsd.checker.check`, which also gives the plan.
+    """
+
+    engine = "oracle"
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        backend: str = "sat",
+        limit: int | None = None,
+        time_limit: float | None = None,
+        progress=None,
+        finest: Finest | None = None,
+    ) -> None:
+        self.world = world
+        self.graph = None  # no one graph: each sensor has its own
+        self.dyn = Dynamics(world)
+        self.setting = PartitionSearch(world, backend=backend, dynamics=self.dyn)
+        self.run = Exploration(self.setting, limit=limit, time_limit=time_limit, progress=progress)
+        self.stats = self.run.stats
+        if finest is not None:
+            self.stats["finest_beliefs"] = finest.beliefs
+            self.stats["all_sensors_estimate"] = finest.estimate
+        self.covers: list[tuple[int, ...]] = []
+
+    @property
+    def complete(self) -> bool:
+        return self.run.complete
+
+    @complete.setter
+    def complete(self, value: bool) -> None:
+        self.run.complete = value
+
+    @property
+    def stop_reason(self) -> str:
+        return self.run.stop_reason
+
+    @stop_reason.setter
+    def stop_reason(self, value: str) -> None:
+        self.run.stop_reason = value
+
+    def __iter__(self):
+        from .beliefs import BeliefGraph
+        from .checker import check
+        from .engine import CoverResult
+
+        for found in self.run:
+            cover = found.point
+            g = BeliefGraph(self.world, cover=cover, dynamics=self.dyn)
+            res = check(g, cover)
+            if not res.sufficient:
+                raise RuntimeError(f"oracle bug: insufficient partition {cover}")
+            self.covers.append(cover)
+            yield CoverResult(g, cover=cover, plan=res.plan, seconds=found.seconds)

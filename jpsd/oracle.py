@@ -161,11 +161,7 @@ class Oracle:
             m = masks[i]
             out = succ[i]
             if k == _OBS:
-                per_y = dyn.per_y(m)
-                ym = 0
-                for y in per_y:
-                    ym |= 1 << y
-                ymasks[i] = ym
+                ymasks[i] = ym = dyn.ymask(m)
                 ps = proj[i]
                 if partition:
                     rest = ym
@@ -183,7 +179,7 @@ class Oracle:
                 for s in ps:
                     out.append(node(dyn.after(m, s)))
             else:
-                out.extend({node(t) for _, t in dyn.actions(m)})
+                out.extend([node(t) for t in dyn.targets(m)])
                 alive[i] = len(out)
             for t in out:
                 preds[t].append(i)
