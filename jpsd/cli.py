@@ -271,7 +271,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
     world = load_world(args.world)
     cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
-    graph = BeliefGraph(world)
+    # only the beliefs this sensor reaches (SPEC section 10): any |Y|, any start uncertainty
+    graph = BeliefGraph(world, cover=cover)
     res = check(graph, cover)
     merges = []
     if not res.sufficient and not world.stipulations:
@@ -291,13 +292,13 @@ def cmd_check(args: argparse.Namespace) -> int:
         "fatal_merges": [
             {"observations": list(graph.labels_of(m)), "readings": r} for m, r in merges
         ],
-        "stats": {"beliefs": len(graph)},
+        "stats": {"beliefs": len(graph), "engine": "lazy (this sensor's beliefs only)"},
     }
 
     def text() -> list[str]:
         sets = " ".join("{" + ",".join(s) + "}" for s in doc["cover"])
         verdict = "suffices" if res.sufficient else "does NOT suffice"
-        out = [f"{world.name}: cover {sets} {verdict} ({len(graph)} beliefs)"]
+        out = [f"{world.name}: cover {sets} {verdict} ({len(graph)} beliefs under this sensor)"]
         if res.plan:
             return out + ["plan:"] + ["  " + line for line in res.plan.lines()]
         out += ["why:"] + ["  " + line for line in res.reason.splitlines()]

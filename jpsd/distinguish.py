@@ -243,34 +243,64 @@ def distinctions(
     return Distinctions(essential, free, why, complete, "", stats)
 
 
-def fatal_merges(graph: BeliefGraph, cover: Sequence[int]) -> list[int]:
+def fatal_merges(graph: BeliefGraph, cover: Sequence[int], budget: int = 5000) -> list[int]:
     """A minimal set of the cover's merges that together defeat every plan.
 
-    Works on the local part of the cover's down-closure (same verdict): drop
-    each maximal merged set (with everything above it) while the rest still
-    fails. Empty if the cover suffices or if even the finest sensor fails.
+    A merge is a set of two or more observations some reading shows together;
+    the answer's merges, with every other observation its own reading, still
+    fail, and undoing any one of them (keeping its smaller subsets) no longer
+    does. Empty if the cover suffices or if even the finest sensor fails.
+
+    Decided by the lazy oracle (SPEC section 10), so ``graph`` may be the
+    cover's own lazily built graph: the oracle's trap names the merged readings
+    the failure uses, and each trial that still fails hands over its own
+    trap, so the merges only shrink. Beliefs won under a cover stay won under
+    every trial below it. Past ``budget`` oracle calls the merges found so far
+    are returned: still fatal together, not proved minimal.
     """
-    ls = LocalSets(graph)
-    fam = set(ls.down_closure(cover))
-    if suffices(graph, tuple(fam)) or not suffices(graph, ls.singletons or (1,)):
+    from .oracle import Oracle
+
+    oracle = Oracle(graph.world, graph.dyn)
+    singles = [1 << i for i in range(len(graph.world.observations))] or [1]
+    v = oracle.decide([*cover, *singles])
+    if v.sufficient or not oracle.decide(singles).sufficient:
         return []
+    won = set(v.win)
+    tops = _maximal(v.trap or ())
+    calls = 0
+
+    def fails(trial: list[int]) -> bool:
+        nonlocal tops, won, calls
+        calls += 1
+        t = oracle.decide([*trial, *singles], assume_win=won)
+        if t.sufficient:
+            return False
+        won |= t.win
+        tops = _maximal(t.trap) if t.trap is not None else trial
+        return True
+
+    # 1. shrink each merge one observation at a time: a large merge (one reading for
+    #    everything) would otherwise be undone into all its subsets at once
     changed = True
-    while changed:
+    while changed and calls < budget:
         changed = False
-        for m in _tops(fam)[::-1]:
-            trial = {g for g in fam if g & m != m}  # without m and every set above it
-            if not suffices(graph, tuple(trial)):
-                fam = trial
+        for m in tops:
+            if any(fails(_maximal([*(o for o in tops if o != m), m ^ (1 << y)])) for y in bits(m)):
                 changed = True
-    return _tops(fam)
-
-
-def _tops(fam: set[int]) -> list[int]:
-    """Maximal sets of a down-closed family that merge two or more observations."""
-    full = 0
-    for g in fam:
-        full |= g
-    tops = [
-        m for m in fam if m.bit_count() > 1 and not any(m | 1 << i in fam for i in bits(full & ~m))
-    ]
+                break
+    # 2. undo each merge whole (keeping its smaller subsets) while the rest still fails
+    i = 0
+    while i < len(tops) and calls < budget:
+        m = tops[i]
+        below = [m ^ (1 << y) for y in bits(m)] if m.bit_count() > 2 else []
+        if fails(_maximal([*tops[:i], *tops[i + 1 :], *below])):
+            i = 0
+        else:
+            i += 1  # m is needed, given the rest
     return list(order(tops))
+
+
+def _maximal(sets) -> list[int]:
+    """The sets of two or more observations that lie in no other, in output order."""
+    many = {s for s in sets if s.bit_count() > 1}
+    return list(order(m for m in many if not any(m != o and m & o == m for o in many)))
