@@ -154,6 +154,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--pareto", action="store_true", help="readings against the largest overlap")
     p.add_argument(
+        "--engine",
+        choices=["auto", "oracle", "local"],
+        default="auto",
+        help="oracle: implicit hitting sets over partitions, each candidate checked on its own "
+        "beliefs (SPEC section 10); local: one encoding of every sensor's beliefs; auto: "
+        "oracle when that graph would be large",
+    )
+    p.add_argument(
         "--method",
         choices=["sat", "rc2", "cpsat"],
         default=None,

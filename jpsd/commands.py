@@ -705,6 +705,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             weights=weights,
             method=args.method,
             time_limit=args.time_limit,
+            engine=args.engine,
         )
     except ValueError as err:
         raise InputError(args.world, "--method", str(err)) from None

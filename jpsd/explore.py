@@ -585,3 +585,134 @@ class CoarsestPartitions:
                 raise RuntimeError(f"oracle bug: insufficient partition {cover}")
             self.covers.append(cover)
             yield CoverResult(g, cover=cover, plan=res.plan, seconds=found.seconds)
+
+
+class CheapestPartition(PartitionSearch):
+    """``optimize`` on the oracle engine: an implicit-hitting-set loop (SPEC section 10).
+
+    The map solver proposes the cheapest partition that holds no fatal core
+    found so far; the oracle either accepts it — then it is optimal, since
+    every cheaper partition holds a core — or refutes it, and its minimal core
+    is blocked. Unit costs climb a totalizer bound on one incremental SAT
+    solver (each UNSAT proves the bound); weights take CP-SAT's objective
+    and its proved bound. The finest sensor, grown, is the first upper bound,
+    so a time limit still leaves a sufficient sensor and a lower bound.
+
+    ``minimize``: ``"readings"`` (the number of blocks) or
+    ``"distinctions"`` (pairs told apart, priced by ``weights``).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        minimize: str = "readings",
+        weights: dict[frozenset, int] | None = None,
+        method: str = "sat",
+        dynamics: Dynamics | None = None,
+    ) -> None:
+        if method not in ("sat", "cpsat"):
+            raise ValueError(f"the oracle engine optimizes with sat or cpsat, not {method}")
+        super().__init__(world, backend="cpsat" if method == "cpsat" else "sat", dynamics=dynamics)
+        self.minimize, self.method = minimize, method
+        names = world.observations
+        f = self.formula
+        if minimize == "readings":
+            self.costs: list[tuple[int, int]] = []
+            for y in range(self.n):
+                lead = f.var(("leader", y))  # no earlier observation shares y's block
+                earlier = [self.same[(x, y)] for x in range(y)]
+                self.map.add_clause([lead, *earlier])
+                for e in earlier:
+                    self.map.add_clause([-lead, -e])
+                self.costs.append((lead, 1))
+        else:
+            w = weights or {}
+            self.costs = [
+                (-v, w.get(frozenset((names[a], names[b])), 1)) for (a, b), v in self.same.items()
+            ]
+            self.costs = [(lit, c) for lit, c in self.costs if c]
+        self.weights = weights or {}
+        self.lower = 0
+        self.best: tuple[int, ...] | None = None
+        self.best_cost: int | None = None
+        self.trace: list[tuple[int, float]] = []
+        self.proved = False
+        self._tot = None
+        self.t0 = time.perf_counter()
+        self.stats["engine"] = "oracle (implicit hitting sets)"
+
+    def cost(self, point: Sequence[int]) -> int:
+        """The cost of a partition, from the partition itself (not from a model)."""
+        if self.minimize == "readings":
+            return len(point)
+        names = self.world.observations
+        block = self._block_ids(point)
+        return sum(
+            self.weights.get(frozenset((names[a], names[b])), 1)
+            for a, b in self.same
+            if block[a] != block[b]
+        )
+
+    def start(self) -> bool:
+        """Grow the finest sensor: the first upper bound. False if even the finest fails."""
+        finest = tuple(1 << i for i in range(self.n))
+        v = self.oracle.decide(finest)
+        if not v.sufficient:
+            return False
+        self._improve(self.grow(finest, v)[0])
+        return True
+
+    def _improve(self, point: tuple[int, ...]) -> None:
+        c = self.cost(point)
+        if self.best_cost is None or c < self.best_cost:
+            self.best, self.best_cost = point, c
+            self.trace.append((c, round(time.perf_counter() - self.t0, 4)))
+
+    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
+        if self.method == "cpsat":
+            st, true, value, bound = self.map.minimize(self.costs, time_limit=left)
+            self.lower = max(self.lower, bound)
+            if st is Status.SAT and value is not None and value == bound:
+                return st, self._partition(true)
+            if st is Status.UNSAT:  # the best found is below every core
+                return (Status.SAT, self.best) if self.best else (st, ())
+            return Status.UNKNOWN, ()
+        from pysat.card import ITotalizer
+
+        lits = [lit for lit, _ in self.costs]
+        while True:
+            if self.best_cost is not None and self.lower >= self.best_cost:
+                return Status.SAT, self.best  # every cheaper partition holds a core
+            if self._tot is None or self.lower >= self._tot.ubound < len(lits):
+                # one totalizer, re-made with a larger bound only when the bound passes it
+                ub = min(len(lits), max(self.lower + 8, 2 * self.lower))
+                tot = ITotalizer(lits=lits, ubound=ub, top_id=self.formula.pool.top)
+                self.formula.pool.top = tot.top_id
+                for c in tot.cnf.clauses:
+                    self.map.add_clause(c)
+                self._tot = tot
+            assume = [-self._tot.rhs[self.lower]] if self.lower < len(lits) else []
+            st, _ = self.map.solve(assume, left)
+            if st is Status.UNSAT:
+                if not assume:
+                    return st, ()
+                self.lower += 1  # proved: every partition of cost <= lower holds a core
+                continue
+            if st is not Status.SAT:
+                return st, ()
+            return st, self._partition(self.map.model())
+
+    def _partition(self, true: set[int]) -> tuple[int, ...]:
+        return blocks_of_pairs(self.n, [p for p, v in self.same.items() if v in true])
+
+    def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Verdict]:
+        if self.best is None:  # start(): the first upper bound is grown
+            return super().grow(point, verdict)
+        return point, verdict  # the cheapest candidate that suffices is the optimum
+
+    def block_down(self, point: tuple[int, ...]) -> bool:
+        self._improve(point)
+        self.lower = max(self.lower, self.cost(point))
+        self.proved = True
+        return False  # one answer: the optimum

@@ -72,6 +72,7 @@ class OptimizeResult:
     proof: str = ""
     note: str = ""
     trace: list[tuple[int, float]] = field(default_factory=list)  # (cost, seconds found)
+    stats: dict[str, Any] = field(default_factory=dict)
 
     @property
     def sets(self) -> list[list[str]] | None:
@@ -93,6 +94,7 @@ class OptimizeResult:
             "seconds": self.seconds,
             **({"note": self.note} if self.note else {}),
             "trace": [{"cost": c, "seconds": s} for c, s in self.trace],
+            "stats": self.stats,
         }
 
 
@@ -223,11 +225,58 @@ def optimize(
     method: str | None = None,
     time_limit: float | None = None,
     graph: BeliefGraph | None = None,
+    engine: str = "auto",
 ) -> OptimizeResult:
-    """``jpsd.optimize``: the cheapest sufficient sensor and its proof of optimality."""
+    """``jpsd.optimize``: the cheapest sufficient sensor and its proof of optimality.
+
+    Without stipulations the finest sensor is checked first (lazily): if it
+    fails, nothing suffices, and that is the answer. ``engine``: ``"oracle"``
+    (an implicit-hitting-set loop over partitions, SPEC section 10),
+    ``"local"`` (one encoding of every sensor's beliefs) or ``"auto"``, which
+    takes the oracle when the all-sensors graph would be large.
+    """
     if minimize not in MINIMIZE:
         raise ValueError(f"minimize must be one of {MINIMIZE}, not {minimize!r}")
     weighted = bool(weights) and any(c != 1 for c in weights.values())
+    t0 = time.perf_counter()
+    if not world.stipulations:
+        from .explore import choose_engine, finest_first
+
+        finest = finest_first(world)
+        if not finest.sufficient:
+            last = finest.reason.splitlines()[-1] if finest.reason else ""
+            return OptimizeResult(
+                world,
+                minimize,
+                None,
+                True,
+                0,
+                None,
+                None,
+                "finest-sensor check",
+                round(time.perf_counter() - t0, 4),
+                f"no sensor suffices: even the finest sensor fails: {last}",
+                stats={"engine": "finest-sensor check", "beliefs": finest.beliefs},
+            )
+        chosen = (
+            "local" if graph is not None else choose_engine(world, engine, finest, task="optimize")
+        )
+        if chosen == "oracle":
+            if method == "rc2":
+                raise ValueError(
+                    "rc2 runs on the local engine; the oracle engine takes sat or cpsat"
+                )
+            return _by_oracle(
+                world,
+                minimize,
+                weights,
+                method or ("cpsat" if weighted else "sat"),
+                time_limit,
+                t0,
+                finest,
+            )
+    elif engine == "oracle":
+        raise ValueError("the oracle engine needs a world without stipulations")
     method = method or ("cpsat" if weighted else "sat")
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
@@ -237,7 +286,6 @@ def optimize(
         raise ValueError("rc2 cannot be stopped by a time limit; use sat or cpsat")
     if overlap is not None and overlap < 0:
         raise ValueError(f"overlap must be 0 or more, not {overlap}")
-    t0 = time.perf_counter()
     deadline = None if time_limit is None else time.monotonic() + time_limit
     note = ""
     if not world.stipulations and overlap is not None and minimize == "readings":
@@ -292,6 +340,69 @@ def optimize(
         proof,
         note,
         trace,
+        {"engine": "local" if model.local else "general", "beliefs": len(graph)},
+    )
+
+
+def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> OptimizeResult:
+    """The implicit-hitting-set loop of :class:`~jpsd.explore.CheapestPartition`."""
+    from .beliefs import BeliefGraph
+    from .explore import CheapestPartition, Exploration
+
+    setting = CheapestPartition(world, minimize=minimize, weights=weights, method=method)
+    run = Exploration(setting, time_limit=time_limit)
+    try:
+        setting.deadline = run.deadline
+        setting.start()
+        for _ in run:
+            pass
+    except TimeLimit:  # while growing the first upper bound
+        run.stop_reason = "time limit"
+        setting.close()
+    if run.stop_reason == "interrupted":
+        raise KeyboardInterrupt
+    best, cost = setting.best, setting.best_cost
+    plan = None
+    if best is not None:
+        res = check(BeliefGraph(world, cover=best, dynamics=setting.oracle.dyn), best)
+        if not res.sufficient:
+            raise RuntimeError(f"oracle bug: optimize proposed an insufficient sensor {best}")
+        plan = res.plan
+        cost = _cost_of(best, None, minimize, weights, world)
+    optimal = setting.proved
+    cores = len(setting.cores)
+    if optimal:
+        from .report import plural
+
+        proof = (
+            f"the map solver proved that every partition cheaper than {cost} holds one of "
+            f"{plural(cores, 'fatal core')} the oracle found, and this one suffices"
+        )
+    else:
+        proof = (
+            f"time limit: not proved optimal; every partition cheaper than {setting.lower} fails"
+        )
+    stats = dict(
+        setting.stats,
+        oracle_calls=setting.oracle.calls,
+        cores=cores,
+        all_sensors_estimate=finest.estimate,
+    )
+    how = "SAT over the bound (totalizer)" if method == "sat" else "CP-SAT objective"
+    return OptimizeResult(
+        world,
+        minimize,
+        cost,
+        optimal,
+        cost if optimal else setting.lower,
+        best,
+        plan,
+        f"implicit hitting sets, {how}, oracle engine (SPEC section 10)",
+        round(time.perf_counter() - t0, 4),
+        proof,
+        "",
+        setting.trace,
+        stats,
     )
 
 
@@ -352,8 +463,7 @@ def _by_sat(model: _Model, deadline, t0):
 
 def _true(be) -> set[int]:
     """Every true variable of the last model (the backend reports cover variables only)."""
-    model = be.s.get_model() or []
-    return {v for v in model if v > 0}
+    return be.model()
 
 
 def _by_rc2(model: _Model, deadline, t0):

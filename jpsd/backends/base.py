@@ -31,5 +31,23 @@ class Backend(ABC):
         self, assumptions: Sequence[int] = (), time_limit: float | None = None
     ) -> tuple[Status, set[int]]: ...
 
+    def model(self) -> set[int]:
+        """Every true variable of the last SAT answer (auxiliary ones too)."""
+        raise NotImplementedError(f"the {self.name} backend cannot report a whole model")
+
+    def minimize(
+        self,
+        costs: Sequence[tuple[int, int]],
+        assumptions: Sequence[int] = (),
+        time_limit: float | None = None,
+    ) -> tuple[Status, set[int], int | None, int]:
+        """Minimise ``sum(w for lit, w in costs if lit holds)``.
+
+        Returns (status, true variables of the best model, its cost or None,
+        the proved lower bound). SAT with cost == bound means proved optimal.
+        A backend without an objective refuses in one line (ValueError).
+        """
+        raise ValueError(f"the {self.name} backend has no objective; use --backend cpsat")
+
     def close(self) -> None:  # noqa: B027 - optional hook
         pass

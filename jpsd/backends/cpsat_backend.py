@@ -39,6 +39,7 @@ class CpsatBackend(Backend):
             self._var(v)
         self.workers = workers
         self.calls = 0
+        self._last: set[int] = set()
 
     def _var(self, v: int):
         if v not in self.vars:
@@ -72,7 +73,8 @@ class CpsatBackend(Backend):
         with interrupts.solving(solver.stop_search):
             st = solver.Solve(self.m)
         if st in (self.cp.OPTIMAL, self.cp.FEASIBLE):
-            return Status.SAT, {v for v in self.user if solver.BooleanValue(self.vars[v])}
+            self._last = {v for v, x in self.vars.items() if solver.BooleanValue(x)}
+            return Status.SAT, {v for v in self.user if v in self._last}
         if st == self.cp.INFEASIBLE:
             return Status.UNSAT, set()
         if st == self.cp.MODEL_INVALID:  # an encoding bug, never a time limit
@@ -81,3 +83,42 @@ class CpsatBackend(Backend):
         if time_limit is None or spent < 0.9 * time_limit:
             raise KeyboardInterrupt  # stopped early: only the watchdog does that
         return Status.UNKNOWN, set()
+
+    def model(self) -> set[int]:
+        return set(self._last)
+
+    def minimize(self, costs, assumptions=(), time_limit=None):
+        """CP-SAT with the cost as its objective; its bound is the proof."""
+        self.calls += 1
+        if time_limit is not None and time_limit <= 0:
+            return Status.UNKNOWN, set(), None, 0
+        from .. import interrupts
+
+        self.m.Minimize(sum(w * self._lit(lit) for lit, w in costs))
+        solver = self.cp.CpSolver()
+        solver.parameters.num_workers = self.workers
+        solver.parameters.catch_sigint_signal = False
+        if time_limit is not None:
+            solver.parameters.max_time_in_seconds = time_limit
+        self.m.ClearAssumptions()
+        if assumptions:
+            self.m.AddAssumptions([self._lit(v) for v in assumptions])
+        start = time.monotonic()
+        try:
+            with interrupts.solving(solver.stop_search):
+                st = solver.Solve(self.m)
+        finally:
+            self.m.clear_objective()
+        bound = max(0, round(solver.BestObjectiveBound()))
+        if st == self.cp.MODEL_INVALID:
+            raise RuntimeError(f"CP-SAT says the model is invalid: {self.m.Validate()}")
+        if st == self.cp.INFEASIBLE:
+            return Status.UNSAT, set(), None, bound
+        if st in (self.cp.OPTIMAL, self.cp.FEASIBLE):
+            self._last = {v for v, x in self.vars.items() if solver.BooleanValue(x)}
+            value = round(solver.ObjectiveValue())
+            return Status.SAT, set(self._last), value, value if st == self.cp.OPTIMAL else bound
+        spent = time.monotonic() - start
+        if time_limit is None or spent < 0.9 * time_limit:
+            raise KeyboardInterrupt  # stopped early: only the watchdog does that
+        return Status.UNKNOWN, set(), None, bound

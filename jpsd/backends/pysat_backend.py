@@ -124,5 +124,8 @@ class PysatBackend(Backend):
         true = {v for v in self.user if v <= len(model) and model[v - 1] > 0}
         return Status.SAT, true
 
+    def model(self) -> set[int]:
+        return {v for v in self.s.get_model() or () if v > 0}
+
     def close(self) -> None:
         self.s.delete()
