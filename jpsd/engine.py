@@ -157,11 +157,13 @@ class CoverResult:
         """The JSON cover of SPEC section 8, with ``conflicts`` and ``maximal``.
 
         ``sets`` (and the sensor map) default to |Y| <= 16, as in every contract
-        before the local engine.
+        before the local engine, and to covers held as at most 64 explicit sets
+        (the oracle engine's partitions) at any |Y|.
         """
         ys = list(observations or self.observations)
-        if sets is None:
-            sets = len(ys) <= 16
+        if sets is None:  # a cover held as a few explicit sets (a partition) is always listed
+            few = self.local is None and self._cover is not None
+            sets = len(ys) <= 16 or (few and len(self._cover) <= Plan.MAX_LISTED_READINGS)
         d: dict[str, Any] = {}
         if sets:
             d["sets"] = self.sets

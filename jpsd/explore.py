@@ -660,7 +660,11 @@ class CheapestPartition(PartitionSearch):
         v = self.oracle.decide(finest)
         if not v.sufficient:
             return False
-        self._improve(self.grow(finest, v)[0])
+        self._improve(finest)
+        try:
+            self._improve(self.grow(finest, v)[0])
+        except TimeLimit:  # the finest sensor is still an upper bound; the loop stops itself
+            pass
         return True
 
     def _improve(self, point: tuple[int, ...]) -> None:

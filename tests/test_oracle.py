@@ -1,0 +1,251 @@
+"""The sensor-driven engine (SPEC section 10) against the all-sensors engine, brute force
+and the solver-free checker on the all-sensors belief graph."""
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+from helpers import random_worlds, reference_worlds, simulate
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from jpsd.beliefs import BeliefGraph
+from jpsd.checker import check, suffices
+from jpsd.covers import set_partitions
+from jpsd.explore import (
+    CheapestPartition,
+    CoarsestPartitions,
+    Exploration,
+    PartitionSearch,
+    blocks_of_pairs,
+    finest_first,
+    forest_of,
+)
+from jpsd.generators import global_localisation, grid_localisation
+from jpsd.optimizer import Coarsest, optimize
+from jpsd.oracle import Oracle
+from jpsd.world import load_world, world_from_dict
+
+PLAIN = [p for p, _ in reference_worlds() if not load_world(p).stipulations]
+IDS = [f"{p.parent.name}/{p.name}" for p in PLAIN]
+SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def _closure_fails(graph, trap, n) -> bool:
+    """The partition that keeps each trap reading in one block fails (the trap survives)."""
+    return not suffices(graph, blocks_of_pairs(n, forest_of(trap)))
+
+
+@SETTINGS
+@given(random_worlds(labels=(2, 5)), st.data())
+def test_oracle_decides_every_cover_as_the_checker_does(world, data):
+    g = BeliefGraph(world)
+    o = Oracle(world)
+    n = len(world.observations)
+    for p in set_partitions(n):
+        v = o.decide(p)
+        assert v.sufficient == suffices(g, p), p
+        if not v.sufficient:
+            assert v.trap is not None and _closure_fails(g, v.trap, n)
+    fam = data.draw(st.sets(st.integers(1, (1 << n) - 1), min_size=1, max_size=5))
+    cover = sorted(fam | {1 << i for i in range(n)})
+    assert o.decide(cover).sufficient == suffices(g, cover)
+
+
+@SETTINGS
+@given(random_worlds(labels=(2, 5)), st.data())
+def test_lazy_graph_check_equals_the_all_sensors_check(world, data):
+    """check() on the cover's own graph: same verdict; its plan walks the world to the goal."""
+    n = len(world.observations)
+    fam = data.draw(st.sets(st.integers(1, (1 << n) - 1), min_size=1, max_size=5))
+    cover = tuple(sorted(fam | {1 << i for i in range(n) if data.draw(st.booleans())}))
+    full = 0
+    for m in cover:
+        full |= m
+    cover += tuple(1 << i for i in range(n) if not full >> i & 1)
+    lazy = BeliefGraph(world, cover=cover)
+    assert len(lazy) <= len(BeliefGraph(world))
+    res = check(lazy, cover)
+    assert res.sufficient == suffices(BeliefGraph(world), cover)
+    if res.sufficient:
+        assert simulate(res.plan) is None
+    else:
+        assert res.reason.splitlines()[-1]
+
+
+def test_assumptions_are_leaves():
+    """An assumed loser makes the verdict lose; an assumed winner is never explored."""
+    from jpsd.examples import door
+
+    o = Oracle(door())
+    finest = [0b01, 0b10]
+    v = o.decide(finest)
+    assert v.sufficient and v.plan_masks
+    root = o.dyn.initial
+    lost = o.decide(finest, assume_lose={root})
+    assert not lost.sufficient and lost.trap is None  # rests on the assumption
+    assert o.decide([0b11], assume_win={root}).sufficient
+
+
+def _coarsest_by_brute_force(world):
+    g = BeliefGraph(world)
+    n = len(world.observations)
+    good = [p for p in set_partitions(n) if suffices(g, p)]
+
+    def coarser(q, p):  # every block of p inside a block of q, and q != p
+        return q != p and all(any(b & c == b for c in q) for b in p)
+
+    return sorted(p for p in good if not any(coarser(q, p) for q in good))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_worlds(labels=(2, 5)))
+def test_coarsest_partitions_equal_brute_force_and_the_local_engine(world):
+    run = Exploration(PartitionSearch(world))
+    found = sorted(f.point for f in run)
+    assert run.complete
+    assert found == _coarsest_by_brute_force(world)
+    assert found == sorted(r.cover for r in Coarsest(world))
+
+
+@pytest.mark.parametrize("path", PLAIN, ids=IDS)
+def test_coarsest_partitions_on_the_reference_worlds(path):
+    """Both engines agree; each answer suffices on the all-sensors graph and no merge of two
+    of its blocks does."""
+    world = load_world(path)
+    g = BeliefGraph(world)
+    run = CoarsestPartitions(world)
+    found = []
+    for item in run:
+        p = item.cover
+        found.append(p)
+        assert suffices(g, p)
+        for i in range(len(p)):
+            for j in range(i + 1, len(p)):
+                merged = [b for k, b in enumerate(p) if k not in (i, j)] + [p[i] | p[j]]
+                assert not suffices(g, merged)
+        assert simulate(item.plan) is None
+    assert run.complete
+    assert sorted(found) == sorted(r.cover for r in Coarsest(world, graph=g))
+
+
+def test_coarsest_on_a_global_localisation_world_equals_the_local_engine():
+    """The family of the issue, small enough for the all-sensors engine (4x4, 8 colours)."""
+    world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
+    assert len(BeliefGraph(world)) > 1000  # every sensor's beliefs at once
+    mine = sorted(f.point for f in Exploration(PartitionSearch(world)))
+    assert mine == sorted(r.cover for r in Coarsest(world))
+    assert len(mine) > 10
+
+
+@pytest.mark.parametrize("minimize", ["readings", "distinctions"])
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(world=random_worlds(labels=(2, 6)))
+def test_hitting_sets_find_the_local_engines_optimum(minimize, world):
+    expect = optimize(world, minimize=minimize, engine="local")
+    got = optimize(world, minimize=minimize, engine="oracle")
+    assert got.cost == expect.cost
+    assert got.optimal and expect.optimal
+    if got.cover is not None:
+        assert suffices(BeliefGraph(world), got.cover)
+        assert got.stats["engine"].startswith("oracle")
+
+
+def test_weighted_hitting_sets_on_cpsat():
+    import random
+    from itertools import combinations
+
+    for seed in range(8):
+        world = world_from_dict(grid_localisation(6, seed=seed))
+        rng = random.Random(seed)
+        w = {frozenset(p): rng.randrange(0, 5) for p in combinations(world.observations, 2)}
+        expect = optimize(world, minimize="distinctions", weights=w, engine="local")
+        got = optimize(world, minimize="distinctions", weights=w, engine="oracle")
+        assert (got.cost, got.optimal) == (expect.cost, expect.optimal)
+
+
+def test_cheapest_partition_holds_its_bound_under_a_time_limit():
+    world = world_from_dict(global_localisation(24, seed=0, width=6, height=6))
+    s = CheapestPartition(world, minimize="distinctions")
+    run = Exploration(s, time_limit=1e-9)
+    s.start()
+    list(run)
+    assert not run.complete and run.stop_reason == "time limit"
+    assert s.best is not None and s.lower <= s.best_cost
+
+
+def test_finest_first_says_why_nothing_suffices():
+    doc = {
+        "name": "pit",
+        "observation_vertices": ["o", "pit"],
+        "action_vertices": ["a"],
+        "edges": [{"from": "o", "to": "a", "labels": ["y"]}, {"from": "a", "to": "pit", "labels": ["go"]}],
+        "initial": ["o"],
+        "goal": [],
+    }
+    f = finest_first(world_from_dict(doc))
+    assert not f.sufficient and "no out-edges" in f.reason
+
+
+# -- the command line, at sizes the all-sensors engine refuses -----------------
+
+
+def _cli(*args, timeout=120):
+    return subprocess.run(
+        [sys.executable, "-m", "jpsd", *args], capture_output=True, text=True, timeout=timeout
+    )
+
+
+@pytest.fixture(scope="module")
+def g32(tmp_path_factory):
+    path = tmp_path_factory.mktemp("g") / "g32.json"
+    path.write_text(json.dumps(global_localisation(32, seed=0, width=7, height=6)))
+    return path
+
+
+def test_y32_global_localisation_coarsest_partitions(g32):
+    t0 = time.perf_counter()
+    p = _cli("enumerate", str(g32), "--partition", "--coarsest", "--limit", "5", "--format", "json")
+    assert p.returncode == 3, p.stderr  # stopped by --limit
+    out = json.loads(p.stdout)
+    assert len(out["covers"]) == 5
+    assert out["stats"]["engine"].startswith("oracle")
+    w = load_world(str(g32))
+    for c in out["covers"]:
+        sets = c["sets"]
+        assert sorted(y for s in sets for y in s) == sorted(w.observations)  # a partition
+        cover = [sum(1 << w.observations.index(y) for y in s) for s in sets]
+        assert check(BeliefGraph(w, cover=cover), cover).sufficient
+    assert time.perf_counter() - t0 < 60
+
+
+def test_y32_the_all_sensors_engine_is_refused_up_front(g32):
+    p = _cli("enumerate", str(g32), "--partition", "--coarsest", "--engine", "local")
+    assert p.returncode == 2
+    assert "oracle engine" in p.stderr and len(p.stderr.splitlines()) == 1
+
+
+def test_y32_oracle_engine_needs_coarsest(g32):
+    p = _cli("enumerate", str(g32), "--engine", "oracle")
+    assert p.returncode == 2 and "--partition --coarsest" in p.stderr
+
+
+def test_y32_optimize_runs_on_the_oracle_engine(g32):
+    p = _cli("optimize", str(g32), "--minimize", "distinctions", "--format", "json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["optimal"] and out["stats"]["engine"].startswith("oracle")
+    assert "proved" in out["proof"]
+
+
+def test_coarsest_on_cpsat_both_engines():
+    """The issue's crash: --coarsest --backend cpsat reached into pysat internals."""
+    for engine in ("oracle", "local"):
+        p = _cli(
+            "enumerate", "instances/motivating/benign.json", "--partition", "--coarsest",
+            "--backend", "cpsat", "--engine", engine, "--format", "json",
+        )  # fmt: skip
+        assert p.returncode == 0, p.stderr
+        assert json.loads(p.stdout)["complete"]
