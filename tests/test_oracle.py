@@ -181,7 +181,10 @@ def test_finest_first_says_why_nothing_suffices():
         "name": "pit",
         "observation_vertices": ["o", "pit"],
         "action_vertices": ["a"],
-        "edges": [{"from": "o", "to": "a", "labels": ["y"]}, {"from": "a", "to": "pit", "labels": ["go"]}],
+        "edges": [
+            {"from": "o", "to": "a", "labels": ["y"]},
+            {"from": "a", "to": "pit", "labels": ["go"]},
+        ],
         "initial": ["o"],
         "goal": [],
     }
