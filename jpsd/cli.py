@@ -140,6 +140,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=3,
         help="explain the conflicts of the first N upper covers",
     )
+    p.add_argument(
+        "--engine",
+        choices=["auto", "oracle", "local"],
+        default="auto",
+        help="oracle: essential pairs and the merges every coarsest partition makes, each "
+        "sensor checked on its own beliefs (SPEC section 10); local: over every sensor's "
+        "beliefs at once (SPEC section 9); auto: oracle when that graph would be large",
+    )
     p.add_argument("--format", choices=["text", "json"], default="text")
 
     _add_max_beliefs(p)

@@ -190,7 +190,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         run = _EmptyRun("interrupted")
         interrupted = True
     n = 0
-    notes = [x for x in (cons.redundant(), cons.many_note()) if x]
+    notes = [x for x in (cons.redundant(), None if args.coarsest else cons.many_note()) if x]
     cheap = _cheap_partition_count(world, run, cons, custom, args)
     if cheap:
         notes.append(cheap)
@@ -617,31 +617,48 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
         )
     if args.why < 0:
         raise InputError("", "--why", f"must be 0 or more, got {args.why}")
-    d = distinctions(world, backend=args.backend, time_limit=args.time_limit, why_limit=args.why)
+    d = distinctions(
+        world,
+        backend=args.backend,
+        time_limit=args.time_limit,
+        why_limit=args.why,
+        engine=args.engine,
+    )
+    on_partitions = d.stats.get("engine", "").startswith("oracle")
     ys = world.observations
 
     def text() -> list[str]:
-        out = [
-            f"{world.name}: {len(ys)} observations, {d.stats['beliefs']} beliefs, "
-            f"{d.stats['local_sets']} local sets"
-        ]
+        size = (
+            f"oracle engine, {d.stats.get('oracle_calls', 0)} sensors checked"
+            if on_partitions
+            else f"{d.stats['beliefs']} beliefs, {d.stats['local_sets']} local sets"
+        )
+        out = [f"{world.name}: {len(ys)} observations, {size}"]
         if d.hopeless:
             out.append(
                 "No sensor suffices: even the finest sensor (every observation its own "
                 "reading) fails:"
             )
             return out + ["  " + line for line in d.hopeless.splitlines()]
-        out.append("Essential distinctions: every sufficient sensor must make each of these.")
+        which = "Essential distinctions (pairs)" if on_partitions else "Essential distinctions"
+        out.append(f"{which}: every sufficient sensor must make each of these.")
         out += [f"  {one_conflict(k, ys)}" for k in d.essential] or [
             "  none: no single merge is fatal on its own"
         ]
-        out.append(
-            "Free merges: every weakest sufficient sensor merges these; adding them never hurts."
+        free_words = (
+            "every coarsest sufficient partition merges these."
+            if on_partitions
+            else "every weakest sufficient sensor merges these; adding them never hurts."
         )
+        out.append("Free merges: " + free_words)
         big = [m for m in d.free if m.bit_count() > 1]
         out += [f"  {set_words(m, ys)}" for m in big] or ["  none beyond single observations"]
         if d.why:
-            out.append("Why (the conflicts of the first upper covers):")
+            out.append(
+                "Why (the first essential pairs):"
+                if on_partitions
+                else "Why (the conflicts of the first upper covers):"
+            )
             out += [f"  {conflict_words([k], ys)}: " + "; ".join(t) for k, t in d.why.items()]
         if not d.complete:
             out.append(

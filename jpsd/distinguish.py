@@ -214,14 +214,33 @@ def distinctions(
     time_limit: float | None = None,
     why_limit: int = 3,
     graph: BeliefGraph | None = None,
+    engine: str = "auto",
 ) -> Distinctions:
-    """Essential distinctions, free merges, and why the first upper covers' conflicts bite."""
+    """Essential distinctions, free merges, and why the first upper covers' conflicts bite.
+
+    ``engine="oracle"`` (chosen by ``"auto"`` when the all-sensors graph would
+    be large) answers over partitions instead: see :func:`partition_distinctions`.
+    """
     from .engine import Enumeration
 
     t0 = time.perf_counter()
     deadline = None if time_limit is None else time.monotonic() + time_limit
     if world.stipulations:
         raise ValueError("distinctions need a world without stipulations (SPEC section 9)")
+    if graph is None:
+        from .explore import choose_engine, finest_first
+
+        finest = finest_first(world)
+        if not finest.sufficient:  # nothing suffices: said at once, whatever the size
+            stats = {
+                "engine": "finest-sensor check",
+                "beliefs": finest.beliefs,
+                "local_sets": 0,
+                "seconds": round(time.perf_counter() - t0, 4),
+            }
+            return Distinctions([], [], {}, True, finest.reason, stats)
+        if choose_engine(world, engine, finest, task="distinctions") == "oracle":
+            return partition_distinctions(world, deadline=deadline, why_limit=why_limit, t0=t0)
     graph = graph or BeliefGraph(world, deadline=deadline)
     ls = LocalSets(graph)
     finest = check(graph, ls.singletons or (1,))
@@ -304,3 +323,91 @@ def _maximal(sets) -> list[int]:
     """The sets of two or more observations that lie in no other, in output order."""
     many = {s for s in sets if s.bit_count() > 1}
     return list(order(m for m in many if not any(m != o and m & o == m for o in many)))
+
+
+#: seconds the oracle engine spends listing coarsest partitions for free merges, without a
+#: time limit of the caller's (there may be thousands of them)
+FREE_BUDGET = 30.0
+
+
+def partition_distinctions(
+    world: World,
+    *,
+    deadline: float | None = None,
+    why_limit: int = 3,
+    t0: float | None = None,
+) -> Distinctions:
+    """Distinctions on the oracle engine (SPEC section 10), at any size.
+
+    essential
+        The pairs {a, b} whose merge alone (every other observation its own
+        reading) fails. Every sufficient sensor, partition or not, tells a
+        from b: a reading showing both is coarser than that merge. A pair
+        that no observation belief of the finest sensor's plan sees together
+        leaves that plan winning, so it is never tried. Larger essential sets
+        (a triple whose pairs are all harmless) are not searched here.
+    free
+        The blocks of the partition every coarsest sufficient partition
+        refines into: the merges they all make. Found by listing them all;
+        when the time limit stops that first, ``complete`` is False and no
+        free merge is claimed. Without a time limit that listing gets
+        :data:`FREE_BUDGET` seconds.
+    why
+        For up to ``why_limit`` essential pairs, the checker's trail on the
+        merged sensor's own graph.
+    """
+    from .explore import CoarsestPartitions
+    from .oracle import Oracle
+
+    t0 = time.perf_counter() if t0 is None else t0
+    n = len(world.observations)
+    oracle = Oracle(world)
+    finest = [1 << i for i in range(n)]
+    v = oracle.decide(finest)
+    plan = v.plan_masks or ()
+    essential: list[int] = []
+    complete = True
+    for a in range(n):
+        for b in range(a + 1, n):
+            pair = 1 << a | 1 << b
+            if not any(m & pair == pair for m in plan):
+                continue  # the finest plan never sees a with b: merging them keeps it
+            if deadline is not None and time.monotonic() > deadline:
+                complete = False
+                break
+            merged = [pair, *(m for m in finest if not m & pair)]
+            if not oracle.decide(merged, assume_lose=v.lose).sufficient:
+                essential.append(pair)
+        if not complete:
+            break
+    why: dict[int, list[str]] = {}
+    for pair in essential[:why_limit]:
+        merged = tuple([pair, *(m for m in finest if not m & pair)])
+        g = BeliefGraph(world, cover=merged, dynamics=oracle.dyn)
+        why[pair] = check(g, merged).reason.splitlines()
+    free: list[int] = []
+    partitions = calls = 0
+    if complete:
+        left = FREE_BUDGET if deadline is None else max(deadline - time.monotonic(), 0.01)
+        run = CoarsestPartitions(world, time_limit=left)
+        together: set[tuple[int, int]] | None = None
+        for item in run:
+            partitions += 1
+            ids = {y: i for i, m in enumerate(item.cover) for y in bits(m)}
+            pairs = {(x, y) for x in range(n) for y in range(x + 1, n) if ids[x] == ids[y]}
+            together = pairs if together is None else together & pairs
+        complete = run.complete
+        calls = run.setting.oracle.calls
+        if complete and together:
+            from .explore import blocks_of_pairs
+
+            free = [m for m in blocks_of_pairs(n, sorted(together)) if m.bit_count() > 1]
+    stats = {
+        "engine": "oracle (partitions)",
+        "beliefs": oracle.most_beliefs,
+        "local_sets": 0,
+        "oracle_calls": oracle.calls + calls,
+        "coarsest_partitions": partitions,
+        "seconds": round(time.perf_counter() - t0, 4),
+    }
+    return Distinctions(list(order(essential)), list(order(free)), why, complete, "", stats)

@@ -601,15 +601,20 @@ class Coarsest:
         self.stop_reason = ""
         self.engine = "local"
         self.covers: list[tuple[int, ...]] = []
-        self.graph = graph or BeliefGraph(world, deadline=self.deadline)
-        self.model = _Model(self.graph, "readings", True, None, None, self.deadline)
-        self.backend = make_backend(backend, self.model.enc)
-        self.stats: dict[str, Any] = {
-            "engine": "local (coarsest partitions)",
-            "beliefs": len(self.graph),
-            "local_sets": len(self.model.enc.local_sets),
-        }
+        self.stats: dict[str, Any] = {"engine": "local (coarsest partitions)"}
         self._used = False
+        self.backend = None
+        try:
+            self.graph = graph or BeliefGraph(world, deadline=self.deadline)
+            self.model = _Model(self.graph, "readings", True, None, None, self.deadline)
+        except TimeLimit as err:  # the all-sensors graph did not fit the time limit
+            self.graph = None  # type: ignore[assignment]
+            self.stop_reason = "time limit"
+            self.stats["stopped_in"] = err.phase
+            return
+        self.backend = make_backend(backend, self.model.enc)
+        self.stats["beliefs"] = len(self.graph)
+        self.stats["local_sets"] = len(self.model.enc.local_sets)
 
     def _grow(self, blocks: list[int]) -> tuple[int, ...]:
         from .checker import suffices
@@ -634,6 +639,9 @@ class Coarsest:
             raise RuntimeError("a run goes once; build a new one to run again")
         self._used = True
         be = self.backend
+        if be is None:  # stopped while building
+            self.stats.update(solver_calls=0, seconds=round(time.perf_counter() - self.t0, 4))
+            return
         try:
             while True:
                 if self.limit is not None and len(self.covers) >= self.limit:
