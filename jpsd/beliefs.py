@@ -177,6 +177,26 @@ class Dynamics:
         self._actions: dict[int, list[tuple[tuple[str, ...], int]]] = {}
         self._targets: dict[int, tuple[int, ...]] = {}
 
+    #: beliefs remembered before :meth:`trim` forgets them all (about 1 KiB each)
+    MEMO = 100_000
+
+    def trim(self) -> None:
+        """Forget every remembered belief once there are more than :data:`MEMO`.
+
+        The tables are a cache of pure functions of the mask, so forgetting
+        only costs time; it keeps a long search's memory flat.
+        """
+        if len(self._status) > self.MEMO:
+            for table in (
+                self._status,
+                self._per_y,
+                self._ymask,
+                self._succ,
+                self._actions,
+                self._targets,
+            ):
+                table.clear()
+
     def is_obs(self, mask: int) -> bool:
         return bool(mask & self.obs_mask)
 

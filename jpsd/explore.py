@@ -33,6 +33,7 @@ Examples
 
 from __future__ import annotations
 
+import gc
 import signal
 import time
 from collections.abc import Iterator, Sequence
@@ -156,6 +157,10 @@ class Exploration:
         self._used = True
         s = self.setting
         old = _install_sigint()
+        # the oracle makes millions of short-lived lists: at the default thresholds the
+        # cyclic collector's passes, not the search, took a quarter of the time
+        thresholds = gc.get_threshold()
+        gc.set_threshold(100_000, 50, 100)
         try:
             while True:
                 if self.limit is not None and len(self.found) >= self.limit:
@@ -186,6 +191,7 @@ class Exploration:
         except KeyboardInterrupt:
             self.stop_reason = "interrupted"
         finally:
+            gc.set_threshold(*thresholds)
             if old is not None:
                 signal.signal(signal.SIGINT, old)
             self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)

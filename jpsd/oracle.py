@@ -88,6 +88,7 @@ class Oracle:
         """Does the sensor with these preimages (Y-bitmasks covering Y) suffice?"""
         self.calls += 1
         dyn = self.dyn
+        dyn.trim()
         assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
         assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
         partition = sum(m.bit_count() for m in sets) == self.n
