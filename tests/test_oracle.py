@@ -280,3 +280,34 @@ def test_partition_distinctions_match_the_local_engine_and_brute_force(world):
     assert sorted(mine.free) == sorted(expect)
     for pair in list(mine.why):
         assert mine.why[pair][-1]  # the trail ends where the goal cannot be forced
+
+
+def test_a_new_backend_is_one_adapter_and_one_registry_line(monkeypatch):
+    """The registry is the one list: a new entry reaches names(), the CLI and make_backend."""
+    import types
+
+    from jpsd import backends
+    from jpsd.backends.pysat_backend import PysatBackend
+    from jpsd.cli import build_parser
+    from jpsd.examples import door
+
+    class ToyBackend(PysatBackend):
+        def __init__(self, enc) -> None:
+            super().__init__(enc, "minisat22")
+            self.name = "toy"
+
+    mod = types.ModuleType("jpsd.backends.toy_backend")
+    mod.ToyBackend = ToyBackend
+    monkeypatch.setitem(sys.modules, "jpsd.backends.toy_backend", mod)
+    monkeypatch.setattr(
+        backends,
+        "REGISTRY",
+        [*backends.REGISTRY, backends.Entry("toy", "toy_backend", "ToyBackend", "toy")],
+    )
+    assert "toy" in backends.names()
+    args = build_parser().parse_args(["enumerate", "w.json", "--backend", "toy"])
+    assert args.backend == "toy"
+    run = Exploration(PartitionSearch(door(), backend="toy"))
+    assert [f.point for f in run] == [(1, 2)] and run.stats["backend"] == "toy"
+    with pytest.raises(ValueError, match="takes no --solver"):
+        backends.lookup("toy", "glucose3")
