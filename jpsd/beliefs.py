@@ -414,8 +414,12 @@ class BeliefGraph:
         return self.names_of_mask(self.beliefs[bid].mask)
 
     def label(self, bid: int) -> str:
-        """A readable name for a belief, e.g. ``{pL,pR}``."""
-        return "{" + ",".join(self.names(bid)) + "}"
+        """A readable name for a belief, e.g. ``{pL,pR}`` (made once per belief)."""
+        labels = self.__dict__.setdefault("_labels", {})
+        got = labels.get(bid)
+        if got is None:
+            got = labels[bid] = "{" + ",".join(self.names(bid)) + "}"
+        return got
 
     def labels_of(self, ymask: int) -> tuple[str, ...]:
         """Observation labels of a Y-bitmask, in the order of Y."""

@@ -180,22 +180,49 @@ def winning_region(graph: BeliefGraph, cover: Sequence[int]) -> tuple[list[int],
 def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
     """Does ``cover`` (Y-bitmasks covering Y) suffice? With a plan or a reason."""
     cover = normalize(cover)
-    rank, choice = winning_region(graph, cover)
+    rank, _ = winning_region(graph, cover)
     winning = frozenset(i for i, r in enumerate(rank) if r >= 0)
     if rank[graph.initial] < 0:
         return CheckResult(False, cover, reason=explain(graph, cover, rank), winning=winning)
+    plan = certified_plan(graph, cover, rank)
+    assert plan is not None  # the attractor's ranks always certify
+    return CheckResult(True, cover, plan=plan, winning=winning)
+
+
+def certified_plan(graph: BeliefGraph, cover: Sequence[int], rank: Sequence[int]) -> Plan | None:
+    """The plan a ranking certifies, or None if it certifies nothing.
+
+    ``rank`` (−1: unranked) certifies ``cover`` when, from the initial belief,
+    every reached observation belief is ranked above the successor of every
+    reading the cover gives there, every reached action belief above some
+    successor, and the walk ends at goals. Checking that walks the plan only,
+    never the whole graph, so any engine's certificate is re-checked at the
+    cost of its plan (the grower's, :func:`check`'s own attractor).
+    """
+    cover = normalize(cover)
+    if rank[graph.initial] < 0:
+        return None
     plan = Plan(graph, cover, graph.initial)
-    by_mask: dict[int, dict[int, list[int]]] = {}  # Y(B) -> projection -> readings
+    by_mask: dict[int, dict[int, tuple[int, ...]]] = {}  # Y(B) -> projection -> readings
     todo = [graph.initial]
     while todo:
         b = todo.pop()
         if b in plan.steps:
             continue
         node = graph.beliefs[b]
+        r = rank[b]
         if node.status == GOAL:
             plan.steps[b] = ("goal",)
+        elif node.status != OPEN:
+            return None
         elif not node.is_obs:
-            acts, t = node.actions[choice[b]]
+            step = min(
+                ((rank[t], i) for i, (_, t) in enumerate(node.actions) if 0 <= rank[t] < r),
+                default=None,
+            )
+            if step is None:
+                return None
+            acts, t = node.actions[step[1]]
             plan.steps[b] = ("action", acts, t)
             todo.append(t)
         else:
@@ -208,9 +235,11 @@ def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
                 # one tuple per (Y(B), S), shared by every belief with that Y(B)
                 groups = by_mask[node.ymask] = {s: tuple(v) for s, v in acc.items()}
             branches = [(s, node.readings[s], idx) for s, idx in groups.items()]
+            if not all(0 <= rank[t] < r for _, t, _ in branches):
+                return None
             todo.extend(t for _, t, _ in branches)
             plan.steps[b] = ("observation", branches)
-    return CheckResult(True, cover, plan=plan, winning=winning)
+    return plan
 
 
 def _ranges(idx: tuple[int, ...]) -> str:

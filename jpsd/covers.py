@@ -120,10 +120,15 @@ def json_key(r: Any) -> str:
 
 def sensor_map(cover: Cover, observations: Sequence[str]) -> dict[str, list[int]]:
     """The cover as a sensor map y -> readings (reading i is the i-th set, from 1)."""
-    ordered = normalize(cover)
-    return {
-        y: [i + 1 for i, m in enumerate(ordered) if m >> k & 1] for k, y in enumerate(observations)
-    }
+    out: dict[str, list[int]] = {y: [] for y in observations}
+    for i, m in enumerate(normalize(cover), start=1):
+        k = 0
+        while m:  # one step per member, not per (set, observation) pair
+            if m & 1:
+                out[observations[k]].append(i)
+            m >>= 1
+            k += 1
+    return out
 
 
 def down_closed_generators(cover: Iterable[int]) -> list[int] | None:

@@ -253,6 +253,7 @@ class _Grower:
         # With no constraints (and no stipulations) every proper subset of a tried set
         # is already in the cover (smaller sets go first; a failed subset means the set
         # is skipped), so only masks M ⊇ m can see a new projection of m: index them.
+        self.last_rank: list[int] | None = None
         self.only_supersets = self.monotone and enc.constraints == Constraints()
         nbits = graph.full_y.bit_length()
         self.masks_with_bit = [
@@ -371,6 +372,7 @@ class _Grower:
                 inside.add(m)
             else:
                 failed.add(m)
+        self.last_rank = rank  # the certificate of the grown cover (re-checked by the caller)
         return normalize(cover)
 
 
@@ -620,7 +622,8 @@ class Enumeration:
                     break
                 # verify: the checker re-decides every reported cover (a grown cover
                 # contains the model's, so its sufficiency implies the model's)
-                item = self._verify(cover, ls)
+                rank = maps.grower.last_rank if maps.grower is not None else None
+                item = self._verify(cover, ls, rank)
                 self.covers.append(cover)
                 if self.progress is not None:
                     self.progress.found(len(self.covers))
@@ -638,29 +641,32 @@ class Enumeration:
             self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
             self.backend.close()
 
-    def _verify(self, cover: tuple[int, ...], ls: LocalSets | None) -> CoverResult:
-        # the solver-free checker re-decides every reported cover; the plan is
-        # read off the same fixpoint later, only if someone asks for it
-        from .checker import suffices
+    def _verify(
+        self, cover: tuple[int, ...], ls: LocalSets | None, rank: list[int] | None
+    ) -> CoverResult:
+        """Re-decide a reported cover without a solver, and keep its plan.
 
-        if not suffices(self.graph, cover):
-            raise RuntimeError(f"encoding bug: insufficient cover {cover} from backend")
-        seconds = round(time.perf_counter() - self.t0, 4)
+        With the grower's ranks the re-check walks the plan they certify
+        (:func:`~jpsd.checker.certified_plan`), not the whole graph; without
+        them the attractor runs once. Either way an insufficient cover raises.
+        """
+        from .checker import certified_plan
+
         graph = self.graph
-        if ls is None:
-            return CoverResult(
-                graph, cover=cover, plan=lambda: check(graph, cover).plan, seconds=seconds
-            )
-        local = LocalCover.of(ls, cover)
-        small = local.expand(Plan.MAX_LISTED_READINGS) if local.n <= EXPLICIT_Y else None
-
-        def plan() -> Plan:
-            if small is not None:  # reading numbers then match the listed sets
-                return check(graph, small).plan
-            p = check(graph, cover).plan
-            p.list_readings = False
-            return p
-
+        local = None if ls is None else LocalCover.of(ls, cover)
+        small = cover if local is None else None
+        if local is not None and local.n <= EXPLICIT_Y:
+            small = local.expand(Plan.MAX_LISTED_READINGS)  # reading numbers match these sets
+        judged = small if small is not None else cover
+        plan = certified_plan(graph, judged, rank) if rank is not None else None
+        if plan is None:
+            res = check(graph, judged)
+            if not res.sufficient:
+                raise RuntimeError(f"encoding bug: insufficient cover {cover} from backend")
+            plan = res.plan
+        if small is None:
+            plan.list_readings = False
+        seconds = round(time.perf_counter() - self.t0, 4)
         return CoverResult(graph, cover=small, local=local, plan=plan, seconds=seconds)
 
 

@@ -156,13 +156,23 @@ class LocalCover:
                 stack.append((h, j + 1))
 
     def expand(self, limit: int | None = None) -> tuple[int, ...] | None:
-        """Every member, sorted as covers are; None if there are more than ``limit``."""
+        """Every member, sorted as covers are; None if there are more than ``limit``.
+
+        Remembered: a cover is expanded at most once, however often it is printed.
+        """
+        got = self._cache.get("members")
+        if got is not None:
+            return got if limit is None or len(got) <= limit else None
+        if self._cache.get("more_than", -1) >= (limit if limit is not None else 1 << 62):
+            return None
         out: list[int] = []
         for g in self.members():
             out.append(g)
             if limit is not None and len(out) > limit:
+                self._cache["more_than"] = limit
                 return None
-        return tuple(out)
+        self._cache["members"] = tuple(out)
+        return self._cache["members"]
 
     def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
         """The maximal members (None if more than ``limit``, or too costly to list).
