@@ -31,7 +31,16 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph
-from .covers import Cover, normalize
+from .constraints import Constraints
+from .covers import (
+    MAX_LISTED_READINGS,
+    Cover,
+    adjacency_of,
+    is_contiguous,
+    max_overlap,
+    normalize,
+)
+from .world import World
 
 
 @dataclass
@@ -54,7 +63,7 @@ class Plan:
     list_readings: bool = True
 
     #: above this many sets, JSON branches omit their reading lists (see docs/semantics.md)
-    MAX_LISTED_READINGS = 64
+    MAX_LISTED_READINGS = MAX_LISTED_READINGS
 
     def to_json(self) -> dict[str, Any]:
         g = self.graph
@@ -310,3 +319,41 @@ def explain(
             )
             b = t
     return "\n".join(lines)
+
+
+def satisfies(cover: Sequence[int], c: Constraints, world: World) -> bool:
+    """Does ``cover`` meet the fabrication constraints ``c``? (solver-free)"""
+    cv = normalize(cover)
+    if c.partition and max_overlap(cv) != 0:
+        return False
+    if c.overlap is not None and max_overlap(cv) > c.overlap:
+        return False
+    if c.width is not None and any(m.bit_count() != c.width for m in cv):
+        return False
+    if c.outputs is not None and len(cv) != c.outputs:
+        return False
+    if c.contiguous and not is_contiguous(cv, adjacency_of(world.observations, world.neighbors)):
+        return False
+    return True
+
+
+def is_upper_cover(graph: BeliefGraph, cover: Sequence[int], c: Constraints | None = None) -> bool:
+    """Solver-free check (SPEC section 5): a solution no single extra set keeps a solution.
+
+    Exact for constraints closed under sub-covers; under ``outputs`` every
+    solution is upper, so only the solution test applies.
+    """
+    c = c or Constraints()
+    world = graph.world
+    cv = normalize(cover)
+    if not (satisfies(cv, c, world) and suffices(graph, cv)):
+        return False
+    if c.outputs is not None:
+        return True
+    inside = set(cv)
+    for m in range(1, graph.full_y + 1):
+        if m not in inside:
+            bigger = cv + (m,)
+            if satisfies(bigger, c, world) and suffices(graph, bigger):
+                return False
+    return True

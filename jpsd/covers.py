@@ -19,14 +19,32 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from functools import lru_cache
 from math import comb
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from .beliefs import bits
 from .errors import InputError, quote
 
+if TYPE_CHECKING:
+    from .beliefs import BeliefGraph
+    from .checker import Plan
+    from .local import LocalCover
+    from .world import World
+
 Cover = tuple[int, ...]
+
+#: JSON and text list a cover's explicit sets up to this |Y| by default (the
+#: contract of SPEC section 8, from before the local engine; ``--sets`` lists
+#: them at any size). The same number as the general encoding's bound
+#: (:data:`jpsd.encoding.MAX_EXPLICIT_Y`), for a different reason: output size.
+LISTED_Y = 16
+#: a local cover is expanded to explicit sets (for a plan's reading numbers, for
+#: pictures) only up to this |Y|; from LISTED_Y + 1 to here that is done on request
+EXPANDED_Y = 20
+#: above this many sets, a plan's JSON branches omit their reading lists
+MAX_LISTED_READINGS = 64
 
 
 @lru_cache(maxsize=1 << 17)
@@ -39,6 +57,11 @@ def _order_key(mask: int) -> tuple[int, ...]:
         mask >>= 1
         i += 1
     return tuple(out)
+
+
+def order(masks: Iterable[int]) -> tuple[int, ...]:
+    """Small sets first, then by label positions (the grower's and the output's order)."""
+    return tuple(sorted(set(masks), key=lambda m: (m.bit_count(), _order_key(m))))
 
 
 def normalize(sets: Iterable[int]) -> Cover:
@@ -307,3 +330,168 @@ def count_union(
         tick()
         total += c * count_covering_subfamilies(list(f), full, k)
     return total
+
+
+def minimal_nonmembers(cover: Sequence[int]) -> tuple[int, ...]:
+    """Minimal G ⊆ Y not in the explicit ``cover`` (O(|cover| · |Y|²)).
+
+    >>> minimal_nonmembers([0b01, 0b10])
+    (3,)
+    """
+    inside = set(cover)
+    full = union(inside)
+    out = {1 << i for i in bits(full) if (1 << i) not in inside}
+    for s in inside:
+        for i in bits(full & ~s):
+            g = s | 1 << i
+            if g not in inside and all(g ^ (1 << j) in inside for j in bits(g)):
+                out.add(g)
+    return order(out)
+
+
+def maximal_members(cover: Sequence[int]) -> tuple[int, ...]:
+    """Members of ``cover`` contained in no other member."""
+    cs = normalize(cover)
+    inside = set(cs)
+    full = union(cs)
+    if all(m ^ (1 << i) in inside for m in cs for i in bits(m) if m ^ (1 << i)):
+        # down-closed: G is maximal iff no G + y is a member
+        return tuple(m for m in cs if not any(m | 1 << i in inside for i in bits(full & ~m)))
+    return tuple(m for m in cs if not any(m != o and m & o == m for o in cs))
+
+
+def properties(cover: Sequence[int], world: World) -> dict[str, Any]:
+    c = normalize(cover)
+    overlap = max_overlap(c)
+    props: dict[str, Any] = {
+        "outputs": len(c),
+        "partition": overlap == 0,
+        "max_overlap": overlap,
+        "width": width(c),
+    }
+    if world.neighbors:
+        props["contiguous"] = is_contiguous(c, adjacency_of(world.observations, world.neighbors))
+    return props
+
+
+class CoverResult:
+    """One reported cover: its witness plan, fabrication properties and conflicts.
+
+    From the general engine it holds the explicit cover; from the local engine
+    (SPEC section 9) a :class:`~jpsd.local.LocalCover`, and the explicit sets
+    are expanded only when asked for (``cover``, ``sets``) and only while
+    |Y| <= :data:`EXPANDED_Y`.
+    """
+
+    def __init__(
+        self,
+        graph: BeliefGraph,
+        *,
+        cover: tuple[int, ...] | None = None,
+        local: LocalCover | None = None,
+        plan: Plan | Callable[[], Plan],
+        seconds: float,
+    ) -> None:
+        self.graph = graph
+        self.local = local
+        self._cover = cover
+        self._plan = plan
+        self.seconds = seconds
+        self._props: dict[str, Any] | None = None
+
+    @property
+    def observations(self) -> tuple[str, ...]:
+        return self.graph.world.observations
+
+    @property
+    def plan(self) -> Plan:
+        """The witness plan, built on first use (most runs never print one)."""
+        if callable(self._plan):
+            self._plan = self._plan()
+        return self._plan
+
+    @property
+    def cover(self) -> tuple[int, ...]:
+        """The explicit cover (every set); refused past |Y| = EXPANDED_Y on the local engine."""
+        if self._cover is None:
+            assert self.local is not None
+            if self.local.n > EXPANDED_Y:
+                raise ValueError(
+                    f"|Y| = {self.local.n}: the explicit sets are not listed past "
+                    f"|Y| = {EXPANDED_Y}; use .conflicts or .local"
+                )
+            self._cover = self.local.expand()
+        return self._cover
+
+    @property
+    def sets(self) -> list[list[str]]:
+        return to_labels(self.cover, self.observations)
+
+    @property
+    def conflicts(self) -> tuple[int, ...]:
+        """Minimal sets of observations outside the cover (what it must tell apart)."""
+        if self.local is not None:
+            return self.local.conflicts
+        return minimal_nonmembers(self.cover)
+
+    def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
+        """Maximal sets of the cover, or None when there are more than ``limit``."""
+        if self.local is not None:
+            return self.local.maximal(limit)
+        found = maximal_members(self.cover)
+        return found if len(found) <= limit else None
+
+    @property
+    def properties(self) -> dict[str, Any]:
+        if self._props is None:
+            w = self.graph.world
+            if self.local is not None:
+                self._props = self.local.properties(w.neighbors, w.observations)
+            else:
+                self._props = properties(self.cover, w)
+        return self._props
+
+    def _repr_html_(self) -> str:
+        """A notebook shows a cover by what it must tell apart, and its sizes."""
+        import html
+
+        from .report import conflict_words, human_count
+
+        ks = self.conflicts
+        words = conflict_words(ks, self.observations, most=12) if ks else "no distinction needed"
+        p = self.properties
+        return (
+            f"<p><b>must</b> {html.escape(words)}; every other merge is fine "
+            f"({html.escape(human_count(p.get('outputs')))} readings, "
+            f"max overlap {p.get('max_overlap')})</p>"
+        )
+
+    def to_json(
+        self,
+        observations: Sequence[str] | None = None,
+        plans: bool = True,
+        sets: bool | None = None,
+    ) -> dict[str, Any]:
+        """The JSON cover of SPEC section 8, with ``conflicts`` and ``maximal``.
+
+        ``sets`` (and the sensor map) default to |Y| <= :data:`LISTED_Y`, as in every contract
+        before the local engine, and to covers held as at most 64 explicit sets
+        (the oracle engine's partitions) at any |Y|.
+        """
+        ys = list(observations or self.observations)
+        if sets is None:  # a cover held as a few explicit sets (a partition) is always listed
+            few = self.local is None and self._cover is not None
+            sets = len(ys) <= LISTED_Y or (few and len(self._cover) <= MAX_LISTED_READINGS)
+        d: dict[str, Any] = {}
+        if sets:
+            d["sets"] = self.sets
+        if plans:
+            d["plan"] = self.plan.to_json()
+        d["conflicts"] = to_labels(self.conflicts, ys)
+        mx = self.maximal()
+        if mx is not None:
+            d["maximal"] = to_labels(mx, ys)
+        if sets:
+            d["sensor_map"] = sensor_map(self.cover, ys)
+        d["properties"] = self.properties
+        return d

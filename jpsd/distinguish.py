@@ -98,12 +98,12 @@ def free_merges(
     So one SAT call per candidate S decides it, with ``within(r)`` (r ⊆ S)
     given as assumptions on one incremental solver.
     """
-    from .engine import _Grower
+    from .grow import Grower
 
     enc = LocalEncoding(graph)
     within = _encode_trap(enc)
     be = make_backend(backend, enc)
-    grower = _Grower(graph, enc)
+    grower = Grower(graph, enc)
     free: set[int] = set(ls.singletons)
     outside: set[int] = set()  # sets some known upper cover lacks: never free
     complete = True

@@ -35,352 +35,23 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .backends import Status, make_backend
-from .beliefs import GOAL, OPEN, BeliefGraph, bits
-from .checker import Plan, check
-from .covers import (
-    adjacency_of,
-    count_union,
-    is_contiguous,
-    max_overlap,
-    normalize,
-    sensor_map,
-    to_labels,
-    union,
-    width,
-)
+from .beliefs import BeliefGraph
+from .checker import check
+from .covers import EXPANDED_Y, MAX_LISTED_READINGS, CoverResult, count_union
 from .encoding import MAX_EXPLICIT_Y, Constraints, Encoding, LocalEncoding
 from .errors import TimeLimit
+from .grow import Grower
 from .local import LocalCover, LocalSets, order
 from .world import World
 
 CustomConstraint = Callable[[Encoding], None]
 
 
-class CoverResult:
-    """One reported cover: its witness plan, fabrication properties and conflicts.
-
-    From the general engine it holds the explicit cover; from the local engine
-    (SPEC section 9) a :class:`~jpsd.local.LocalCover`, and the explicit sets
-    are expanded only when asked for (``cover``, ``sets``) and only while
-    |Y| <= :data:`EXPLICIT_Y`.
-    """
-
-    def __init__(
-        self,
-        graph: BeliefGraph,
-        *,
-        cover: tuple[int, ...] | None = None,
-        local: LocalCover | None = None,
-        plan: Plan | Callable[[], Plan],
-        seconds: float,
-    ) -> None:
-        self.graph = graph
-        self.local = local
-        self._cover = cover
-        self._plan = plan
-        self.seconds = seconds
-        self._props: dict[str, Any] | None = None
-
-    @property
-    def observations(self) -> tuple[str, ...]:
-        return self.graph.world.observations
-
-    @property
-    def plan(self) -> Plan:
-        """The witness plan, built on first use (most runs never print one)."""
-        if callable(self._plan):
-            self._plan = self._plan()
-        return self._plan
-
-    @property
-    def cover(self) -> tuple[int, ...]:
-        """The explicit cover (every set); refused past |Y| = EXPLICIT_Y on the local engine."""
-        if self._cover is None:
-            assert self.local is not None
-            if self.local.n > EXPLICIT_Y:
-                raise ValueError(
-                    f"|Y| = {self.local.n}: the explicit sets are not listed past "
-                    f"|Y| = {EXPLICIT_Y}; use .conflicts or .local"
-                )
-            self._cover = self.local.expand()
-        return self._cover
-
-    @property
-    def sets(self) -> list[list[str]]:
-        return to_labels(self.cover, self.observations)
-
-    @property
-    def conflicts(self) -> tuple[int, ...]:
-        """Minimal sets of observations outside the cover (what it must tell apart)."""
-        if self.local is not None:
-            return self.local.conflicts
-        return minimal_nonmembers(self.cover)
-
-    def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
-        """Maximal sets of the cover, or None when there are more than ``limit``."""
-        if self.local is not None:
-            return self.local.maximal(limit)
-        found = maximal_members(self.cover)
-        return found if len(found) <= limit else None
-
-    @property
-    def properties(self) -> dict[str, Any]:
-        if self._props is None:
-            w = self.graph.world
-            if self.local is not None:
-                self._props = self.local.properties(w.neighbors, w.observations)
-            else:
-                self._props = properties(self.cover, w)
-        return self._props
-
-    def _repr_html_(self) -> str:
-        """A notebook shows a cover by what it must tell apart, and its sizes."""
-        import html
-
-        from .report import conflict_words, human_count
-
-        ks = self.conflicts
-        words = conflict_words(ks, self.observations, most=12) if ks else "no distinction needed"
-        p = self.properties
-        return (
-            f"<p><b>must</b> {html.escape(words)}; every other merge is fine "
-            f"({html.escape(human_count(p.get('outputs')))} readings, "
-            f"max overlap {p.get('max_overlap')})</p>"
-        )
-
-    def to_json(
-        self,
-        observations: Sequence[str] | None = None,
-        plans: bool = True,
-        sets: bool | None = None,
-    ) -> dict[str, Any]:
-        """The JSON cover of SPEC section 8, with ``conflicts`` and ``maximal``.
-
-        ``sets`` (and the sensor map) default to |Y| <= 16, as in every contract
-        before the local engine, and to covers held as at most 64 explicit sets
-        (the oracle engine's partitions) at any |Y|.
-        """
-        ys = list(observations or self.observations)
-        if sets is None:  # a cover held as a few explicit sets (a partition) is always listed
-            few = self.local is None and self._cover is not None
-            sets = len(ys) <= 16 or (few and len(self._cover) <= Plan.MAX_LISTED_READINGS)
-        d: dict[str, Any] = {}
-        if sets:
-            d["sets"] = self.sets
-        if plans:
-            d["plan"] = self.plan.to_json()
-        d["conflicts"] = to_labels(self.conflicts, ys)
-        mx = self.maximal()
-        if mx is not None:
-            d["maximal"] = to_labels(mx, ys)
-        if sets:
-            d["sensor_map"] = sensor_map(self.cover, ys)
-        d["properties"] = self.properties
-        return d
-
-
-#: above this |Y| a local cover is never expanded to explicit sets
-EXPLICIT_Y = 20
-
-
-def minimal_nonmembers(cover: Sequence[int]) -> tuple[int, ...]:
-    """Minimal G ⊆ Y not in the explicit ``cover`` (O(|cover| · |Y|²)).
-
-    >>> minimal_nonmembers([0b01, 0b10])
-    (3,)
-    """
-    inside = set(cover)
-    full = union(inside)
-    out = {1 << i for i in bits(full) if (1 << i) not in inside}
-    for s in inside:
-        for i in bits(full & ~s):
-            g = s | 1 << i
-            if g not in inside and all(g ^ (1 << j) in inside for j in bits(g)):
-                out.add(g)
-    return order(out)
-
-
-def maximal_members(cover: Sequence[int]) -> tuple[int, ...]:
-    """Members of ``cover`` contained in no other member."""
-    cs = normalize(cover)
-    inside = set(cs)
-    full = union(cs)
-    if all(m ^ (1 << i) in inside for m in cs for i in bits(m) if m ^ (1 << i)):
-        # down-closed: G is maximal iff no G + y is a member
-        return tuple(m for m in cs if not any(m | 1 << i in inside for i in bits(full & ~m)))
-    return tuple(m for m in cs if not any(m != o and m & o == m for o in cs))
-
-
-def properties(cover: Sequence[int], world: World) -> dict[str, Any]:
-    c = normalize(cover)
-    overlap = max_overlap(c)
-    props: dict[str, Any] = {
-        "outputs": len(c),
-        "partition": overlap == 0,
-        "max_overlap": overlap,
-        "width": width(c),
-    }
-    if world.neighbors:
-        props["contiguous"] = is_contiguous(c, adjacency_of(world.observations, world.neighbors))
-    return props
-
-
-class _Grower:
-    """Adds candidate sets to a sufficient cover while it stays a solution.
-
-    Keeps, per open observation belief, the successors the current cover
-    already forces, so trying one more set costs one attractor pass over the
-    graph instead of rebuilding every requirement.
-    """
-
-    def __init__(self, graph: BeliefGraph, enc: Encoding) -> None:
-        self.g = graph
-        self.enc = enc
-        self.obs = [b for b in graph.beliefs if b.is_obs and b.status == OPEN]
-        # beliefs grouped by Y(B): a set's projection is computed once per mask
-        self.by_mask: dict[int, list] = {}
-        for b in self.obs:
-            self.by_mask.setdefault(b.ymask, []).append(b)
-        self.act_preds: list[list[int]] = [[] for _ in graph.beliefs]
-        for b in graph.beliefs:
-            if not b.is_obs and b.status == OPEN:
-                for t in {t for _, t in b.actions}:
-                    self.act_preds[t].append(b.id)
-        self.goals = [b.id for b in graph.beliefs if b.status == GOAL]
-        self.order = sorted(enc.candidates, key=lambda x: (x.bit_count(), x))  # small sets first
-        self.monotone = not graph.world.stipulations
-        self.pair_bound = enc.constraints.pairwise_overlap
-        # With no constraints (and no stipulations) every proper subset of a tried set
-        # is already in the cover (smaller sets go first; a failed subset means the set
-        # is skipped), so only masks M ⊇ m can see a new projection of m: index them.
-        self.last_rank: list[int] | None = None
-        self.only_supersets = self.monotone and enc.constraints == Constraints()
-        nbits = graph.full_y.bit_length()
-        self.masks_with_bit = [
-            frozenset(mk for mk in self.by_mask if mk >> i & 1) for i in range(nbits)
-        ]
-
-    def _wins(self, req_len: list[int], obs_preds: list[list[int]]) -> list[int] | None:
-        """A winning certificate for the initial belief, or None if it loses.
-
-        The certificate ranks beliefs in the order they were won (−1: not
-        needed): every ranked belief's requirements are met by lower ranks, so
-        it stays valid when requirements are added only to unranked beliefs or
-        are met by lower-ranked ones — the grower's fast path.
-        """
-        n = len(self.g)
-        missing = req_len.copy()  # kept by the grower: a C-level copy, not a rebuild
-        rank = [-1] * n
-        stack = list(self.goals)
-        clock = 0
-        for t in stack:
-            rank[t] = clock
-        init = self.g.initial
-        act_preds = self.act_preds
-        while stack:
-            t = stack.pop()
-            if t == init:
-                return rank
-            for p in obs_preds[t]:
-                if rank[p] < 0:
-                    missing[p] -= 1
-                    if missing[p] == 0:
-                        clock += 1
-                        rank[p] = clock
-                        stack.append(p)
-            for p in act_preds[t]:
-                if rank[p] < 0:
-                    clock += 1
-                    rank[p] = clock
-                    stack.append(p)
-        return rank if rank[init] >= 0 else None
-
-    def _compatible(self, cover: list[int], m: int) -> bool:
-        k = self.pair_bound
-        return k is None or all((m & h).bit_count() <= k for h in cover)
-
-    def grow(self, start: Sequence[int]) -> tuple[int, ...]:
-        cover = list(start)
-        inside = set(cover)
-        n = len(self.g)
-        # req[b]: successors b's readings force; obs_preds[t]: beliefs that require t;
-        # seen[M]: projections on mask M the cover already produces
-        req: list[set[int]] = [set() for _ in range(n)]
-        req_len = [0] * n
-        obs_preds: list[list[int]] = [[] for _ in range(n)]
-        seen: dict[int, set[int]] = {mask: set() for mask in self.by_mask}
-
-        def add(m: int, every_mask: bool = False) -> tuple[list, list]:
-            """Record set m; return the (belief, successor) and (mask, projection) it adds."""
-            pairs, marked = [], []
-            if self.only_supersets and not every_mask:
-                masks = None
-                for i in bits(m):
-                    masks = (
-                        self.masks_with_bit[i] if masks is None else masks & self.masks_with_bit[i]
-                    )
-                    if not masks:
-                        break
-                todo = [(mk, self.by_mask[mk]) for mk in masks or ()]
-            else:
-                todo = list(self.by_mask.items())
-            for mask, beliefs in todo:
-                s = m & mask
-                if not s or s in seen[mask]:
-                    continue  # the same projection forces the same successors
-                seen[mask].add(s)
-                marked.append((mask, s))
-                for b in beliefs:
-                    t = b.readings[s]
-                    if t not in req[b.id]:
-                        req[b.id].add(t)
-                        req_len[b.id] += 1
-                        obs_preds[t].append(b.id)
-                        pairs.append((b.id, t))
-            return pairs, marked
-
-        for m in cover:
-            add(m, every_mask=True)  # the model's sets: their subsets need not be inside
-        rank = self._wins(req_len, obs_preds)
-        if rank is None:
-            raise RuntimeError(f"encoding bug: insufficient cover {normalize(cover)} from backend")
-        failed: set[int] = set()
-        for m in self.order:
-            if m in inside or not self._compatible(cover, m):
-                continue
-            # a superset of a set that already failed fails too (no stipulations)
-            if self.monotone and any(m & ~(1 << i) in failed for i in bits(m)):
-                failed.add(m)
-                continue
-            extra, marked = add(m)
-            # fast path: the current certificate still proves the initial belief wins
-            ok = all(rank[b] < 0 or 0 <= rank[t] < rank[b] for b, t in extra)
-            if not ok:
-                new_rank = self._wins(req_len, obs_preds)
-                ok = new_rank is not None
-                if ok:
-                    rank = new_rank
-                else:
-                    for b, t in extra:
-                        req[b].discard(t)
-                        req_len[b] -= 1
-                        obs_preds[t].remove(b)
-                    for mask, proj in marked:
-                        seen[mask].discard(proj)
-            if ok:
-                cover.append(m)
-                inside.add(m)
-            else:
-                failed.add(m)
-        self.last_rank = rank  # the certificate of the grown cover (re-checked by the caller)
-        return normalize(cover)
-
-
 class MapSolver:
     """Owns the cover variables: seeds from the backend, growth and blocking (as MARCO).
 
     ``seed`` asks the backend for a solution outside every blocked region;
-    ``grow`` makes it maximal (solver-free with the :class:`_Grower`, or with
+    ``grow`` makes it maximal (solver-free with the :class:`~jpsd.grow.Grower`, or with
     the backend when custom clauses are invisible to the checker); ``block``
     excludes everything at or below a reported cover. Each returns a
     :class:`~jpsd.backends.Status`; UNKNOWN (time limit) always stops the run.
@@ -391,7 +62,7 @@ class MapSolver:
         self.be = backend
         self.how = grow  # "checker", "solver" or "none"
         self.left = left
-        self.grower = _Grower(enc.graph, enc) if grow == "checker" else None
+        self.grower = Grower(enc.graph, enc) if grow == "checker" else None
         self.local = getattr(enc, "local_sets", None)
 
     def seed(self) -> tuple[Status, tuple[int, ...]]:
@@ -655,8 +326,8 @@ class Enumeration:
         graph = self.graph
         local = None if ls is None else LocalCover.of(ls, cover)
         small = cover if local is None else None
-        if local is not None and local.n <= EXPLICIT_Y:
-            small = local.expand(Plan.MAX_LISTED_READINGS)  # reading numbers match these sets
+        if local is not None and local.n <= EXPANDED_Y:
+            small = local.expand(MAX_LISTED_READINGS)  # reading numbers match these sets
         judged = small if small is not None else cover
         plan = certified_plan(graph, judged, rank) if rank is not None else None
         if plan is None:
@@ -787,43 +458,3 @@ def count_covers(
     stats = dict(run.stats)
     stats["seconds"] = round(time.perf_counter() - t0, 4)
     return CountResult(n, method, run.complete, len(uppers), stats)
-
-
-def satisfies(cover: Sequence[int], c: Constraints, world: World) -> bool:
-    """Does ``cover`` meet the fabrication constraints ``c``? (solver-free)"""
-    cv = normalize(cover)
-    if c.partition and max_overlap(cv) != 0:
-        return False
-    if c.overlap is not None and max_overlap(cv) > c.overlap:
-        return False
-    if c.width is not None and any(m.bit_count() != c.width for m in cv):
-        return False
-    if c.outputs is not None and len(cv) != c.outputs:
-        return False
-    if c.contiguous and not is_contiguous(cv, adjacency_of(world.observations, world.neighbors)):
-        return False
-    return True
-
-
-def is_upper_cover(graph: BeliefGraph, cover: Sequence[int], c: Constraints | None = None) -> bool:
-    """Solver-free check (SPEC section 5): a solution no single extra set keeps a solution.
-
-    Exact for constraints closed under sub-covers; under ``outputs`` every
-    solution is upper, so only the solution test applies.
-    """
-    from .checker import suffices
-
-    c = c or Constraints()
-    world = graph.world
-    cv = normalize(cover)
-    if not (satisfies(cv, c, world) and suffices(graph, cv)):
-        return False
-    if c.outputs is not None:
-        return True
-    inside = set(cv)
-    for m in range(1, graph.full_y + 1):
-        if m not in inside:
-            bigger = cv + (m,)
-            if satisfies(bigger, c, world) and suffices(graph, bigger):
-                return False
-    return True

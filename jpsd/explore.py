@@ -534,7 +534,7 @@ def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str
 class CoarsestPartitions:
     """``enumerate --partition --coarsest`` on the oracle engine, as an Enumeration-like run.
 
-    Yields :class:`~jpsd.engine.CoverResult` objects whose graph is the
+    Yields :class:`~jpsd.covers.CoverResult` objects whose graph is the
     partition's own lazily built belief graph; each is re-decided there by the
     solver-free :func:`jpsd.checker.check`, which also gives the plan.
     """
@@ -581,7 +581,7 @@ class CoarsestPartitions:
     def __iter__(self):
         from .beliefs import BeliefGraph
         from .checker import check
-        from .engine import CoverResult
+        from .covers import CoverResult
 
         for found in self.run:
             cover = found.point

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .beliefs import OPEN, BeliefGraph, bits, submasks
-from .covers import _order_key, adjacency_of, normalize
+from .covers import adjacency_of, normalize, order
 
 #: refuse to build L past this many sets (one belief seeing 20+ observations)
 MAX_LOCAL_SETS = 1 << 18
@@ -45,11 +45,6 @@ MAX_LOCAL_SETS = 1 << 18
 
 class LocalTooLarge(Exception):
     """L would exceed :data:`MAX_LOCAL_SETS`; the general encoding is no better."""
-
-
-def order(masks: Iterable[int]) -> tuple[int, ...]:
-    """Small sets first, then by label positions (the grower's and the output's order)."""
-    return tuple(sorted(set(masks), key=lambda m: (m.bit_count(), _order_key(m))))
 
 
 class LocalSets:

@@ -633,7 +633,7 @@ class Coarsest:
 
     def __iter__(self):
         from .backends import Status
-        from .engine import CoverResult
+        from .covers import CoverResult
 
         if self._used:
             raise RuntimeError("a run goes once; build a new one to run again")

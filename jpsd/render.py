@@ -196,7 +196,7 @@ def sensor_dot(world: World, cover: Sequence[int]) -> graphviz.Digraph:
     (every subset of one is a reading too, for a down-closed sensor) and the
     caption says what the sensor must tell apart.
     """
-    from .engine import maximal_members, minimal_nonmembers
+    from .covers import maximal_members, minimal_nonmembers
     from .report import conflict_words
 
     c = normalize(cover)

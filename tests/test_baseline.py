@@ -10,8 +10,9 @@ from test_engine import VARIANTS
 
 from jpsd.baseline import explicit_search
 from jpsd.beliefs import BeliefGraph
+from jpsd.checker import satisfies
 from jpsd.covers import to_labels
-from jpsd.engine import Enumeration, satisfies
+from jpsd.engine import Enumeration
 from jpsd.generators import random_world
 from jpsd.world import load_world, world_from_dict
 

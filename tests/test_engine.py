@@ -8,9 +8,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from jpsd.beliefs import BeliefGraph
+from jpsd.checker import is_upper_cover, satisfies
 from jpsd.constraints import Constraints
 from jpsd.covers import count_covering_subfamilies, from_labels
-from jpsd.engine import Enumeration, count_covers, is_upper_cover, satisfies
+from jpsd.engine import Enumeration, count_covers
 from jpsd.generators import random_world
 from jpsd.world import load_world, world_from_dict
 

@@ -8,9 +8,10 @@ from helpers import REF
 
 from jpsd.backends import Status, make_backend
 from jpsd.beliefs import BeliefGraph
+from jpsd.checker import is_upper_cover
 from jpsd.constraints import Constraints
 from jpsd.encoding import Encoding
-from jpsd.engine import Enumeration, is_upper_cover
+from jpsd.engine import Enumeration
 from jpsd.examples import door
 from jpsd.world import load_world
 

@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import suffices
-from jpsd.covers import normalize
+from jpsd.covers import maximal_members, minimal_nonmembers, normalize, properties
 from jpsd.distinguish import distinctions, essential_distinctions, fatal_merges
-from jpsd.engine import Enumeration, maximal_members, minimal_nonmembers, properties
+from jpsd.engine import Enumeration
 from jpsd.generators import grid_localisation, random_world
 from jpsd.local import LocalCover, LocalSets, is_local_upper
 from jpsd.world import load_world, world_from_dict
