@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+from .covers import LISTED_Y
 from .encoding import Constraints, Encoding
 from .errors import InputError
 
@@ -589,8 +590,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         run = Enumeration(
             world, constraints_of(args), graph=graph, limit=n, custom=load_custom(args.constraint)
         )
-        # |Y| > 16: the local part stands for the cover (same plan, same verdict)
-        big = len(world.observations) > 16
+        # past LISTED_Y the local part stands for the cover (same plan, same verdict)
+        big = len(world.observations) > LISTED_Y
         found = [r.local.local if big and r.local is not None else r.cover for r in run]
         if len(found) >= n:
             cover = found[n - 1]
@@ -605,16 +606,10 @@ def cmd_render(args: argparse.Namespace) -> int:
 def cmd_distinctions(args: argparse.Namespace) -> int:
     from .distinguish import distinctions
     from .report import conflict_words, emit, one_conflict, set_words
-    from .world import load_world
+    from .world import load_world, require_plain
 
     world = load_world(args.world)
-    if world.stipulations:
-        raise InputError(
-            args.world,
-            "stipulations",
-            "distinctions need a world without stipulations (a finer sensor may reveal too "
-            "much there); use jpsd enumerate",
-        )
+    require_plain(world, "jpsd distinctions")
     if args.why < 0:
         raise InputError("", "--why", f"must be 0 or more, got {args.why}")
     d = distinctions(

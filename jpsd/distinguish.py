@@ -38,7 +38,7 @@ from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
 from .checker import check, explain, suffices, winning_region
 from .encoding import LocalEncoding
 from .local import LocalSets, order
-from .world import World
+from .world import World, require_plain
 
 
 @dataclass
@@ -225,8 +225,7 @@ def distinctions(
 
     t0 = time.perf_counter()
     deadline = None if time_limit is None else time.monotonic() + time_limit
-    if world.stipulations:
-        raise ValueError("distinctions need a world without stipulations (SPEC section 9)")
+    require_plain(world, "jpsd distinctions")
     if graph is None:
         from .explore import choose_engine, finest_first
 

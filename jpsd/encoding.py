@@ -51,6 +51,7 @@ from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits, strong_components, sub
 from .constraints import Constraints
 from .covers import adjacency_of
 from .errors import InputError, TimeLimit
+from .world import require_plain
 
 #: the general encoding has a variable per subset of Y; past this |Y| it refuses
 #: (unless --width or --contiguous make the candidate sets few)
@@ -96,7 +97,6 @@ class Encoding:
 
     def __post_init__(self) -> None:
         g = self.graph
-        self._guard_size()
         self.observations = g.world.observations
         self.full = g.full_y
         self.candidates = self._candidates()
@@ -172,9 +172,6 @@ class Encoding:
         }
 
     # -- construction --------------------------------------------------------
-    def _guard_size(self) -> None:
-        pass  # the candidates are counted (and refused past the bound) as they are made
-
     def _too_many(self, what: str) -> InputError:
         n = len(self.graph.world.observations)
         return InputError(
@@ -427,15 +424,11 @@ class LocalEncoding(Encoding):
     def __post_init__(self) -> None:
         from .local import LocalSets
 
-        if self.graph.world.stipulations:
-            raise ValueError("the local encoding needs a world without stipulations")
+        require_plain(self.graph.world, "the local encoding")
         if self.constraints != Constraints():
             raise ValueError("the local encoding takes no fabrication constraints")
         self.local_sets = LocalSets(self.graph)
         super().__post_init__()
-
-    def _guard_size(self) -> None:
-        pass  # L, not 2^|Y|: LocalSets has its own bound
 
     def _candidates(self) -> list[int]:
         return list(self.local_sets.sets)

@@ -233,12 +233,13 @@ class Enumeration:
         )
         if engine == "local" and not fits:
             from .errors import InputError
+            from .world import require_plain
 
+            require_plain(self.world, "the local engine")
             raise InputError(
                 self.world.source,
                 "--engine",
-                "the local engine needs upper covers of a world without stipulations, "
-                "with no fabrication or custom constraint",
+                "the local engine needs upper covers, with no fabrication or custom constraint",
             )
         if engine == "auto":
             return "local" if fits else "general"

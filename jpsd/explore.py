@@ -46,7 +46,7 @@ from .beliefs import Dynamics, bits
 from .covers import normalize
 from .errors import TimeLimit
 from .oracle import Oracle, Verdict
-from .world import World
+from .world import World, require_plain
 
 
 @dataclass
@@ -518,10 +518,8 @@ def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str
 
     if engine not in ("auto", "oracle", "local"):
         raise InputError("", "--engine", f"partitions run on auto, oracle or local, not {engine}")
-    if engine == "oracle" and world.stipulations:
-        raise InputError(
-            world.source, "--engine", "the oracle engine needs a world without stipulations"
-        )
+    if engine == "oracle":
+        require_plain(world, "the oracle engine")
     if engine != "auto":
         return engine
     if world.stipulations:

@@ -50,7 +50,7 @@ from .checker import Plan, check
 from .covers import normalize, sensor_map, to_labels
 from .encoding import Constraints, Encoding, LocalEncoding
 from .errors import InputError, TimeLimit
-from .world import World
+from .world import World, require_plain
 
 METHODS = ("sat", "rc2", "cpsat")
 MINIMIZE = ("readings", "distinctions")
@@ -276,7 +276,7 @@ def optimize(
                 finest,
             )
     elif engine == "oracle":
-        raise ValueError("the oracle engine needs a world without stipulations")
+        require_plain(world, "the oracle engine")
     method = method or ("cpsat" if weighted else "sat")
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
@@ -590,8 +590,7 @@ class Coarsest:
     ) -> None:
         from .backends import make_backend
 
-        if world.stipulations:
-            raise ValueError("--coarsest needs a world without stipulations")
+        require_plain(world, "--coarsest")
         self.world = world
         self.limit = limit
         self.time_limit = time_limit

@@ -39,7 +39,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 from .beliefs import GOAL, LOSE, Dynamics, bits
-from .world import World
+from .world import World, require_plain
 
 # node kinds of one exploration
 _WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
@@ -70,8 +70,7 @@ class Oracle:
     """Decide sensors one at a time on their own lazily built belief graphs."""
 
     def __init__(self, world: World, dynamics: Dynamics | None = None) -> None:
-        if world.stipulations:
-            raise ValueError("the oracle engine needs a world without stipulations")
+        require_plain(world, "the oracle engine")
         self.world = world
         self.dyn = dynamics or Dynamics(world)
         self.n = len(world.observations)

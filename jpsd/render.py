@@ -23,10 +23,11 @@ from .beliefs import GOAL, LOSE, BeliefGraph
 from .checker import check
 from .covers import Cover, normalize, to_labels
 from .errors import InputError
-from .world import World
+from .world import World, require_plain
 
 MODES = ("world", "beliefs", "plan", "sensor", "conflicts")
-MAX_BELIEFS = 400
+#: a belief-graph picture past this many beliefs is refused: it cannot be read
+MAX_DRAWN_BELIEFS = 400
 _GOAL = {"color": "#1b7f3b", "fillcolor": "#d9f2e1", "style": "filled"}
 _LOSE = {"color": "#b22222", "fillcolor": "#f8dada", "style": "filled"}
 _FONT = {"fontname": "Helvetica", "fontsize": "11"}
@@ -116,11 +117,12 @@ def world_dot(world: World) -> graphviz.Digraph:
 
 
 def beliefs_dot(graph: BeliefGraph) -> graphviz.Digraph:
-    if len(graph) > MAX_BELIEFS:
+    if len(graph) > MAX_DRAWN_BELIEFS:
         raise InputError(
             graph.world.source,
             "--what",
-            f"beliefs: {len(graph)} beliefs, more than {MAX_BELIEFS} is not readable as a picture",
+            f"beliefs: {len(graph)} beliefs, more than {MAX_DRAWN_BELIEFS} is not readable "
+            "as a picture",
         )
     g = _digraph(graph.world.name, f"{graph.world.name}: belief graph ({len(graph)} beliefs)")
     for b in graph.beliefs:
@@ -262,8 +264,7 @@ def conflicts_dot(graph: BeliefGraph, cover: Sequence[int]) -> graphviz.Graph:
     from .local import LocalCover, LocalSets
 
     world = graph.world
-    if world.stipulations:
-        raise InputError(world.source, "--what", "conflicts need a world without stipulations")
+    require_plain(world, "--what conflicts")
     ls = LocalSets(graph)
     local = LocalCover.of(ls, ls.down_closure(cover))
     essential = set(essential_distinctions(graph, ls))

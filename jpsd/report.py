@@ -25,6 +25,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from .beliefs import bits
+from .covers import LISTED_Y
 
 
 def labels(mask: int, ys: Sequence[str]) -> list[str]:
@@ -100,7 +101,7 @@ class TextReporter:
         if "local_sets" in run.stats:
             how += f", {plural(run.stats['local_sets'], 'local set')}"
         cons = f" under {constraint_words(constraints)}" if constraints else ""
-        show = "{" + ",".join(ys) + "}" if len(ys) <= 16 else f"{len(ys)} observations"
+        show = "{" + ",".join(ys) + "}" if len(ys) <= LISTED_Y else f"{len(ys)} observations"
         self.w(f"{world.name}: Y = {show}{graph}; {what}{cons} ({how})\n")
 
     def notes(self, notes: Sequence[str]) -> None:
@@ -183,7 +184,7 @@ class JsonReporter:
 
     def cover(self, i: int, item) -> None:
         ys = item.observations
-        big = self.sets and len(ys) > 16
+        big = self.sets and len(ys) > LISTED_Y
         d = item.to_json(ys, sets=False if big else self.sets)
         sep = "\n" if i == 1 else ",\n"
         if not big:

@@ -91,6 +91,22 @@ class World:
         return d
 
 
+def require_plain(world: World, what: str) -> None:
+    """The one refusal of everything that needs a world without stipulations.
+
+    With stipulations a finer sensor may reveal too much, so the monotonicity
+    that the local engine (SPEC section 9), the oracle engine (section 10),
+    distinctions and coarsest partitions rest on does not hold.
+    """
+    if world.stipulations:
+        raise InputError(
+            world.source,
+            "stipulations",
+            f"{what} needs a world without stipulations (there a finer sensor may reveal "
+            "too much); jpsd enumerate runs on it",
+        )
+
+
 def _str_list(doc: Mapping[str, Any], key: str, src: str, required: bool = True) -> list[str]:
     if key not in doc:
         if required:

@@ -311,3 +311,29 @@ def test_a_new_backend_is_one_adapter_and_one_registry_line(monkeypatch):
     assert [f.point for f in run] == [(1, 2)] and run.stats["backend"] == "toy"
     with pytest.raises(ValueError, match="takes no --solver"):
         backends.lookup("toy", "glucose3")
+
+
+def test_one_guard_for_worlds_with_stipulations(tmp_path):
+    """Every entry point that needs monotonicity refuses in the same words, exit 2 on the CLI."""
+    from jpsd.distinguish import distinctions
+    from jpsd.errors import InputError
+
+    world = load_world("tests/data/reference/privacy.json")
+    calls = [
+        lambda: Oracle(world),
+        lambda: distinctions(world),
+        lambda: optimize(world, engine="oracle"),
+        lambda: Coarsest(world),
+        lambda: Exploration(PartitionSearch(world)),
+    ]
+    for call in calls:
+        with pytest.raises(InputError, match="needs a world without stipulations") as err:
+            call()
+        assert err.value.field == "stipulations"
+    for args in (
+        ["distinctions"],
+        ["enumerate", "--partition", "--coarsest", "--engine", "oracle"],
+        ["optimize", "--engine", "oracle"],
+    ):
+        p = _cli(args[0], "tests/data/reference/privacy.json", *args[1:])
+        assert p.returncode == 2 and "needs a world without stipulations" in p.stderr, args

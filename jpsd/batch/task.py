@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..covers import LISTED_Y
+
 #: seconds past the limit (x2, x3 with --compare) before a world is killed
 GRACE = 30.0
 #: the wall-clock fields of a result: the only ones that differ between two runs
@@ -149,12 +151,12 @@ def run_world(task: Task) -> tuple[Result, Files]:
         world, cons, backend=settings["backend"], time_limit=limit, graph=graph, custom=custom
     )
     items = list(run)
-    small = len(world.observations) <= 16
+    small = len(world.observations) <= LISTED_Y
     # the explicit sets only where they are listed anyway; the local part otherwise
     uppers = [r.cover if small else r.local.local for r in items]
     count: int | None
     if not small:
-        count, method = None, "not counted: exact counting needs 2^|Y| work past |Y| = 16"
+        count, method = None, f"not counted: exact counting needs 2^|Y| work past |Y| = {LISTED_Y}"
     elif run.complete and cons.outputs is None and not custom:
         count = count_union(uppers, graph.full_y)
         method = "inclusion-exclusion over upper covers"
