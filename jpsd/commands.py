@@ -294,10 +294,15 @@ def _coarsest_run(world, args, finest, progress):
             progress=progress,
             finest=finest,
         )
-    from .optimizer import Coarsest
-
     _refuse_wide(world, finest)
-    return Coarsest(world, backend=args.backend, limit=args.limit, time_limit=args.time_limit)
+    return CoarsestPartitions(
+        world,
+        engine="local",
+        backend=args.backend,
+        limit=args.limit,
+        time_limit=args.time_limit,
+        progress=progress,
+    )
 
 
 def _refuse_wide(world, finest) -> None:

@@ -396,7 +396,7 @@ def partition_distinctions(
             pairs = {(x, y) for x in range(n) for y in range(x + 1, n) if ids[x] == ids[y]}
             together = pairs if together is None else together & pairs
         complete = run.complete
-        calls = run.setting.oracle.calls
+        calls = run.stats.get("oracle_calls", 0)
         if complete and together:
             from .explore import blocks_of_pairs
 

@@ -41,7 +41,7 @@ Examples
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
 
@@ -49,7 +49,7 @@ from pysat.formula import IDPool
 
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits, strong_components, submasks
 from .constraints import Constraints
-from .covers import adjacency_of
+from .covers import adjacency_of, normalize
 from .errors import InputError, TimeLimit
 from .world import require_plain
 
@@ -455,3 +455,107 @@ class LocalEncoding(Encoding):
 
         tv = set(true_vars)
         return order(m for m, v in self.mask_var.items() if v in tv)
+
+
+class PartitionModel:
+    """An encoding of sensors as partitions (or bounded sets), its cost literals and reader.
+
+    Without stipulations: the local encoding plus ``("same", a, b)`` per pair,
+    an equivalence relation; with them, the general encoding with ``same``
+    tied to the chosen sets (see :mod:`jpsd.optimizer`).
+    """
+
+    def __init__(
+        self,
+        graph: BeliefGraph,
+        minimize: str,
+        partition: bool,
+        overlap: int | None,
+        weights: Mapping[frozenset, int] | None,
+        deadline: float | None,
+    ) -> None:
+        self.graph = graph
+        world = graph.world
+        n = len(world.observations)
+        self.n = n
+        if world.stipulations:
+            cons = Constraints(partition=partition or minimize == "distinctions", overlap=overlap)
+            self.enc: Encoding = Encoding(
+                graph,
+                cons,
+                deadline=deadline,
+                needs_explicit="optimize on a world with stipulations",
+            )
+            self.local = False
+        else:
+            self.enc = LocalEncoding(graph, deadline=deadline)
+            self.local = True
+        enc = self.enc
+        pairs = list(combinations(range(n), 2))
+        self.same = {p: enc.var(("same", p)) for p in pairs}
+        if self.local:
+            self._equivalence(pairs)
+        else:
+            # same(a, b) only if a chosen set holds both (under the partition bound:
+            # exactly when they share the one set that holds a)
+            for (a, b), v in self.same.items():
+                t = 1 << a | 1 << b
+                enc.add_clause([-v, *[x for m, x in enc.mask_var.items() if m & t == t]])
+        if minimize == "readings":
+            if self.local:
+                self.cost = [(self._leader(y), 1) for y in range(n)]
+            else:
+                self.cost = [(v, 1) for v in enc.user_vars]
+        else:
+            w = weights or {}
+            names = world.observations
+            self.cost = []
+            for (a, b), v in self.same.items():
+                c = w.get(frozenset((names[a], names[b])), 1)
+                if c:
+                    self.cost.append((-v, c))  # pays when told apart
+
+    def _equivalence(self, pairs) -> None:
+        enc, same = self.enc, self.same
+        for a, b, c in combinations(range(self.n), 3):
+            ab, ac, bc = same[(a, b)], same[(a, c)], same[(b, c)]
+            enc.add_clause([-ab, -bc, ac])
+            enc.add_clause([-ab, -ac, bc])
+            enc.add_clause([-ac, -bc, ab])
+        for s in self.enc.mask_var:
+            if s.bit_count() > 1:
+                idx = list(bits(s))
+                enc.add_clause([enc.mask_var[s], *[-same[p] for p in combinations(idx, 2)]])
+
+    def _leader(self, y: int) -> int:
+        enc = self.enc
+        v = enc.var(("leader", y))
+        earlier = [self.same[(x, y)] for x in range(y)]
+        enc.add_clause([v, *earlier])
+        for e in earlier:
+            enc.add_clause([-v, -e])
+        return v
+
+    def sensor(self, true: set[int]) -> tuple[int, ...]:
+        """The sensor a model describes (blocks of ``same``, or the chosen sets)."""
+        if not self.local:
+            return self.enc.cover_of_model(true)
+        parent = list(range(self.n))
+
+        def find(i: int) -> int:
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        for (a, b), v in self.same.items():
+            if v in true:
+                parent[find(a)] = find(b)
+        blocks: dict[int, int] = {}
+        for i in range(self.n):
+            blocks[find(i)] = blocks.get(find(i), 0) | 1 << i
+        return normalize(blocks.values())
+
+    def value(self, true: set[int]) -> int:
+        """The cost of a model (``true``: its true variables)."""
+        return sum(w for lit, w in self.cost if (lit > 0) == (abs(lit) in true))

@@ -28,7 +28,6 @@ Examples
 
 from __future__ import annotations
 
-import signal
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -262,6 +261,9 @@ class Enumeration:
         return self.time_limit - (time.perf_counter() - self.t0)
 
     def __iter__(self) -> Iterator[CoverResult]:
+        """The loop of :mod:`jpsd.explore`, with :class:`UpperCovers` as its setting."""
+        from .explore import Exploration
+
         if self._used:
             raise RuntimeError("an Enumeration runs once; build a new one to run again")
         self._used = True
@@ -273,45 +275,23 @@ class Enumeration:
         assert enc is not None
         grows = self.mode == "upper" and self.constraints.closed_under_subcovers()
         how = ("solver" if self.custom else "checker") if grows else "none"
-        maps = MapSolver(enc, self.backend, grow=how, left=self._left)
-        ls = getattr(enc, "local_sets", None)
-        old = _install_sigint()
+        setting = UpperCovers(self, MapSolver(enc, self.backend, grow=how, left=self._left))
+        left = self._left()
+        loop = Exploration(
+            setting,
+            limit=self.limit,
+            time_limit=None if left is None else max(left, 0.0),
+            progress=self.progress,
+        )
+        it = iter(loop)
         try:
-            while True:
-                if self.limit is not None and len(self.covers) >= self.limit:
-                    self.stop_reason = "limit"
-                    break
-                if self.progress is not None:
-                    self.progress.phase("solving")
-                st, cover = maps.seed()
-                if st is Status.UNSAT:
-                    self.complete = True
-                    break
-                if st is Status.SAT:
-                    st, cover = maps.grow(cover)
-                if st is not Status.SAT:
-                    self.stop_reason = "time limit"
-                    break
-                # verify: the checker re-decides every reported cover (a grown cover
-                # contains the model's, so its sufficiency implies the model's)
-                rank = maps.grower.last_rank if maps.grower is not None else None
-                item = self._verify(cover, ls, rank)
-                self.covers.append(cover)
-                if self.progress is not None:
-                    self.progress.found(len(self.covers))
-                more = maps.block(cover, item.local.conflicts if item.local else None)
-                yield item
-                if not more:  # nothing else can exist
-                    self.complete = True
-                    break
-        except KeyboardInterrupt:
-            self.stop_reason = "interrupted"
-            self.complete = False
+            for found in it:
+                self.covers.append(found.point)
+                yield found.verdict
         finally:
-            signal.signal(signal.SIGINT, old) if old is not None else None
-            self.stats["solver_calls"] = self.backend.calls
+            it.close()  # the loop's own bookkeeping: stats, the solver closed
+            self.complete, self.stop_reason = loop.complete, loop.stop_reason
             self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
-            self.backend.close()
 
     def _verify(
         self, cover: tuple[int, ...], ls: LocalSets | None, rank: list[int] | None
@@ -342,14 +322,55 @@ class Enumeration:
         return CoverResult(graph, cover=small, local=local, plan=plan, seconds=seconds)
 
 
-def _install_sigint():
-    """Make Ctrl-C raise KeyboardInterrupt if it was disabled; keep a caller's own handler."""
-    try:
-        if signal.getsignal(signal.SIGINT) in (signal.SIG_DFL, signal.SIG_IGN, None):
-            return signal.signal(signal.SIGINT, signal.default_int_handler)
-    except ValueError:  # not the main thread
-        pass
-    return None
+class UpperCovers:
+    """Upper covers (or every solution) as a setting of the loop in :mod:`jpsd.explore`.
+
+    The map solver is the encoding of every sensor's beliefs, so each seed
+    suffices by construction (``check`` asks nothing); growth is the
+    :class:`MapSolver`'s (solver-free, or by the solver under custom
+    clauses), then the solver-free re-check of the grown cover
+    (:meth:`Enumeration._verify`), whose report the loop yields. Blocking is
+    by the cover's conflicts where it has them.
+    """
+
+    def __init__(self, run: Enumeration, maps: MapSolver) -> None:
+        self.run = run
+        self.maps = maps
+        self.ls = getattr(maps.enc, "local_sets", None)
+        self.stats = run.stats
+        self.deadline: float | None = None
+        self._last: CoverResult | None = None
+
+    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
+        return self.maps.seed()
+
+    def check(self, point: tuple[int, ...]):
+        from .explore import Sufficient
+
+        return Sufficient()
+
+    def grow(self, point: tuple[int, ...], verdict) -> tuple[tuple[int, ...], CoverResult]:
+        st, cover = self.maps.grow(point)
+        if st is not Status.SAT:
+            raise TimeLimit("growth")
+        # a grown cover contains the model's, so its sufficiency implies the model's
+        rank = self.maps.grower.last_rank if self.maps.grower is not None else None
+        self._last = self.run._verify(cover, self.ls, rank)
+        return cover, self._last
+
+    def shrink(self, point: tuple[int, ...], verdict) -> object:
+        raise RuntimeError("encoding bug: the encoding proposed an insufficient cover")
+
+    def block_down(self, point: tuple[int, ...]) -> bool:
+        last = self._last
+        return self.maps.block(point, last.local.conflicts if last and last.local else None)
+
+    def block_up(self, core: object) -> bool:
+        return True
+
+    def close(self) -> None:
+        self.stats["solver_calls"] = self.maps.be.calls
+        self.maps.be.close()
 
 
 _FLAGS = ("partition", "contiguous", "overlap", "width", "outputs")

@@ -72,11 +72,19 @@ class Formula:
 
 @dataclass
 class Found:
-    """A maximal point the loop reports, with what the oracle said of it."""
+    """A maximal point the loop reports, with what the setting's growth says of it
+    (the oracle's :class:`~jpsd.oracle.Verdict`, or a re-checked report)."""
 
     point: tuple[int, ...]
-    verdict: Verdict
+    verdict: Any
     seconds: float
+
+
+class Sufficient:
+    """The verdict on a seed whose map solver already guarantees sufficiency (an encoding
+    of every sensor's beliefs); the setting re-checks what it reports after growth."""
+
+    sufficient = True
 
 
 class Setting(Protocol):
@@ -156,6 +164,8 @@ class Exploration:
             raise RuntimeError("an Exploration runs once; build a new one to run again")
         self._used = True
         s = self.setting
+        if self.progress is not None:
+            self.progress.phase("searching")
         old = _install_sigint()
         # the oracle makes millions of short-lived lists: at the default thresholds the
         # cyclic collector's passes, not the search, took a quarter of the time
@@ -529,64 +539,168 @@ def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str
     return "local" if all_sensors_fits(world, finest) else "oracle"
 
 
-class CoarsestPartitions:
-    """``enumerate --partition --coarsest`` on the oracle engine, as an Enumeration-like run.
+class LocalCoarsest:
+    """The coarsest partitions on the all-sensors encoding (``--engine local``), as a setting.
 
-    Yields :class:`~jpsd.covers.CoverResult` objects whose graph is the
-    partition's own lazily built belief graph; each is re-decided there by the
-    solver-free :func:`jpsd.checker.check`, which also gives the plan.
+    Seeds come from the local partition encoding (SPEC section 9 plus pair
+    merges), so each is sufficient; growth merges block pairs while the
+    checker on the all-sensors graph says it still suffices (sufficiency is
+    monotone, so a partition is coarsest iff no merge of two blocks suffices);
+    ``block_down`` is "some pair this partition tells apart is together",
+    which excludes exactly its refinements.
     """
 
-    engine = "oracle"
+    def __init__(
+        self, world: World, *, backend: str = "sat", graph=None, deadline: float | None = None
+    ) -> None:
+        from .beliefs import BeliefGraph
+        from .encoding import PartitionModel
+
+        require_plain(world, "--coarsest")
+        self.world = world
+        self.deadline = deadline  # building the all-sensors graph is bounded too
+        self.stats: dict[str, Any] = {"engine": "local (coarsest partitions)"}
+        self.graph = graph or BeliefGraph(world, deadline=self.deadline)
+        self.model = PartitionModel(self.graph, "readings", True, None, None, self.deadline)
+        self.map = make_backend(backend, self.model.enc)
+        self.stats.update(
+            beliefs=len(self.graph),
+            local_sets=len(self.model.enc.local_sets),
+            backend=self.map.name,
+        )
+
+    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
+        st, _ = self.map.solve(time_limit=left)
+        return st, (self.model.sensor(self.map.model()) if st is Status.SAT else ())
+
+    def check(self, point: tuple[int, ...]) -> Sufficient:
+        return Sufficient()
+
+    def grow(self, point: tuple[int, ...], verdict: Any) -> tuple[tuple[int, ...], Any]:
+        from .checker import suffices
+
+        blocks = list(point)
+        merged = True
+        while merged:
+            merged = False
+            for i, j in combinations(range(len(blocks)), 2):
+                if self.deadline is not None and time.monotonic() > self.deadline:
+                    raise TimeLimit("growth")
+                trial = [b for k, b in enumerate(blocks) if k not in (i, j)]
+                trial.append(blocks[i] | blocks[j])
+                if suffices(self.graph, trial):
+                    blocks, merged = trial, True
+                    break
+        return normalize(blocks), verdict
+
+    def shrink(self, point: tuple[int, ...], verdict: Any) -> object:
+        raise RuntimeError("encoding bug: the local partition encoding proposed a failing seed")
+
+    def block_down(self, point: tuple[int, ...]) -> bool:
+        block_of = {i: m for m in point for i in bits(m)}
+        apart = [v for (a, b), v in self.model.same.items() if block_of[a] != block_of[b]]
+        if not apart:
+            return False
+        self.map.add_clause(apart)
+        return True
+
+    def block_up(self, core: object) -> bool:
+        return True
+
+    def close(self) -> None:
+        self.stats["solver_calls"] = self.map.calls
+        self.map.close()
+
+
+class CoarsestPartitions:
+    """``enumerate --partition --coarsest``, as an Enumeration-like run, on either engine.
+
+    ``engine="oracle"``: :class:`PartitionSearch`, each sensor on its own
+    beliefs; ``"local"``: :class:`LocalCoarsest`, over the all-sensors graph.
+    Yields :class:`~jpsd.covers.CoverResult` objects, each re-decided by the
+    solver-free :func:`jpsd.checker.check` (on the partition's own lazily
+    built graph, or on the all-sensors graph), which also gives the plan. A
+    time limit that ends while the all-sensors graph is built yields nothing,
+    with ``stop_reason`` "time limit".
+    """
 
     def __init__(
         self,
         world: World,
         *,
+        engine: str = "oracle",
         backend: str = "sat",
         limit: int | None = None,
         time_limit: float | None = None,
         progress=None,
         finest: Finest | None = None,
+        graph=None,
     ) -> None:
         self.world = world
-        self.graph = None  # no one graph: each sensor has its own
+        self.engine = engine
         self.dyn = Dynamics(world)
-        self.setting = PartitionSearch(world, backend=backend, dynamics=self.dyn)
-        self.run = Exploration(self.setting, limit=limit, time_limit=time_limit, progress=progress)
+        t0 = time.perf_counter()
+        deadline = None if time_limit is None else time.monotonic() + time_limit
+        self.graph = None  # the oracle engine has no one graph: each sensor has its own
+        self.run: Exploration | None = None
+        self.stats: dict[str, Any] = {}
+        self.covers: list[tuple[int, ...]] = []
+        self._complete, self._stop = False, ""
+        try:
+            if engine == "oracle":
+                setting: Any = PartitionSearch(world, backend=backend, dynamics=self.dyn)
+            else:
+                setting = LocalCoarsest(world, backend=backend, graph=graph, deadline=deadline)
+                self.graph = setting.graph
+        except TimeLimit as err:  # the all-sensors graph did not fit the time limit
+            self._stop = "time limit"
+            self.stats = {
+                "engine": "local (coarsest partitions)",
+                "stopped_in": err.phase,
+                "solver_calls": 0,
+                "seconds": round(time.perf_counter() - t0, 4),
+            }
+            return
+        left = None if deadline is None else deadline - time.monotonic()
+        self.run = Exploration(setting, limit=limit, time_limit=left, progress=progress)
         self.stats = self.run.stats
         if finest is not None:
             self.stats["finest_beliefs"] = finest.beliefs
             self.stats["all_sensors_estimate"] = finest.estimate
-        self.covers: list[tuple[int, ...]] = []
 
     @property
     def complete(self) -> bool:
-        return self.run.complete
+        return self.run.complete if self.run is not None else self._complete
 
     @complete.setter
     def complete(self, value: bool) -> None:
-        self.run.complete = value
+        if self.run is not None:
+            self.run.complete = value
+        self._complete = value
 
     @property
     def stop_reason(self) -> str:
-        return self.run.stop_reason
+        return self.run.stop_reason if self.run is not None else self._stop
 
     @stop_reason.setter
     def stop_reason(self, value: str) -> None:
-        self.run.stop_reason = value
+        if self.run is not None:
+            self.run.stop_reason = value
+        self._stop = value
 
     def __iter__(self):
         from .beliefs import BeliefGraph
         from .checker import check
         from .covers import CoverResult
 
+        if self.run is None:
+            return
         for found in self.run:
             cover = found.point
-            g = BeliefGraph(self.world, cover=cover, dynamics=self.dyn)
+            g = self.graph or BeliefGraph(self.world, cover=cover, dynamics=self.dyn)
             res = check(g, cover)
             if not res.sufficient:
-                raise RuntimeError(f"oracle bug: insufficient partition {cover}")
+                raise RuntimeError(f"{self.engine} engine bug: insufficient partition {cover}")
             self.covers.append(cover)
             yield CoverResult(g, cover=cover, plan=res.plan, seconds=found.seconds)
 

@@ -45,10 +45,10 @@ from dataclasses import dataclass, field
 from itertools import combinations
 from typing import Any
 
-from .beliefs import BeliefGraph, bits
+from .beliefs import BeliefGraph
 from .checker import Plan, check
-from .covers import normalize, sensor_map, to_labels
-from .encoding import Constraints, Encoding, LocalEncoding
+from .covers import sensor_map, to_labels
+from .encoding import PartitionModel
 from .errors import InputError, TimeLimit
 from .world import World, require_plain
 
@@ -114,105 +114,6 @@ def read_weights(doc: Any, observations: Sequence[str], source: str) -> dict[fro
             )
         out[frozenset(parts)] = cost
     return out
-
-
-class _Model:
-    """An encoding plus the cost literals (with weights) and how to read a sensor."""
-
-    def __init__(
-        self,
-        graph: BeliefGraph,
-        minimize: str,
-        partition: bool,
-        overlap: int | None,
-        weights: Mapping[frozenset, int] | None,
-        deadline: float | None,
-    ) -> None:
-        self.graph = graph
-        world = graph.world
-        n = len(world.observations)
-        self.n = n
-        if world.stipulations:
-            cons = Constraints(partition=partition or minimize == "distinctions", overlap=overlap)
-            self.enc: Encoding = Encoding(
-                graph,
-                cons,
-                deadline=deadline,
-                needs_explicit="optimize on a world with stipulations",
-            )
-            self.local = False
-        else:
-            self.enc = LocalEncoding(graph, deadline=deadline)
-            self.local = True
-        enc = self.enc
-        pairs = list(combinations(range(n), 2))
-        self.same = {p: enc.var(("same", p)) for p in pairs}
-        if self.local:
-            self._equivalence(pairs)
-        else:
-            # same(a, b) only if a chosen set holds both (under the partition bound:
-            # exactly when they share the one set that holds a)
-            for (a, b), v in self.same.items():
-                t = 1 << a | 1 << b
-                enc.add_clause([-v, *[x for m, x in enc.mask_var.items() if m & t == t]])
-        if minimize == "readings":
-            if self.local:
-                self.cost = [(self._leader(y), 1) for y in range(n)]
-            else:
-                self.cost = [(v, 1) for v in enc.user_vars]
-        else:
-            w = weights or {}
-            names = world.observations
-            self.cost = []
-            for (a, b), v in self.same.items():
-                c = w.get(frozenset((names[a], names[b])), 1)
-                if c:
-                    self.cost.append((-v, c))  # pays when told apart
-
-    def _equivalence(self, pairs) -> None:
-        enc, same = self.enc, self.same
-        for a, b, c in combinations(range(self.n), 3):
-            ab, ac, bc = same[(a, b)], same[(a, c)], same[(b, c)]
-            enc.add_clause([-ab, -bc, ac])
-            enc.add_clause([-ab, -ac, bc])
-            enc.add_clause([-ac, -bc, ab])
-        for s in self.enc.mask_var:
-            if s.bit_count() > 1:
-                idx = list(bits(s))
-                enc.add_clause([enc.mask_var[s], *[-same[p] for p in combinations(idx, 2)]])
-
-    def _leader(self, y: int) -> int:
-        enc = self.enc
-        v = enc.var(("leader", y))
-        earlier = [self.same[(x, y)] for x in range(y)]
-        enc.add_clause([v, *earlier])
-        for e in earlier:
-            enc.add_clause([-v, -e])
-        return v
-
-    def sensor(self, true: set[int]) -> tuple[int, ...]:
-        """The sensor a model describes (blocks of ``same``, or the chosen sets)."""
-        if not self.local:
-            return self.enc.cover_of_model(true)
-        parent = list(range(self.n))
-
-        def find(i: int) -> int:
-            while parent[i] != i:
-                parent[i] = parent[parent[i]]
-                i = parent[i]
-            return i
-
-        for (a, b), v in self.same.items():
-            if v in true:
-                parent[find(a)] = find(b)
-        blocks: dict[int, int] = {}
-        for i in range(self.n):
-            blocks[find(i)] = blocks.get(find(i), 0) | 1 << i
-        return normalize(blocks.values())
-
-    def value(self, true: set[int]) -> int:
-        """The cost of a model (``true``: its true variables)."""
-        return sum(w for lit, w in self.cost if (lit > 0) == (abs(lit) in true))
 
 
 def optimize(
@@ -295,7 +196,7 @@ def optimize(
         )
     try:
         graph = graph or BeliefGraph(world, deadline=deadline)
-        model = _Model(graph, minimize, partition, overlap, weights, deadline)
+        model = PartitionModel(graph, minimize, partition, overlap, weights, deadline)
     except TimeLimit:
         return OptimizeResult(
             world,
@@ -423,7 +324,7 @@ def _left(deadline: float | None) -> float | None:
     return None if deadline is None else deadline - time.monotonic()
 
 
-def _by_sat(model: _Model, deadline, t0):
+def _by_sat(model: PartitionModel, deadline, t0):
     from pysat.card import ITotalizer
 
     from .backends import Status, make_backend
@@ -466,7 +367,7 @@ def _true(be) -> set[int]:
     return be.model()
 
 
-def _by_rc2(model: _Model, deadline, t0):
+def _by_rc2(model: PartitionModel, deadline, t0):
     from pysat.examples.rc2 import RC2
     from pysat.formula import WCNF
 
@@ -493,7 +394,7 @@ def _by_rc2(model: _Model, deadline, t0):
         )
 
 
-def _by_cpsat(model: _Model, deadline, t0):
+def _by_cpsat(model: PartitionModel, deadline, t0):
     from .backends.cpsat_backend import CpsatBackend
 
     be = CpsatBackend(model.enc)
@@ -565,115 +466,3 @@ def pareto(
             else {}
         ),
     }
-
-
-class Coarsest:
-    """``enumerate --partition --coarsest``: the sufficient partitions no coarser one beats.
-
-    Partitions are ordered by refinement; these are its maximal sufficient
-    elements, the weakest deterministic sensors. The loop is seed → grow →
-    verify → block: a SAT model of the local partition encoding, merged block
-    by block while it still suffices (sufficiency is monotone, so a partition
-    is coarsest iff no merge of two blocks suffices), then blocked with
-    "some pair this partition tells apart is together", which excludes
-    exactly its refinements. Same interface as :class:`~jpsd.engine.Enumeration`.
-    """
-
-    def __init__(
-        self,
-        world: World,
-        *,
-        backend: str = "sat",
-        limit: int | None = None,
-        time_limit: float | None = None,
-        graph: BeliefGraph | None = None,
-    ) -> None:
-        from .backends import make_backend
-
-        require_plain(world, "--coarsest")
-        self.world = world
-        self.limit = limit
-        self.time_limit = time_limit
-        self.t0 = time.perf_counter()
-        self.deadline = None if time_limit is None else time.monotonic() + time_limit
-        self.complete = False
-        self.stop_reason = ""
-        self.engine = "local"
-        self.covers: list[tuple[int, ...]] = []
-        self.stats: dict[str, Any] = {"engine": "local (coarsest partitions)"}
-        self._used = False
-        self.backend = None
-        try:
-            self.graph = graph or BeliefGraph(world, deadline=self.deadline)
-            self.model = _Model(self.graph, "readings", True, None, None, self.deadline)
-        except TimeLimit as err:  # the all-sensors graph did not fit the time limit
-            self.graph = None  # type: ignore[assignment]
-            self.stop_reason = "time limit"
-            self.stats["stopped_in"] = err.phase
-            return
-        self.backend = make_backend(backend, self.model.enc)
-        self.stats["beliefs"] = len(self.graph)
-        self.stats["local_sets"] = len(self.model.enc.local_sets)
-
-    def _grow(self, blocks: list[int]) -> tuple[int, ...]:
-        from .checker import suffices
-
-        merged = True
-        while merged:
-            merged = False
-            for i, j in combinations(range(len(blocks)), 2):
-                trial = [b for k, b in enumerate(blocks) if k not in (i, j)]
-                trial.append(blocks[i] | blocks[j])
-                if suffices(self.graph, trial):
-                    blocks = trial
-                    merged = True
-                    break
-        return normalize(blocks)
-
-    def __iter__(self):
-        from .backends import Status
-        from .covers import CoverResult
-
-        if self._used:
-            raise RuntimeError("a run goes once; build a new one to run again")
-        self._used = True
-        be = self.backend
-        if be is None:  # stopped while building
-            self.stats.update(solver_calls=0, seconds=round(time.perf_counter() - self.t0, 4))
-            return
-        try:
-            while True:
-                if self.limit is not None and len(self.covers) >= self.limit:
-                    self.stop_reason = "limit"
-                    break
-                st, _ = be.solve(time_limit=_left(self.deadline))
-                if st is Status.UNSAT:
-                    self.complete = True
-                    break
-                if st is not Status.SAT:
-                    self.stop_reason = "time limit"
-                    break
-                cover = self._grow(list(self.model.sensor(_true(be))))
-                res = check(self.graph, cover)
-                if not res.sufficient:
-                    raise RuntimeError(f"encoding bug: insufficient partition {cover}")
-                self.covers.append(cover)
-                block_of = {i: m for m in cover for i in bits(m)}
-                apart = [v for (a, b), v in self.model.same.items() if block_of[a] != block_of[b]]
-                yield CoverResult(
-                    self.graph,
-                    cover=cover,
-                    plan=res.plan,
-                    seconds=round(time.perf_counter() - self.t0, 4),
-                )
-                if not apart:
-                    self.complete = True
-                    break
-                be.add_clause(apart)
-        except KeyboardInterrupt:
-            self.stop_reason = "interrupted"
-            self.complete = False
-        finally:
-            self.stats["solver_calls"] = be.calls
-            self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
-            be.close()

@@ -43,15 +43,11 @@ def coarsest_one(n: int, w: int, h: int, seed: int, engine: str, time_limit: flo
     """One engine on one world, in this process (the caller starts a fresh one per run)."""
     from jpsd.beliefs import GraphTooLarge
     from jpsd.explore import CoarsestPartitions
-    from jpsd.optimizer import Coarsest
 
     wd = world(n, w, h, seed)
     t0 = time.perf_counter()
     try:
-        if engine == "oracle":
-            run = CoarsestPartitions(wd, time_limit=time_limit)
-        else:
-            run = Coarsest(wd, time_limit=time_limit)
+        run = CoarsestPartitions(wd, engine=engine, time_limit=time_limit)
         first = None
         found = []
         for item in run:

@@ -14,7 +14,8 @@ from jpsd.beliefs import BeliefGraph
 from jpsd.checker import suffices
 from jpsd.covers import set_partitions
 from jpsd.engine import Enumeration
-from jpsd.optimizer import Coarsest, optimize
+from jpsd.explore import CoarsestPartitions
+from jpsd.optimizer import optimize
 from jpsd.world import load_world
 
 
@@ -97,7 +98,7 @@ def test_coarsest_partitions_equal_brute_force(world):
         return all(any(b & c == b for c in q) for b in p)
 
     want = {p for p in parts if not any(q != p and refines(p, q) for q in parts)}
-    run = Coarsest(world, graph=g)
+    run = CoarsestPartitions(world, engine="local", graph=g)
     got = [r.cover for r in run]
     assert run.complete and len(got) == len(set(got)) and set(got) == want
 

@@ -24,7 +24,7 @@ from jpsd.explore import (
     forest_of,
 )
 from jpsd.generators import global_localisation, grid_localisation
-from jpsd.optimizer import Coarsest, optimize
+from jpsd.optimizer import optimize
 from jpsd.oracle import Oracle
 from jpsd.world import load_world, world_from_dict
 
@@ -107,7 +107,7 @@ def test_coarsest_partitions_equal_brute_force_and_the_local_engine(world):
     found = sorted(f.point for f in run)
     assert run.complete
     assert found == _coarsest_by_brute_force(world)
-    assert found == sorted(r.cover for r in Coarsest(world))
+    assert found == sorted(r.cover for r in CoarsestPartitions(world, engine="local"))
 
 
 @pytest.mark.parametrize("path", PLAIN, ids=IDS)
@@ -128,7 +128,9 @@ def test_coarsest_partitions_on_the_reference_worlds(path):
                 assert not suffices(g, merged)
         assert simulate(item.plan) is None
     assert run.complete
-    assert sorted(found) == sorted(r.cover for r in Coarsest(world, graph=g))
+    assert sorted(found) == sorted(
+        r.cover for r in CoarsestPartitions(world, engine="local", graph=g)
+    )
 
 
 def test_coarsest_on_a_global_localisation_world_equals_the_local_engine():
@@ -136,7 +138,7 @@ def test_coarsest_on_a_global_localisation_world_equals_the_local_engine():
     world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
     assert len(BeliefGraph(world)) > 1000  # every sensor's beliefs at once
     mine = sorted(f.point for f in Exploration(PartitionSearch(world)))
-    assert mine == sorted(r.cover for r in Coarsest(world))
+    assert mine == sorted(r.cover for r in CoarsestPartitions(world, engine="local"))
     assert len(mine) > 10
 
 
@@ -323,7 +325,7 @@ def test_one_guard_for_worlds_with_stipulations(tmp_path):
         lambda: Oracle(world),
         lambda: distinctions(world),
         lambda: optimize(world, engine="oracle"),
-        lambda: Coarsest(world),
+        lambda: CoarsestPartitions(world, engine="local"),
         lambda: Exploration(PartitionSearch(world)),
     ]
     for call in calls:
