@@ -122,6 +122,12 @@ class Enumeration:
     encoding are built in the constructor, under ``time_limit`` too: if it
     runs out there, iteration yields nothing and ``complete`` is False.
 
+    ``grow``: how a seed is made maximal. ``"auto"`` is the solver-free
+    incremental attractor (:class:`~jpsd.grow.Grower`), or the solver itself
+    under custom clauses the checker cannot see; ``"solver"`` always asks the
+    solver for a strict superset (one activation literal per step). The
+    choice is by measurement (docs/benchmarks.md, ``scripts/bench_loop.py``).
+
     After iteration: ``complete`` (False when a limit, time limit or interrupt
     stopped it), ``stop_reason`` and ``stats``.
     """
@@ -140,6 +146,7 @@ class Enumeration:
         graph: BeliefGraph | None = None,
         engine: str = "auto",
         progress=None,
+        grow: str = "auto",
     ) -> None:
         if mode not in ("upper", "all"):
             raise ValueError(f"mode must be 'upper' or 'all', not {mode!r}")
@@ -164,6 +171,9 @@ class Enumeration:
         self.stats: dict[str, Any] = {"engine": self.engine}
         self._used = False
         self.progress = progress
+        if grow not in ("auto", "checker", "solver"):
+            raise ValueError(f"grow must be auto, checker or solver, not {grow!r}")
+        self.grow = grow
         tick = None
         if progress is not None:
             progress.phase("belief graph")
@@ -275,6 +285,8 @@ class Enumeration:
         assert enc is not None
         grows = self.mode == "upper" and self.constraints.closed_under_subcovers()
         how = ("solver" if self.custom else "checker") if grows else "none"
+        if grows and self.grow == "solver":
+            how = "solver"  # measured against the checker in scripts/bench_loop.py
         setting = UpperCovers(self, MapSolver(enc, self.backend, grow=how, left=self._left))
         left = self._left()
         loop = Exploration(
