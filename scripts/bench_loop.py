@@ -72,29 +72,26 @@ def run_one(n: int, grid: str, seed: int, time_limit: float, grow: str = "auto")
 
 
 def cli_json(n: int, grid: str, seed: int, time_limit: float) -> dict:
+    """The command line with every set and plan in JSON.
+
+    Its output goes to a file and is only counted here: parsing hundreds of MB
+    in this process would raise the peak memory that the next child inherits.
+    """
     with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "w.json"
+        path, out = Path(d) / "w.json", Path(d) / "out.json"
         path.write_text(json.dumps(world_doc(n, grid, seed)))
+        cmd = [sys.executable, "-m", "jpsd", "enumerate", str(path), "--format", "json"]
         t0 = time.perf_counter()
-        p = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "jpsd",
-                "enumerate",
-                str(path),
-                "--format",
-                "json",
-                "--quiet",
-                "--time-limit",
-                str(time_limit),
-            ],
-            capture_output=True,
-            text=True,
-        )
+        with out.open("w") as f:
+            subprocess.run([*cmd, "--quiet", "--time-limit", str(time_limit)], stdout=f)
         wall = time.perf_counter() - t0
-    out = json.loads(p.stdout)
-    return {"covers": len(out["covers"]), "complete": out["complete"], "wall_s": round(wall, 2)}
+        covers, last = 0, ""
+        with out.open() as f:
+            for line in f:
+                covers += line.startswith(('{"sets"', '{"plan"'))
+                last = line
+    tail = json.loads('{"complete"' + last.rsplit('], "complete"', 1)[1])
+    return {"covers": covers, "complete": tail["complete"], "wall_s": round(wall, 2)}
 
 
 def main() -> int:

@@ -31,6 +31,10 @@ class Backend(ABC):
         self, assumptions: Sequence[int] = (), time_limit: float | None = None
     ) -> tuple[Status, set[int]]: ...
 
+    def prefer(self, lits: Sequence[int]) -> None:  # noqa: B027 - a heuristic, not semantics
+        """Ask the solver to try these literals true first (a search hint, never a constraint;
+        a backend without hints may ignore it, as answers do not depend on it)."""
+
     def model(self) -> set[int]:
         """Every true variable of the last SAT answer (auxiliary ones too)."""
         raise NotImplementedError(f"the {self.name} backend cannot report a whole model")

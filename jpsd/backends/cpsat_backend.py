@@ -84,6 +84,10 @@ class CpsatBackend(Backend):
             raise KeyboardInterrupt  # stopped early: only the watchdog does that
         return Status.UNKNOWN, set()
 
+    def prefer(self, lits) -> None:
+        for lit in lits:
+            self.m.AddHint(self._var(abs(lit)), lit > 0)
+
     def model(self) -> set[int]:
         return set(self._last)
 

@@ -124,6 +124,12 @@ class PysatBackend(Backend):
         true = {v for v in self.user if v <= len(model) and model[v - 1] > 0}
         return Status.SAT, true
 
+    def prefer(self, lits: Sequence[int]) -> None:
+        try:
+            self.s.set_phases(list(lits))
+        except NotImplementedError:  # some pysat solvers take no phases: a hint only
+            pass
+
     def model(self) -> set[int]:
         return {v for v in self.s.get_model() or () if v > 0}
 
