@@ -448,6 +448,17 @@ def count_covers(
     """
     c = _constraints(constraints, kw)
     t0 = time.perf_counter()
+    if not world.stipulations:
+        from .explore import finest_first
+
+        finest = finest_first(world)
+        if not finest.sufficient:  # nothing suffices, at any size: said at once
+            stats = {
+                "engine": "finest-sensor check",
+                "beliefs": finest.beliefs,
+                "seconds": round(time.perf_counter() - t0, 4),
+            }
+            return CountResult(0, "no sensor suffices: the finest sensor fails", True, 0, stats)
     n_obs = len(world.observations)
     if n_obs > MAX_EXPLICIT_Y:
         from .errors import InputError

@@ -98,31 +98,7 @@ class Setting(Protocol):
 
     def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Verdict]: ...
 
-    def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[Pair, ...]:
-        """A minimal set of pair merges whose closure fails (empty: the finest fails).
-
-        Each trial drops one merge; a trial that still fails hands over its own
-        trap, whose closure is strictly finer, so the core only shrinks.
-        """
-        if verdict.trap is None:  # check() assumes nothing, so this is a safeguard
-            verdict = self.oracle.decide(point)
-        won = set(verdict.win)  # won under a coarsening of every later trial
-        core = forest_of(verdict.trap or ())
-        i = 0
-        while i < len(core):
-            self._tick()
-            rest = core[:i] + core[i + 1 :]
-            v = self.oracle.decide(blocks_of_pairs(self.n, rest), assume_win=won)
-            if v.sufficient:
-                i += 1  # core[i] is needed, given the rest
-                continue
-            won |= v.win
-            core = forest_of(v.trap) if v.trap is not None else rest
-            i = 0
-        out = tuple(core)
-        if out and out not in self.cores:
-            self.cores.append(out)
-        return out
+    def shrink(self, point: tuple[int, ...], verdict: Verdict) -> object: ...
 
     def close(self) -> None: ...
 
@@ -314,6 +290,7 @@ class PartitionSearch:
         self.formula = f
         self.map = make_backend(backend, f)
         self.cores: list[tuple[Pair, ...]] = []
+        self.minimal_cores: list[tuple[Pair, ...]] = []  # shrunk ones: each merge needed
         self.stats: dict[str, Any] = {
             "engine": "oracle (coarsest partitions)",
             "backend": self.map.name,
@@ -422,29 +399,48 @@ class PartitionSearch:
                 return normalize(blocks), verdict
 
     def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[Pair, ...]:
-        """A minimal set of pair merges whose closure fails (empty: the finest fails)."""
-        if verdict.trap is None:  # cannot happen: check() assumes nothing
+        """A minimal set of pair merges whose closure fails (empty: the finest fails).
+
+        Each trial drops one merge; a trial that still fails hands over its own
+        trap, whose closure is strictly finer, so the core only shrinks.
+        """
+        if verdict.trap is None:  # check() assumes nothing, so this is a safeguard
             verdict = self.oracle.decide(point)
-        won = set(verdict.win)
+        won = set(verdict.win)  # won under a coarsening of every later trial
         core = forest_of(verdict.trap or ())
         i = 0
         while i < len(core):
             self._tick()
             rest = core[:i] + core[i + 1 :]
-            trial = blocks_of_pairs(self.n, rest)
-            v = self.oracle.decide(trial, assume_win=won)
+            v = self.oracle.decide(blocks_of_pairs(self.n, rest), assume_win=won)
             if v.sufficient:
-                i += 1  # core[i] is needed
+                i += 1  # core[i] is needed, given the rest
                 continue
-            # still fails: its own trap may need even fewer merges
-            smaller = forest_of(v.trap) if v.trap is not None else rest
             won |= v.win
-            core = sorted(set(smaller) & set(rest)) if set(smaller) <= set(rest) else rest
-            core = forest_of([1 << a | 1 << b for a, b in core])
-            i = 0 if len(core) < len(rest) else i
+            core = forest_of(v.trap) if v.trap is not None else rest
+            i = 0
         out = tuple(core)
         if out and out not in self.cores:
             self.cores.append(out)
+        if out and out not in self.minimal_cores:
+            self.minimal_cores.append(out)
+        return out
+
+    def never_merge(self, limit: int = 50) -> list[list[int]]:
+        """The minimal fatal cores found, smallest first, each as the blocks its merges
+        make: a sensor that puts each of those blocks in one reading fails, and undoing any
+        one merge of a core no longer does (on its own)."""
+        if not self.minimal_cores:  # none shrunk yet: shrink the smallest learned ones
+            self.deadline = time.monotonic() + 1.0  # a second at most, after the search
+            try:
+                for core in sorted(self.cores, key=len)[:limit]:
+                    point = blocks_of_pairs(self.n, core)
+                    self.shrink(point, self.oracle.decide(point))
+            except TimeLimit:
+                pass
+        out = []
+        for core in sorted(self.minimal_cores, key=len)[:limit]:
+            out.append([m for m in blocks_of_pairs(self.n, core) if m.bit_count() > 1])
         return out
 
     def close(self) -> None:
@@ -695,14 +691,22 @@ class CoarsestPartitions:
 
         if self.run is None:
             return
-        for found in self.run:
-            cover = found.point
-            g = self.graph or BeliefGraph(self.world, cover=cover, dynamics=self.dyn)
-            res = check(g, cover)
-            if not res.sufficient:
-                raise RuntimeError(f"{self.engine} engine bug: insufficient partition {cover}")
-            self.covers.append(cover)
-            yield CoverResult(g, cover=cover, plan=res.plan, seconds=found.seconds)
+        try:
+            for found in self.run:
+                cover = found.point
+                g = self.graph or BeliefGraph(self.world, cover=cover, dynamics=self.dyn)
+                res = check(g, cover)
+                if not res.sufficient:
+                    raise RuntimeError(f"{self.engine} engine bug: insufficient partition {cover}")
+                self.covers.append(cover)
+                yield CoverResult(g, cover=cover, plan=res.plan, seconds=found.seconds)
+        finally:
+            setting = self.run.setting
+            if type(setting) is PartitionSearch:  # what no sensor may merge, in words
+                ys = self.world.observations
+                self.stats["never_merge"] = [
+                    [[ys[i] for i in bits(m)] for m in core] for core in setting.never_merge()
+                ]
 
 
 class CheapestPartition(PartitionSearch):

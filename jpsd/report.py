@@ -156,6 +156,13 @@ class TextReporter:
             f"{plural(n, word)}, {state}, {run.stats.get('seconds', 0)} s, "
             f"{plural(calls, 'solver call')}\n"
         )
+        never = run.stats.get("never_merge") or []
+        if never:
+            shown = "; ".join(
+                " and ".join("{" + ",".join(block) + "}" for block in core) for core in never[:5]
+            )
+            more = f" (and {len(never) - 5} more in --format json)" if len(never) > 5 else ""
+            self.w(f"never merged (no sufficient sensor makes each of these): {shown}{more}\n")
         if note:
             self.w(note + "\n")
 

@@ -339,3 +339,25 @@ def test_one_guard_for_worlds_with_stipulations(tmp_path):
     ):
         p = _cli(args[0], "tests/data/reference/privacy.json", *args[1:])
         assert p.returncode == 2 and "needs a world without stipulations" in p.stderr, args
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_worlds(labels=(3, 5)), st.data())
+def test_shrink_gives_a_minimal_fatal_core(world, data):
+    """A failing partition shrinks to merges that fail together, each of them needed."""
+    n = len(world.observations)
+    g = BeliefGraph(world)
+    finest = [1 << i for i in range(n)]
+    parts = [p for p in set_partitions(n) if not suffices(g, p)]
+    if not parts or not suffices(g, finest):
+        return
+    p = data.draw(st.sampled_from(parts))
+    s = PartitionSearch(world)
+    core = s.shrink(p, s.oracle.decide(p))
+    assert core and not suffices(g, blocks_of_pairs(n, core))
+    for i in range(len(core)):
+        assert suffices(g, blocks_of_pairs(n, core[:i] + core[i + 1 :]))
+    # every merge of the core is one the failing partition makes
+    block = {y: k for k, m in enumerate(p) for y in range(n) if m >> y & 1}
+    assert all(block[a] == block[b] for a, b in core)
+    assert s.never_merge() and all(len(c) >= 1 for c in s.never_merge())
