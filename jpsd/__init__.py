@@ -85,6 +85,13 @@ _LAZY = {
 }
 
 
+def _world_svg(world):
+    """World._repr_svg_: the picture code stays out of jpsd.world's imports."""
+    from .render import world_svg
+
+    return world_svg(world)
+
+
 def __getattr__(name: str):
     if name in _LAZY:
         import importlib

@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+from .constraints import load_custom
 from .covers import LISTED_Y
 from .encoding import Constraints, Encoding
 from .errors import InputError
@@ -26,62 +27,6 @@ def constraints_of(args: argparse.Namespace) -> Constraints:
         width=args.width,
         outputs=args.outputs,
     )
-
-
-def read_custom(paths: list[str]) -> list[tuple[str, str]]:
-    """Each constraint file's (path, source text), read once; bad paths are refused."""
-    out = []
-    for p in paths:
-        path = Path(p)
-        if not path.is_file():
-            raise InputError(p, "--constraint", "no such file")
-        if path.suffix != ".py":
-            raise InputError(p, "--constraint", "not a Python file (constraint files end in .py)")
-        try:
-            out.append((p, path.read_text(encoding="utf-8")))
-        except (OSError, UnicodeDecodeError) as err:
-            raise InputError(p, "--constraint", f"cannot read: {err}") from None
-    return out
-
-
-def load_custom(paths: list[str]):
-    """Each file defines ``constrain(enc)``; return those functions."""
-    return load_custom_sources(read_custom(paths))
-
-
-def load_custom_sources(sources: list[tuple[str, str]] | tuple[tuple[str, str], ...]):
-    """Run each (path, text) as a module; return its ``constrain`` functions.
-
-    A batch task carries the text, so a worker without the client's files runs
-    exactly what the client read; tracebacks still name ``path``.
-    """
-    import types
-
-    fns = []
-    for p, text in sources:
-        mod = types.ModuleType(f"jpsd_custom_{Path(p).stem}")
-        mod.__file__ = p
-        try:
-            exec(compile(text, p, "exec"), mod.__dict__)  # noqa: S102 - the user's own file
-        except Exception as err:  # user code: report, don't crash
-            raise InputError(
-                p, "--constraint", f"failed to load: {type(err).__name__}: {err}"
-            ) from None
-        fn = getattr(mod, "constrain", None)
-        if not callable(fn):
-            raise InputError(p, "--constraint", "defines no function constrain(enc)")
-        fns.append(_guard(fn, p))
-    return fns
-
-
-def _guard(fn, path):
-    def run(enc):
-        try:
-            fn(enc)
-        except (KeyError, ValueError, TypeError) as err:
-            raise InputError(path, "constrain", f"{type(err).__name__}: {err}") from None
-
-    return run
 
 
 #: set once any command output reached stdout (an interrupt then must not add more)
@@ -395,7 +340,9 @@ def cmd_encode(args: argparse.Namespace) -> int:
     enc = Encoding(BeliefGraph(world), constraints_of(args))
     for fn in load_custom(args.constraint):
         fn(enc)
-    cnf = enc.to_cnf()
+    from .backends.pysat_backend import cnf_of
+
+    cnf = cnf_of(enc)  # the encoding is plain data; CNF is one backend's translation
     with open(args.dimacs, "w") as f:
         f.write(f"c jpsd encoding of {world.name}; Y = {list(world.observations)}\n")
         f.write("c a model's true 'cover set' variables form a sufficient cover\n")

@@ -455,7 +455,7 @@ class CoverResult:
         """A notebook shows a cover by what it must tell apart, and its sizes."""
         import html
 
-        from .report import conflict_words, human_count
+        from .words import conflict_words, human_count
 
         ks = self.conflicts
         words = conflict_words(ks, self.observations, most=12) if ks else "no distinction needed"

@@ -365,13 +365,7 @@ class Encoding:
         if c.outputs is not None:
             self.exactly(self.user_vars, c.outputs)
 
-    # -- export ----------------------------------------------------------------
-    def to_cnf(self):
-        """All constraints as a :class:`pysat.formula.CNF` (ranks as bit comparators)."""
-        from .backends.pysat_backend import cnf_of
-
-        return cnf_of(self)
-
+    # -- export (the CNF itself is the pysat backend's translation: cnf_of) -------
     def describe(self, var: int) -> str:
         """A readable meaning for a variable (for DIMACS comment tables)."""
         key = self.pool.obj(var)

@@ -216,7 +216,7 @@ class Enumeration:
         """A notebook shows a run as a table of the covers found so far."""
         import html
 
-        from .report import conflict_words
+        from .words import conflict_words
 
         ys = self.world.observations
         cells = []

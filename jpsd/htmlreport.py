@@ -12,7 +12,6 @@ Worlds with stipulations get the table and the plan only (SPEC section 9).
 from __future__ import annotations
 
 import html
-import re
 from typing import Any
 
 from .beliefs import BeliefGraph
@@ -26,17 +25,6 @@ td, th { border: 1px solid #bbb; padding: 0.3em 0.6em; vertical-align: top; text
 th { background: #eee; } .note { color: #666; } svg { max-width: 100%; height: auto; }
 pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; }
 """
-
-
-def _svg(build) -> str:
-    """Inline SVG of a Graphviz picture, or '' when dot is missing."""
-    from .render import dot_available
-
-    if not dot_available():
-        return ""
-    svg = build().pipe(format="svg").decode("utf-8")
-    svg = re.sub(r"^<\?xml[^>]*>\s*", "", svg)
-    return re.sub(r"<!DOCTYPE[^>]*>\s*", "", svg)
 
 
 def build_report(
@@ -83,7 +71,7 @@ def build_report(
         + ("" if run.complete else f" (stopped: {html.escape(run.stop_reason)})")
         + ".</p>"
     )
-    pic = _svg(lambda: render.build(world, "world", graph=graph))
+    pic = render.inline_svg(lambda: render.build(world, "world", graph=graph))
     if not pic:
         parts.append('<p class="note">Graphviz is not installed: no pictures.</p>')
     else:
@@ -120,7 +108,7 @@ def build_report(
             f"{html.escape(ess)}</p><p><b>Free merges</b> (always safe): {html.escape(free)}</p>"
         )
         for i, c in enumerate(covers[:pictures], start=1):
-            svg = _svg(
+            svg = render.inline_svg(
                 lambda c=c: render.conflicts_dot(graph, c.local.local if c.local else c.cover)
             )
             if svg:

@@ -273,7 +273,7 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
     optimal = setting.proved
     cores = len(setting.cores)
     if optimal:
-        from .report import plural
+        from .words import plural
 
         proof = (
             f"the map solver proved that every partition cheaper than {cost} holds one of "

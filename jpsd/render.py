@@ -409,3 +409,17 @@ def render_to_file(
     target.parent.mkdir(parents=True, exist_ok=True)
     written.write_bytes(data)
     return picture_message(target, written, why)
+
+
+def inline_svg(build) -> str:
+    """Inline SVG of a Graphviz picture, or '' when dot is missing."""
+    if not dot_available():
+        return ""
+    svg = build().pipe(format="svg").decode("utf-8")
+    svg = re.sub(r"^<\?xml[^>]*>\s*", "", svg)
+    return re.sub(r"<!DOCTYPE[^>]*>\s*", "", svg)
+
+
+def world_svg(world: World) -> str | None:
+    """The world's picture as inline SVG, for a notebook (None without Graphviz)."""
+    return inline_svg(lambda: build(world, "world")) or None

@@ -24,46 +24,10 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from .beliefs import bits
 from .covers import LISTED_Y
+from .words import conflict_words, human_count, labels, one_conflict, plural, set_words
 
-
-def labels(mask: int, ys: Sequence[str]) -> list[str]:
-    return [ys[i] for i in bits(mask)]
-
-
-def set_words(mask: int, ys: Sequence[str]) -> str:
-    return "{" + ",".join(labels(mask, ys)) + "}"
-
-
-def one_conflict(k: int, ys: Sequence[str]) -> str:
-    ls = labels(k, ys)
-    if len(ls) == 2:
-        return f"tell {ls[0]} from {ls[1]}"
-    return f"never {', '.join(ls[:-1])} and {ls[-1]} in one reading"
-
-
-def conflict_words(conflicts: Sequence[int], ys: Sequence[str], most: int | None = None) -> str:
-    """The distinctions a sensor must make, in words (the first ``most`` of them)."""
-    shown = list(conflicts) if most is None else list(conflicts)[:most]
-    text = "; ".join(one_conflict(k, ys) for k in shown)
-    if most is not None and len(conflicts) > most:
-        text += f"; and {len(conflicts) - most} more"
-    return text
-
-
-def human_count(n: int | None) -> str:
-    """An exact count, with a scientific form beside it past 15 digits."""
-    if n is None:
-        return "unknown"
-    s = str(n)
-    if len(s) <= 15:
-        return s
-    return f"{s} (≈ {s[0]}.{s[1]}e{len(s) - 1})"
-
-
-def plural(n: int, word: str, many: str | None = None) -> str:
-    return f"{n} {word if n == 1 else (many or word + 's')}"
+__all__ = ["conflict_words", "human_count", "labels", "one_conflict", "plural", "set_words"]
 
 
 def _props_line(p: dict[str, Any]) -> str:

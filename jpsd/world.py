@@ -54,11 +54,14 @@ class World:
         return self.observation_vertices + self.action_vertices
 
     def _repr_svg_(self) -> str | None:
-        """A notebook shows the world as its picture (None without Graphviz)."""
-        from .htmlreport import _svg
-        from .render import build
+        """A notebook shows the world as its picture (None without Graphviz).
 
-        return _svg(lambda: build(self, "world")) or None
+        Through the package, so that this module, below every other, imports
+        none of the picture code.
+        """
+        import jpsd
+
+        return jpsd._world_svg(self)
 
     @property
     def actions(self) -> tuple[str, ...]:

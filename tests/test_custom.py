@@ -9,7 +9,7 @@ import pytest
 from helpers import REF, brute_force
 
 from jpsd.beliefs import BeliefGraph
-from jpsd.commands import load_custom
+from jpsd.constraints import load_custom
 from jpsd.engine import Enumeration, count_covers
 from jpsd.errors import InputError
 from jpsd.world import load_world

@@ -132,7 +132,7 @@ def run_batch(
 
 
 def _read_custom(paths: list[str]) -> tuple[tuple[str, str], ...]:
-    from ..commands import read_custom
+    from ..constraints import read_custom
 
     return tuple(read_custom(paths))
 

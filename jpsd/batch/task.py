@@ -119,8 +119,7 @@ def failure(task: Task, status: str, error: str, seconds: float | None = None) -
 def run_world(task: Task) -> tuple[Result, Files]:
     """Everything batch records about one world, and the files it draws."""
     from ..beliefs import BeliefGraph
-    from ..commands import load_custom_sources
-    from ..constraints import Constraints
+    from ..constraints import Constraints, load_custom_sources
     from ..covers import count_union
     from ..engine import Enumeration, count_covers
     from ..errors import InputError, TimeLimit
