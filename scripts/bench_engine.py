@@ -185,7 +185,22 @@ def main() -> int:
         help="the large-|Y| family (--sizes 16 24 32 48): local and general engine side by side",
     )
     ap.add_argument("--limit", type=int, default=None, help="--scale: stop after N upper covers")
+    ap.add_argument(
+        "--global",
+        dest="global_",
+        action="store_true",
+        help="the global-localisation family (every free cell a start; 8-32 colours): the "
+        "all-sensors engine beside the oracle engine (scripts/bench_global.py)",
+    )
     args = ap.parse_args()
+    if args.global_:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import bench_global
+
+        sys.argv = [sys.argv[0], "--time-limit", str(args.time_limit)]
+        if args.out:
+            sys.argv += ["--out", str(args.out)]
+        return bench_global.main()
     if args.scale:
         return scale(args)
     gw, gh = map(int, args.grid.split("x"))
