@@ -395,41 +395,31 @@ def _by_rc2(model: PartitionModel, deadline, t0):
 
 
 def _by_cpsat(model: PartitionModel, deadline, t0):
-    from .backends.cpsat_backend import CpsatBackend
+    from .backends import Status, make_backend
 
-    be = CpsatBackend(model.enc)
-    cp = be.cp
-    be.m.Minimize(sum(w * be._lit(lit) for lit, w in model.cost))
-    from . import interrupts
-
-    solver = cp.CpSolver()
-    solver.parameters.num_workers = 1
-    solver.parameters.catch_sigint_signal = False
-    left = _left(deadline)
-    if left is not None:
-        solver.parameters.max_time_in_seconds = max(left, 0.01)
+    be = make_backend("cpsat", model.enc)
     trace: list[tuple[int, float]] = []
 
-    class _Cb(cp.CpSolverSolutionCallback):
-        def on_solution_callback(self) -> None:
-            trace.append((round(self.ObjectiveValue()), round(time.perf_counter() - t0, 4)))
+    def improved(cost: int) -> None:
+        trace.append((cost, round(time.perf_counter() - t0, 4)))
 
-    with interrupts.solving(solver.stop_search):
-        st = solver.Solve(be.m, _Cb())
-    if st == cp.MODEL_INVALID:
-        raise RuntimeError("CP-SAT says the model is invalid: " + be.m.Validate())
-    if st == cp.INFEASIBLE:
+    left = _left(deadline)
+    try:
+        st, true, _, lb = be.minimize(
+            model.cost, time_limit=None if left is None else max(left, 0.01), on_solution=improved
+        )
+    finally:
+        be.close()
+    if st is Status.UNSAT:
         return None, True, 0, "no sensor suffices (CP-SAT: infeasible)", trace
-    if st not in (cp.OPTIMAL, cp.FEASIBLE):
-        return None, False, round(solver.BestObjectiveBound()), "time limit: no sensor found", trace
-    true = {v for v, x in be.vars.items() if solver.BooleanValue(x)}
+    if st is not Status.SAT:
+        return None, False, lb, f"time limit: no sensor found; the best lower bound is {lb}", trace
     c = model.value(true)
-    lb = round(solver.BestObjectiveBound())
-    optimal = st == cp.OPTIMAL
+    optimal = c == lb
     proof = (
         "CP-SAT proved its objective bound equals the cost"
         if optimal
-        else "time limit: not proved optimal"
+        else f"time limit: not proved optimal; the best lower bound is {lb}"
     )
     return model.sensor(true), optimal, c if optimal else lb, proof, trace
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import enum
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 
 class Status(enum.Enum):
@@ -44,11 +44,13 @@ class Backend(ABC):
         costs: Sequence[tuple[int, int]],
         assumptions: Sequence[int] = (),
         time_limit: float | None = None,
+        on_solution: Callable[[int], None] | None = None,
     ) -> tuple[Status, set[int], int | None, int]:
         """Minimise ``sum(w for lit, w in costs if lit holds)``.
 
         Returns (status, true variables of the best model, its cost or None,
         the proved lower bound). SAT with cost == bound means proved optimal.
+        ``on_solution(cost)`` is told of each improving solution as it is found.
         A backend without an objective refuses in one line (ValueError).
         """
         raise ValueError(f"the {self.name} backend has no objective; use --backend cpsat")

@@ -91,8 +91,11 @@ class CpsatBackend(Backend):
     def model(self) -> set[int]:
         return set(self._last)
 
-    def minimize(self, costs, assumptions=(), time_limit=None):
-        """CP-SAT with the cost as its objective; its bound is the proof."""
+    def minimize(self, costs, assumptions=(), time_limit=None, on_solution=None):
+        """CP-SAT with the cost as its objective; its bound is the proof.
+
+        ``on_solution(cost)`` hears of every improving solution as it is found.
+        """
         self.calls += 1
         if time_limit is not None and time_limit <= 0:
             return Status.UNKNOWN, set(), None, 0
@@ -108,9 +111,17 @@ class CpsatBackend(Backend):
         if assumptions:
             self.m.AddAssumptions([self._lit(v) for v in assumptions])
         start = time.monotonic()
+        callback = None
+        if on_solution is not None:
+
+            class _Heard(self.cp.CpSolverSolutionCallback):
+                def on_solution_callback(self) -> None:
+                    on_solution(round(self.ObjectiveValue()))
+
+            callback = _Heard()
         try:
             with interrupts.solving(solver.stop_search):
-                st = solver.Solve(self.m)
+                st = solver.Solve(self.m, callback)
         finally:
             self.m.clear_objective()
         bound = max(0, round(solver.BestObjectiveBound()))
