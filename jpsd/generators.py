@@ -150,6 +150,22 @@ def random_world(
     return doc
 
 
+def _random_map(rng: random.Random, width: int, height: int, wall_density: float, n_stairs: int):
+    """(cells, grid, the free cells after the charger): random walls, a charger, stairs."""
+    cells = [(x, y) for y in range(height) for x in range(width)]
+    grid = {c: "." for c in cells}
+    for c in cells:
+        if rng.random() < wall_density:
+            grid[c] = "#"
+    free = [c for c in cells if grid[c] == "."]
+    rng.shuffle(free)
+    charger, *rest = free
+    grid[charger] = "C"
+    for c in rest[:n_stairs]:
+        grid[c] = "S"
+    return cells, grid, rest
+
+
 def grid_localisation(
     n_colors: int,
     *,
@@ -168,17 +184,7 @@ def grid_localisation(
     need solvable worlds check the finest sensor and try the next seed.
     """
     rng = random.Random(seed)
-    cells = [(x, y) for y in range(height) for x in range(width)]
-    grid = {c: "." for c in cells}
-    for c in cells:
-        if rng.random() < wall_density:
-            grid[c] = "#"
-    free = [c for c in cells if grid[c] == "."]
-    rng.shuffle(free)
-    charger, *rest = free
-    grid[charger] = "C"
-    for c in rest[:n_stairs]:
-        grid[c] = "S"
+    cells, grid, rest = _random_map(rng, width, height, wall_density, n_stairs)
     starts = rest[n_stairs : n_stairs + n_starts]
     for i, c in enumerate(starts):
         grid[c] = str(i + 1)
@@ -223,19 +229,9 @@ def global_localisation(
     (13, 8)
     """
     rng = random.Random(seed)
-    cells = [(x, y) for y in range(height) for x in range(width)]
-    grid = {c: "." for c in cells}
-    for c in cells:
-        if rng.random() < wall_density:
-            grid[c] = "#"
-    free = [c for c in cells if grid[c] == "."]
-    if len(free) < n_colors + n_stairs:
-        raise ValueError(f"{len(free)} free cells cannot show {n_colors} colours")
-    rng.shuffle(free)
-    charger, *rest = free
-    grid[charger] = "C"
-    for c in rest[:n_stairs]:
-        grid[c] = "S"
+    cells, grid, rest = _random_map(rng, width, height, wall_density, n_stairs)
+    if len(rest) + 1 < n_colors + n_stairs:
+        raise ValueError(f"{len(rest) + 1} free cells cannot show {n_colors} colours")
     for c in rest[n_stairs:]:
         grid[c] = "1"
     floor = [c for c in cells if grid[c] not in "#S"]

@@ -204,7 +204,9 @@ class Oracle:
         self.most_beliefs = max(self.most_beliefs, n_nodes)
         if fell:
             lose = {masks[i] for i in range(n_nodes) if dead[i] != -1}
-            trap, assumed = self._trap_of_deaths(root, kind, succ, proj, dead, masks, assume_lose)
+            trap, assumed = self._trap(
+                root, kind, succ, proj, masks, assume_lose, lambda t: dead[t] != -1
+            )
             return Verdict(False, set(), lose, None, None if assumed else trap, n_nodes)
         # complete exploration: the least fixpoint by a backward attractor
         rank = [-1] * n_nodes
@@ -255,33 +257,20 @@ class Oracle:
             # a plan that ends at assumed winners is no certificate of its own
             masks_of_plan = None if assume_win else tuple(plan)
             return Verdict(True, win, lose, masks_of_plan, None, n_nodes)
-        # a trap: losing beliefs closed under "some reading stays" / "every action stays"
-        needed: set[int] = set()
-        seen_nodes = {root}
-        work = [root]
-        while work:
-            i = work.pop()
-            if kind[i] == _LOSE:
-                assumed = assumed or masks[i] in assume_lose
-                continue
-            if kind[i] == _OBS:
-                _, j = min(
-                    (proj[i][j].bit_count(), j) for j, t in enumerate(succ[i]) if rank[t] < 0
-                )
-                if proj[i][j].bit_count() > 1:
-                    needed.add(proj[i][j])
-                nxt = [succ[i][j]]
-            else:
-                nxt = succ[i]
-            for t in nxt:
-                if t not in seen_nodes:
-                    seen_nodes.add(t)
-                    work.append(t)
-        return Verdict(False, win, lose, None, None if assumed else tuple(sorted(needed)), n_nodes)
+        trap, assumed = self._trap(
+            root, kind, succ, proj, masks, assume_lose, lambda t: rank[t] < 0
+        )
+        return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
 
     @staticmethod
-    def _trap_of_deaths(root, kind, succ, proj, dead, masks, assume_lose):
-        """The readings of the death certificate (a finite tree of losses) below the root."""
+    def _trap(root, kind, succ, proj, masks, assume_lose, losing):
+        """The merged readings of a trap below the root, and whether it rests on an assumption.
+
+        A trap is a set of losing beliefs closed under "some reading stays inside"
+        and "every action stays inside"; any such set without a goal loses (it lies
+        outside the least fixpoint), so each observation belief keeps just one
+        losing reading: the one showing the fewest observations.
+        """
         needed: set[int] = set()
         assumed = False
         seen = {root}
@@ -292,13 +281,12 @@ class Oracle:
                 assumed = assumed or masks[i] in assume_lose
                 continue
             if kind[i] == _OBS:
-                t = dead[i]
-                j = min((j for j, u in enumerate(succ[i]) if u == t), key=lambda j: proj[i][j])
+                _, j = min((proj[i][j].bit_count(), j) for j, t in enumerate(succ[i]) if losing(t))
                 if proj[i][j].bit_count() > 1:
                     needed.add(proj[i][j])
-                nxt = [t]
+                nxt = [succ[i][j]]
             else:
-                nxt = [t for t in succ[i] if dead[t] != -1]
+                nxt = succ[i]
             for t in nxt:
                 if t not in seen:
                     seen.add(t)

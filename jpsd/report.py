@@ -61,7 +61,7 @@ class TextReporter:
         if constraints.get("coarsest"):
             what, constraints = "the coarsest sufficient partitions", {}
         graph = f", {plural(len(run.graph), 'belief')}" if run.graph is not None else ""
-        how = f"{run.engine} engine"
+        how = run.engine if run.engine.endswith("check") else f"{run.engine} engine"
         if "local_sets" in run.stats:
             how += f", {plural(run.stats['local_sets'], 'local set')}"
         cons = f" under {constraint_words(constraints)}" if constraints else ""

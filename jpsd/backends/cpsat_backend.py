@@ -53,12 +53,8 @@ class CpsatBackend(Backend):
     def add_clause(self, lits: Sequence[int]) -> None:
         self.m.AddBoolOr([self._lit(v) for v in lits])
 
-    def solve(self, assumptions=(), time_limit=None):
-        self.calls += 1
-        if time_limit is not None and time_limit <= 0:
-            return Status.UNKNOWN, set()
-        from .. import interrupts
-
+    def _solver(self, assumptions, time_limit):
+        """A CpSolver for one call, with the model's assumptions set."""
         solver = self.cp.CpSolver()
         solver.parameters.num_workers = self.workers
         # CP-SAT's own SIGINT handler would report Ctrl-C as a time limit (and can
@@ -69,6 +65,15 @@ class CpsatBackend(Backend):
         self.m.ClearAssumptions()
         if assumptions:
             self.m.AddAssumptions([self._lit(v) for v in assumptions])
+        return solver
+
+    def solve(self, assumptions=(), time_limit=None):
+        self.calls += 1
+        if time_limit is not None and time_limit <= 0:
+            return Status.UNKNOWN, set()
+        from .. import interrupts
+
+        solver = self._solver(assumptions, time_limit)
         start = time.monotonic()
         with interrupts.solving(solver.stop_search):
             st = solver.Solve(self.m)
@@ -102,14 +107,7 @@ class CpsatBackend(Backend):
         from .. import interrupts
 
         self.m.Minimize(sum(w * self._lit(lit) for lit, w in costs))
-        solver = self.cp.CpSolver()
-        solver.parameters.num_workers = self.workers
-        solver.parameters.catch_sigint_signal = False
-        if time_limit is not None:
-            solver.parameters.max_time_in_seconds = time_limit
-        self.m.ClearAssumptions()
-        if assumptions:
-            self.m.AddAssumptions([self._lit(v) for v in assumptions])
+        solver = self._solver(assumptions, time_limit)
         start = time.monotonic()
         callback = None
         if on_solution is not None:
