@@ -361,3 +361,30 @@ def test_shrink_gives_a_minimal_fatal_core(world, data):
     block = {y: k for k, m in enumerate(p) for y in range(n) if m >> y & 1}
     assert all(block[a] == block[b] for a, b in core)
     assert s.never_merge() and all(len(c) >= 1 for c in s.never_merge())
+
+
+def test_finest_sensor_first_answers_at_once_on_a_world_too_large_for_all_sensors(tmp_path):
+    """A robot that may start anywhere and meets a harmful wall at once: nothing suffices, and
+    every command says so without the all-sensors graph (which would be refused here)."""
+    from jpsd.engine import count_covers
+
+    doc = global_localisation(24, seed=0, width=6, height=6)
+    # every action from every start crashes: the stairs swallow each move
+    pit = {"from": None, "to": "pit", "labels": ["N", "E", "S", "W"]}
+    doc["edges"] = [e for e in doc["edges"] if e["from"] not in set(doc["action_vertices"])]
+    doc["edges"] += [dict(pit, **{"from": a}) for a in doc["action_vertices"]]
+    doc["observation_vertices"].append("pit")
+    world = world_from_dict(doc)
+    assert not finest_first(world).sufficient
+    assert count_covers(world).count == 0
+    assert optimize(world).cover is None and optimize(world).optimal
+    path = tmp_path / "pit.json"
+    path.write_text(json.dumps(doc))
+    t0 = time.perf_counter()
+    for args in (["enumerate"], ["enumerate", "--partition", "--coarsest"], ["distinctions"]):
+        p = _cli(args[0], str(path), *args[1:], "--format", "json")
+        assert p.returncode == 0, p.stderr
+        out = json.loads(p.stdout)
+        assert out.get("covers", []) == [] and out["complete"]
+        assert "no sensor suffices" in json.dumps(out) or out.get("hopeless")
+    assert time.perf_counter() - t0 < 30
