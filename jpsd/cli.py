@@ -187,6 +187,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_max_beliefs(p)
 
+    p = sub.add_parser("design", help="which parts to buy: every minimal set that suffices")
+    p.add_argument("world")
+    p.add_argument(
+        "--catalogue",
+        required=True,
+        metavar="PARTS.yaml",
+        help="the parts: {components: {name: {cost, readings | field}}} (docs/format.md)",
+    )
+    p.add_argument(
+        "--max-cost", type=float, metavar="C", default=None, help="only sets costing at most C"
+    )
+    p.add_argument("--plans", action="store_true", help="the witness plan of each minimal set")
+    p.add_argument("--time-limit", type=float, metavar="S", default=None)
+    p.add_argument("--format", choices=["text", "json"], default="text")
+
     p = sub.add_parser("count", help="the exact number of sufficient covers")
     p.add_argument("world")
     _add_constraint_flags(p)

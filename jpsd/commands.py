@@ -722,7 +722,66 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0 if data["complete"] else 3
 
 
+def cmd_design(args: argparse.Namespace) -> int:
+    from .design import design, product, read_catalogue
+    from .report import emit, plural
+    from .world import load_world, read_document
+
+    world = load_world(args.world)
+    parts = read_catalogue(read_document(args.catalogue), world, args.catalogue)
+    if args.max_cost is not None and args.max_cost < 0:
+        raise InputError("", "--max-cost", f"must be 0 or more, got {args.max_cost}")
+    d = design(world, parts, time_limit=args.time_limit, max_cost=args.max_cost)
+    doc = d.to_json()
+    plans = {}
+    if args.plans:
+        from .beliefs import BeliefGraph
+        from .checker import check
+
+        n = len(world.observations)
+        by_name = {p.name: p for p in parts}
+        for c in d.minimal:
+            cover = product([by_name[x] for x in c.components], n)
+            plans[c.components] = check(BeliefGraph(world, cover=cover), cover).plan
+        for entry, c in zip(doc["minimal"], d.minimal, strict=True):
+            entry["plan"] = plans[c.components].to_json()
+
+    def names(c) -> str:
+        return ", ".join(c.components) if c.components else "no parts at all"
+
+    def text() -> list[str]:
+        costs = ", ".join(f"{p.name} {p.cost:g}" for p in parts)
+        out = [f"{world.name}: {plural(len(parts), 'part')} ({costs})"]
+        if d.hopeless:
+            out.append("No combination suffices: even every part together fails:")
+            return out + ["  " + line for line in d.hopeless.splitlines()]
+        if not d.minimal and d.complete:
+            return out + [f"No set of parts costs at most {args.max_cost:g} and suffices."]
+        if len(d.minimal) == 1 and not d.minimal[0].components:
+            out.append("No parts needed: the robot reaches its goal with no sensor at all.")
+            return out
+        out.append("Minimal sets of parts that suffice (drop any part and the rest does not):")
+        for c in d.minimal:
+            out.append(f"  {names(c)} (cost {c.cost:g})")
+            if c.components in plans:
+                out += ["    " + line for line in plans[c.components].lines()]
+        if d.cheapest is not None:
+            how = "proved optimal" if d.cheapest.optimal else "not proved optimal"
+            out.append(f"Cheapest: {names(d.cheapest)}, cost {d.cheapest.cost:g} ({how})")
+        if d.complete:
+            must = ", ".join(d.essential) or "nothing (no part is in every minimal set)"
+            out.append(f"Must buy: {must}")
+            out.append("Never needed: " + (", ".join(d.never_needed) or "none"))
+        else:
+            out.append("INCOMPLETE: the time limit stopped the search; more minimal sets may exist")
+        return out
+
+    emit(args.format, doc, text)
+    return 0 if d.complete else 3
+
+
 HANDLERS = {
+    "design": cmd_design,
     "report": cmd_report,
     "optimize": cmd_optimize,
     "distinctions": cmd_distinctions,
