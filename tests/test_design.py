@@ -151,3 +151,12 @@ def test_no_combination_suffices_says_why(tmp_path):
     p = _cli("design", "instances/motivating/harmful.json", "--catalogue", str(path))
     assert p.returncode == 0 and "No combination suffices" in p.stdout
     assert "losing" in p.stdout
+
+
+def test_the_catalogue_schema_holds_the_shipped_catalogue():
+    import jsonschema
+
+    schema = json.load(open("docs/catalogue.schema.json"))
+    jsonschema.validate(yaml.safe_load(open("instances/motivating/parts.yaml")), schema)
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate({"components": {"eye": {"cost": -1, "field": 0}}}, schema)
