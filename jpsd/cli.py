@@ -279,6 +279,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", type=int, metavar="N", default=20, help="upper covers in the table")
     p.add_argument("--pictures", type=int, metavar="N", default=3, help="conflict pictures")
     p.add_argument("--plan", type=int, metavar="N", default=1, help="whose witness plan (folded)")
+    p.add_argument(
+        "--catalogue", metavar="PARTS.yaml", default=None, help="add a 'which parts' section"
+    )
     p.add_argument("--time-limit", type=float, metavar="S", default=None)
     _add_constraint_flags(p)
 

@@ -702,8 +702,15 @@ def cmd_report(args: argparse.Namespace) -> int:
         raise InputError("", "--pictures", f"must be 0 or more, got {args.pictures}")
     if args.plan < 1:
         raise InputError("", "--plan", f"must be at least 1, got {args.plan}")
+    catalogue = None
+    if args.catalogue:
+        from .design import read_catalogue
+        from .world import read_document
+
+        catalogue = read_catalogue(read_document(args.catalogue), world, args.catalogue)
     page, data = build_report(
         world,
+        catalogue=catalogue,
         limit=args.limit,
         pictures=args.pictures,
         time_limit=args.time_limit,

@@ -21,6 +21,7 @@ _STYLE = """
 body { font-family: Helvetica, Arial, sans-serif; margin: 2em; max-width: 75em; color: #222; }
 h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 2em; }
 table { border-collapse: collapse; margin: 0.5em 0; }
+tr.best td { background: #d9f2e1; font-weight: bold; }
 td, th { border: 1px solid #bbb; padding: 0.3em 0.6em; vertical-align: top; text-align: left; }
 th { background: #eee; } .note { color: #666; } svg { max-width: 100%; height: auto; }
 pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; }
@@ -36,8 +37,14 @@ def build_report(
     constraints=None,
     custom=(),
     plan: int = 1,
+    catalogue=None,
 ) -> tuple[str, dict[str, Any]]:
-    """(the HTML page, the data it shows) — the data is what the tests hold the page to."""
+    """(the HTML page, the data it shows) — the data is what the tests hold the page to.
+
+    ``catalogue`` (a list of :class:`~jpsd.design.Part`) adds a "which parts"
+    section: the minimal sufficient sets, the cheapest highlighted, and up to
+    five parts the lattice of every subset, coloured by sufficiency.
+    """
     from . import render
     from .constraints import Constraints
     from .engine import Enumeration
@@ -125,6 +132,8 @@ def build_report(
                 + html.escape("  ".join(set_words(m, ys) for m in best.cover))
                 + "</p>"
             )
+    if catalogue:
+        parts.append(_parts_section(world, catalogue, time_limit, data))
     if covers:
         k = min(max(plan, 1), len(covers))
         lines = "\n".join(covers[k - 1].plan.lines())
@@ -138,3 +147,60 @@ def build_report(
         "<body>" + "\n".join(parts) + "</body></html>\n"
     )
     return page, data
+
+
+#: the subset lattice of a catalogue is drawn up to this many parts (2^5 = 32 nodes)
+LATTICE_PARTS = 5
+
+
+def _parts_section(world: World, catalogue, time_limit, data: dict[str, Any]) -> str:
+    """The "which parts" section: minimal sets (cheapest marked) and the subset lattice."""
+    from itertools import combinations
+
+    from . import render
+    from .design import design, product
+    from .oracle import Oracle
+
+    d = design(world, catalogue, time_limit=time_limit)
+    data["design"] = d.to_json()
+    out = ["<h2>Which parts to buy</h2>"]
+    if d.hopeless:
+        return out[0] + "<p>No combination of the parts suffices.</p>"
+    cheap = d.cheapest.components if d.cheapest else None
+    rows = "".join(
+        f"<tr{' class=best' if c.components == cheap else ''}><td>"
+        f"{html.escape(', '.join(c.components) or 'no parts at all')}</td><td>{c.cost:g}</td></tr>"
+        for c in d.minimal
+    )
+    out.append(f"<table><tr><th>minimal set of parts</th><th>cost</th></tr>{rows}</table>")
+    if d.cheapest is not None:
+        how = "proved optimal" if d.cheapest.optimal else "not proved optimal"
+        out.append(f"<p>Cheapest: <b>{html.escape(', '.join(cheap) or 'none')}</b> ({how}).</p>")
+    if len(catalogue) <= LATTICE_PARTS and render.dot_available():
+        import graphviz
+
+        oracle = Oracle(world)
+        n = len(world.observations)
+        g = graphviz.Digraph("parts", graph_attr={"rankdir": "BT"})
+        names = [p.name for p in catalogue]
+        minimal = {frozenset(c.components) for c in d.minimal}
+        subsets = [frozenset(c) for r in range(len(names) + 1) for c in combinations(names, r)]
+        by_name = {p.name: p for p in catalogue}
+        for s in subsets:
+            ok = oracle.decide(product([by_name[x] for x in sorted(s)], n)).sufficient
+            style = {"style": "filled", "fillcolor": "#d9f2e1" if ok else "#f8dada"}
+            if s in minimal:
+                style["penwidth"] = "3"
+            if cheap is not None and s == frozenset(cheap):
+                style["color"] = "#1b7f3b"
+            g.node("|".join(sorted(s)) or "none", ", ".join(sorted(s)) or "no parts", **style)
+        for s in subsets:
+            for t in subsets:
+                if s < t and len(t) == len(s) + 1:
+                    g.edge("|".join(sorted(s)) or "none", "|".join(sorted(t)) or "none")
+        out.append(
+            "<p>Every subset of the parts, from none (bottom) to all: green suffices, red does "
+            "not; thick borders are the minimal sets, the cheapest has a green border.</p>"
+            + render.inline_svg(lambda: g)
+        )
+    return "".join(out)

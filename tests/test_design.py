@@ -160,3 +160,18 @@ def test_the_catalogue_schema_holds_the_shipped_catalogue():
     jsonschema.validate(yaml.safe_load(open("instances/motivating/parts.yaml")), schema)
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate({"components": {"eye": {"cost": -1, "field": 0}}}, schema)
+
+
+def test_the_report_gains_a_which_parts_section():
+    from jpsd.htmlreport import build_report
+
+    world = load_world("instances/motivating/harmful.json")
+    doc = yaml.safe_load(open("instances/motivating/parts.yaml"))
+    page, data = build_report(world, catalogue=read_catalogue(doc, world, "parts.yaml"))
+    assert "Which parts to buy" in page and "class=best" in page
+    assert data["design"]["cheapest"]["components"] == ["distance"]
+    from jpsd.render import dot_available
+
+    if dot_available():  # the lattice of all 8 subsets, as a picture
+        section = page.split("Which parts to buy", 1)[1]
+        assert section.count('<g id="node') == 8
