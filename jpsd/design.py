@@ -121,11 +121,22 @@ def read_catalogue(doc: Any, world: World, source: str) -> list[Part]:
     return parts
 
 
+#: a product sensor with more readings than this is refused (noisy parts multiply them)
+MAX_PRODUCT = 100_000
+
+
 def product(parts: Sequence[Part], n: int) -> tuple[int, ...]:
     """The product sensor's cover: every non-empty intersection of one set per part."""
     cur = {(1 << n) - 1}
     for p in parts:
         cur = {a & s for a in cur for s in p.sets if a & s}
+        if len(cur) > MAX_PRODUCT:
+            raise InputError(
+                "",
+                "components",
+                f"these parts together have more than {MAX_PRODUCT} readings "
+                "(noisy parts multiply them); use fewer or less noisy parts",
+            )
     return tuple(sorted(cur))
 
 
