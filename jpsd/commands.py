@@ -131,12 +131,15 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
                 time_limit=args.time_limit,
                 custom=custom,
                 engine=args.engine,
+                progress=progress,
             )
     except KeyboardInterrupt:  # during the belief graph or the encoding
         run = _EmptyRun("interrupted")
         interrupted = True
     n = 0
-    notes = [x for x in (cons.redundant(), None if args.coarsest else cons.many_note()) if x]
+    clash = cons.conflicts_in(len(world.observations))
+    many = None if args.coarsest or clash else cons.many_note()
+    notes = [x for x in (cons.redundant(), many) if x]
     cheap = _cheap_partition_count(world, run, cons, custom, args)
     if cheap:
         notes.append(cheap)
@@ -587,6 +590,13 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
                 "reading) fails:"
             )
             return out + ["  " + line for line in d.hopeless.splitlines()]
+        if d.one_reading:
+            return out + ["No distinction needed: one reading for everything suffices."]
+        if d.stats.get("stopped_in"):
+            return out + [
+                f"INCOMPLETE: the time limit ended during {d.stats['stopped_in']}; nothing is "
+                "proved yet (--engine oracle needs no such graph)"
+            ]
         which = "Essential distinctions (pairs)" if on_partitions else "Essential distinctions"
         out.append(f"{which}: every sufficient sensor must make each of these.")
         out += [f"  {one_conflict(k, ys)}" for k in d.essential] or [

@@ -37,6 +37,7 @@ from .backends import Status, make_backend
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
 from .checker import check, explain, suffices, winning_region
 from .encoding import LocalEncoding
+from .errors import TimeLimit
 from .local import LocalSets, order
 from .world import World, require_plain
 
@@ -49,6 +50,8 @@ class Distinctions:
     complete: bool = True
     hopeless: str = ""  # the finest sensor fails: why
     stats: dict[str, Any] = field(default_factory=dict)
+    #: one reading for everything suffices: no distinction is needed, every merge is free
+    one_reading: bool = False
 
     def to_json(self, world: World) -> dict[str, Any]:
         ys = world.observations
@@ -57,7 +60,9 @@ class Distinctions:
             "instance": world.name,
             "observations": list(ys),
             "essential": [lab(m) for m in self.essential],
-            "free": [lab(m) for m in self.free],
+            # a single observation merges nothing: only sets of two or more are merges
+            "free": [lab(m) for m in self.free if m.bit_count() > 1],
+            **({"one_reading_suffices": True} if self.one_reading else {}),
             "why": {"|".join(lab(k)): trail for k, trail in self.why.items()},
             "complete": self.complete,
             **({"hopeless": self.hopeless} if self.hopeless else {}),
@@ -238,9 +243,28 @@ def distinctions(
                 "seconds": round(time.perf_counter() - t0, 4),
             }
             return Distinctions([], [], {}, True, finest.reason, stats)
+        full = (1 << len(world.observations)) - 1
+        if full and _one_reading(world, full):
+            stats = {
+                "engine": "one-reading check",
+                "beliefs": finest.beliefs,
+                "local_sets": 0,
+                "seconds": round(time.perf_counter() - t0, 4),
+            }
+            return Distinctions([], [full], {}, True, "", stats, one_reading=True)
         if choose_engine(world, engine, finest, task="distinctions") == "oracle":
             return partition_distinctions(world, deadline=deadline, why_limit=why_limit, t0=t0)
-    graph = graph or BeliefGraph(world, deadline=deadline)
+    try:
+        graph = graph or BeliefGraph(world, deadline=deadline)
+    except TimeLimit as err:  # the all-sensors graph did not fit the time limit
+        stats = {
+            "engine": "local",
+            "beliefs": 0,
+            "local_sets": 0,
+            "stopped_in": err.phase,
+            "seconds": round(time.perf_counter() - t0, 4),
+        }
+        return Distinctions([], [], {}, False, "", stats)
     ls = LocalSets(graph)
     finest = check(graph, ls.singletons or (1,))
     stats: dict[str, Any] = {"beliefs": len(graph), "local_sets": len(ls)}
@@ -327,6 +351,12 @@ def _maximal(sets) -> list[int]:
 #: seconds the oracle engine spends listing coarsest partitions for free merges, without a
 #: time limit of the caller's (there may be thousands of them)
 FREE_BUDGET = 30.0
+
+
+def _one_reading(world: World, full: int) -> bool:
+    """Does the sensor with one reading for everything suffice? (lazily)"""
+    g = BeliefGraph(world, cover=[full])
+    return suffices(g, [full])
 
 
 def partition_distinctions(

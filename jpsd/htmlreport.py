@@ -90,7 +90,7 @@ def build_report(
         rows.append(
             f"<tr><td>{i}</td><td>{html.escape(words)}</td>"
             f"<td>{html.escape(human_count(p.get('outputs')))}</td>"
-            f"<td>{p.get('max_overlap')}</td><td>{p.get('partition')}</td></tr>"
+            f"<td>{p.get('max_overlap')}</td><td>{'yes' if p.get('partition') else 'no'}</td></tr>"
         )
     parts.append(
         "<h2>Upper covers: what each weakest sufficient sensor must tell apart</h2>"

@@ -5,14 +5,14 @@ found, and ``tail`` once; the JSON reporter streams one valid object (SPEC
 section 8) through a writer that an interrupt cannot cut mid-value.
 
 Words for conflicts (SPEC section 9): a conflict ``{a, b}`` reads "tell a
-from b"; a larger one ``{a, b, c}`` reads "never a, b and c in one reading".
+from b"; a larger one ``{a, b, c}`` reads "never show a, b and c in one reading".
 
 Examples
 --------
 >>> conflict_words([0b011, 0b1100], ("a", "b", "c", "d"))
 'tell a from b; tell c from d'
 >>> conflict_words([0b111], ("a", "b", "c"))
-'never a, b and c in one reading'
+'never show a, b and c in one reading'
 >>> human_count(10**20)
 '100000000000000000000 (≈ 1.0e20)'
 """

@@ -1,7 +1,7 @@
 """Observation sets in words (SPEC section 9): what a sensor must tell apart, and counts.
 
 A conflict ``{a, b}`` reads "tell a from b"; a larger one ``{a, b, c}``
-reads "never a, b and c in one reading". Below every result object, so that
+reads "never show a, b and c in one reading". Below every result object, so that
 each can say itself in words (a notebook's ``_repr_html_``).
 
 >>> conflict_words([0b011, 0b1100], ("a", "b", "c", "d"))
@@ -27,7 +27,7 @@ def one_conflict(k: int, ys: Sequence[str]) -> str:
     ls = labels(k, ys)
     if len(ls) == 2:
         return f"tell {ls[0]} from {ls[1]}"
-    return f"never {', '.join(ls[:-1])} and {ls[-1]} in one reading"
+    return f"never show {', '.join(ls[:-1])} and {ls[-1]} in one reading"
 
 
 def conflict_words(conflicts: Sequence[int], ys: Sequence[str], most: int | None = None) -> str:

@@ -148,3 +148,80 @@ def test_partition_runs_say_up_front_how_many_there_are(name):
     doc = _json.loads(p.stdout)
     m = re.search(r"(\d+) sufficient partitions? in all", doc["note"])
     assert m and int(m.group(1)) == len(doc["covers"])
+
+
+# -- small defects a new user met (issue 21), each held by a test -------------------------
+
+
+def test_a_larger_conflict_reads_with_its_verb():
+    from jpsd.words import conflict_words
+
+    assert conflict_words([0b111], ("k1", "k5", "k6")) == "never show k1, k5 and k6 in one reading"
+
+
+def test_report_table_says_yes_or_no():
+    from jpsd.htmlreport import build_report
+    from jpsd.world import load_world
+
+    page, _ = build_report(load_world("instances/motivating/harmful.json"), pictures=0)
+    table = page.split("<table", 1)[1].split("</table>", 1)[0]
+    assert "True" not in table and "False" not in table
+
+
+def test_outputs_past_the_observations_says_only_that_no_cover_fits():
+    import subprocess
+    import sys
+
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "jpsd",
+            "enumerate",
+            "tests/data/reference/door.json",
+            "--outputs",
+            "1000",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert "thousands" not in p.stdout and "admit no cover" in p.stdout
+
+
+def test_distinctions_say_one_reading_suffices_and_list_no_single_observation():
+    from jpsd.distinguish import distinctions
+    from jpsd.world import load_world
+
+    benign = load_world("instances/motivating/benign.json")
+    d = distinctions(benign)
+    assert d.one_reading and d.to_json(benign)["one_reading_suffices"]
+    harmful = load_world("instances/motivating/harmful.json")
+    free = distinctions(harmful).to_json(harmful)["free"]
+    assert free and all(len(m) > 1 for m in free)
+
+
+def test_distinctions_stop_cleanly_when_the_time_limit_ends_while_building():
+    import json
+
+    from jpsd.distinguish import distinctions
+    from jpsd.generators import global_localisation
+    from jpsd.world import world_from_dict
+
+    world = world_from_dict(global_localisation(12, seed=1, width=5, height=5))
+    d = distinctions(world, engine="local", time_limit=0.5)
+    assert not d.complete and d.stats["stopped_in"]
+    json.dumps(d.to_json(world))
+
+
+def test_enumerate_passes_its_progress_on(monkeypatch, capsys):
+    from jpsd import cli
+    from jpsd.progress import Progress
+
+    monkeypatch.setattr(Progress, "QUIET_START", 0.0)
+    monkeypatch.setattr(Progress, "EVERY", 0.0)
+    assert cli.main(["enumerate", "instances/motivating/harmful.json", "--format", "json"]) == 0
+    err = capsys.readouterr().err
+    assert "jpsd:" in err and "covers" in err
+    assert cli.main(["enumerate", "instances/motivating/harmful.json", "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
