@@ -244,16 +244,11 @@ def distinctions(
             }
             return Distinctions([], [], {}, True, finest.reason, stats)
         full = (1 << len(world.observations)) - 1
-        if full and _one_reading(world, full):
-            stats = {
-                "engine": "one-reading check",
-                "beliefs": finest.beliefs,
-                "local_sets": 0,
-                "seconds": round(time.perf_counter() - t0, 4),
-            }
-            return Distinctions([], [full], {}, True, "", stats, one_reading=True)
+        one = bool(full) and _one_reading(world, full)  # said in words; the sets as usual
         if choose_engine(world, engine, finest, task="distinctions") == "oracle":
-            return partition_distinctions(world, deadline=deadline, why_limit=why_limit, t0=t0)
+            d = partition_distinctions(world, deadline=deadline, why_limit=why_limit, t0=t0)
+            d.one_reading = one
+            return d
     try:
         graph = graph or BeliefGraph(world, deadline=deadline)
     except TimeLimit as err:  # the all-sensors graph did not fit the time limit
@@ -282,7 +277,9 @@ def distinctions(
                 why[k] = why_conflict(graph, item.local.local, k)
     stats["upper_covers_explained"] = len(run.covers)
     stats["seconds"] = round(time.perf_counter() - t0, 4)
-    return Distinctions(essential, free, why, complete, "", stats)
+    d = Distinctions(essential, free, why, complete, "", stats)
+    d.one_reading = bool(graph.full_y) and suffices(graph, (graph.full_y,))
+    return d
 
 
 def fatal_merges(graph: BeliefGraph, cover: Sequence[int], budget: int = 5000) -> list[int]:
