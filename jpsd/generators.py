@@ -166,6 +166,24 @@ def _random_map(rng: random.Random, width: int, height: int, wall_density: float
     return cells, grid, rest
 
 
+def _painted(rng, grid, floor, n_colors, width, height, *, name, harmful_walls, description):
+    """The world of a map: each floor cell one of ``n_colors`` colours (each used once at
+    least, in ``floor`` order); ``description`` may name ``{rows}``."""
+    colors = [f"k{i}" for i in range(n_colors)]
+    paint = {c: colors[i] if i < n_colors else rng.choice(colors) for i, c in enumerate(floor)}
+    rows = ["".join(grid[(x, y)] for x in range(width)) for y in range(height)]
+    doc = grid_world(
+        rows,
+        lambda x, y, ch: paint[(x, y)],
+        name=name,
+        actions="NESW",
+        harmful_walls=harmful_walls,
+        description=description.format(rows=rows),
+    )
+    doc["observations"] = sorted({paint[c] for c in floor}, key=lambda s: int(s[1:]))
+    return doc
+
+
 def grid_localisation(
     n_colors: int,
     *,
@@ -189,20 +207,17 @@ def grid_localisation(
     for i, c in enumerate(starts):
         grid[c] = str(i + 1)
     floor = [c for c in cells if grid[c] not in "#S"]
-    colors = [f"k{i}" for i in range(n_colors)]
-    paint = {c: colors[i] if i < n_colors else rng.choice(colors) for i, c in enumerate(floor)}
-    rows = ["".join(grid[(x, y)] for x in range(width)) for y in range(height)]
-    doc = grid_world(
-        rows,
-        lambda x, y, ch: paint[(x, y)],
+    return _painted(
+        rng,
+        grid,
+        floor,
+        n_colors,
+        width,
+        height,
         name=f"grid-{n_colors}-{seed}",
-        actions="NESW",
         harmful_walls=True,
-        description=f"seeded grid localisation world, map {rows}",
+        description="seeded grid localisation world, map {rows}",
     )
-    used = sorted({paint[c] for c in floor}, key=lambda s: int(s[1:]))
-    doc["observations"] = used
-    return doc
 
 
 def global_localisation(
@@ -236,16 +251,14 @@ def global_localisation(
         grid[c] = "1"
     floor = [c for c in cells if grid[c] not in "#S"]
     rng.shuffle(floor)
-    colors = [f"k{i}" for i in range(n_colors)]
-    paint = {c: colors[i] if i < n_colors else rng.choice(colors) for i, c in enumerate(floor)}
-    rows = ["".join(grid[(x, y)] for x in range(width)) for y in range(height)]
-    doc = grid_world(
-        rows,
-        lambda x, y, ch: paint[(x, y)],
+    return _painted(
+        rng,
+        grid,
+        floor,
+        n_colors,
+        width,
+        height,
         name=f"global-{width}x{height}-{n_colors}-{seed}",
-        actions="NESW",
         harmful_walls=harmful_walls,
-        description=f"global localisation (every free cell a start), map {rows}",
+        description="global localisation (every free cell a start), map {rows}",
     )
-    doc["observations"] = sorted({paint[c] for c in floor}, key=lambda s: int(s[1:]))
-    return doc
