@@ -243,11 +243,10 @@ def distinctions(
                 "seconds": round(time.perf_counter() - t0, 4),
             }
             return Distinctions([], [], {}, True, finest.reason, stats)
-        full = (1 << len(world.observations)) - 1
-        one = bool(full) and _one_reading(world, full)  # said in words; the sets as usual
         if choose_engine(world, engine, finest, task="distinctions") == "oracle":
             d = partition_distinctions(world, deadline=deadline, why_limit=why_limit, t0=t0)
-            d.one_reading = one
+            full = (1 << len(world.observations)) - 1
+            d.one_reading = bool(full) and _one_reading(world, full)  # said in words
             return d
     try:
         graph = graph or BeliefGraph(world, deadline=deadline)
