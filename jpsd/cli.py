@@ -77,6 +77,68 @@ def _add_run_flags(p: argparse.ArgumentParser) -> None:
     _add_max_beliefs(p)
 
 
+def _add_import(sub: Any) -> None:
+    from .importers import REGISTRY
+
+    p = sub.add_parser("import", help="a world from another format: " + ", ".join(REGISTRY))
+    fmts = p.add_subparsers(dest="format_name", required=True, metavar="FORMAT")
+    q = fmts.add_parser("pomdp", help=REGISTRY["pomdp"][1])
+    q.add_argument("file", help=".POMDP file")
+    q.add_argument("--goal", nargs="+", default=[], metavar="STATE", help="goal states")
+    q.add_argument(
+        "--goal-reward",
+        action="store_true",
+        help="the goal is where the file pays its largest positive reward",
+    )
+    q.add_argument(
+        "--goal-action",
+        action="append",
+        default=[],
+        metavar="ACTION:STATE",
+        help="that action in that state reaches the goal (tiger: open-right:tiger-left); "
+        "may be repeated",
+    )
+    q.add_argument("--dead", nargs="+", default=[], metavar="STATE", help="dead-end states")
+    q.add_argument(
+        "--threshold",
+        type=float,
+        default=0.0,
+        metavar="P",
+        help="a probability counts as possible when above P (default 0)",
+    )
+    q.add_argument(
+        "--act-first",
+        action="store_true",
+        help="the robot acts before it sees anything, as in the POMDP (default: it sees first)",
+    )
+    g = fmts.add_parser("grid", help=REGISTRY["grid"][1])
+    g.add_argument("file", help="MovingAI .map file or ASCII map")
+    g.add_argument(
+        "--starts",
+        nargs="+",
+        default=["auto"],
+        metavar="CELLS",
+        help="all, or cells x,y (default: the map's digit cells, else all)",
+    )
+    g.add_argument("--goal", nargs="+", default=[], metavar="CELLS", help="goal cells x,y")
+    g.add_argument(
+        "--sensor",
+        default="walls",
+        help="walls (the 4-neighbour wall pattern; walls4 is the same), colors:K, or a JSON "
+        "file of cell labels",
+    )
+    g.add_argument("--slip", action="store_true", help="a move may slide one cell further")
+    g.add_argument(
+        "--harmful-walls", action="store_true", help="moving into a wall crashes (a dead end)"
+    )
+    g.add_argument("--seed", type=int, default=0, help="for --sensor colors:K")
+    for each in (q, g):
+        each.add_argument(
+            "-o", "--output", metavar="WORLD.json", help="write here (default stdout)"
+        )
+        each.add_argument("--name", help="the world's name (default: the file's stem)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="jpsd",
@@ -284,6 +346,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--time-limit", type=float, metavar="S", default=None)
     _add_constraint_flags(p)
+
+    _add_import(sub)
 
     p = sub.add_parser("encode", help="write the encoding in DIMACS with a variable table")
     p.add_argument("world")

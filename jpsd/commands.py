@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import signal
 import sys
@@ -797,7 +798,48 @@ def cmd_design(args: argparse.Namespace) -> int:
     return 0 if d.complete else 3
 
 
+def cmd_import(args: argparse.Namespace) -> int:
+    from .importers import importer
+    from .world import world_from_dict
+
+    if args.format_name == "pomdp":
+        opts: dict = dict(
+            goal=args.goal,
+            goal_reward=args.goal_reward,
+            goal_action=args.goal_action,
+            dead=args.dead,
+            threshold=args.threshold,
+            act_first=args.act_first,
+        )
+    else:
+        starts = args.starts[0] if args.starts in (["auto"], ["all"]) else args.starts
+        opts = dict(
+            starts=starts,
+            goal=args.goal,
+            sensor=args.sensor,
+            slip=args.slip,
+            harmful_walls=args.harmful_walls,
+            seed=args.seed,
+        )
+    doc = importer(args.format_name).read(args.file, name=args.name, **opts)
+    world = world_from_dict(doc, source=args.file)  # what it wrote is a valid world
+    text = json.dumps(doc, indent=1) + "\n"
+    if args.output:
+        Path(args.output).write_text(text)
+    else:
+        sys.stdout.write(text)
+    n_obs = len(world.observation_vertices)
+    print(
+        f"jpsd import {args.format_name}: {args.output or 'stdout'}: {n_obs} observation "
+        f"vertices, {len(world.action_vertices)} action vertices, |Y| = "
+        f"{len(world.observations)}, {len(world.initial)} initial. {doc['description']}",
+        file=sys.stderr,
+    )
+    return 0
+
+
 HANDLERS = {
+    "import": cmd_import,
     "design": cmd_design,
     "report": cmd_report,
     "optimize": cmd_optimize,

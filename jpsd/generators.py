@@ -32,6 +32,7 @@ def grid_world(
     actions: str = "NESW",
     harmful_walls: bool = True,
     description: str = "",
+    slip: bool = False,
 ) -> dict[str, Any]:
     """A robot on a grid, unsure which start cell it is in.
 
@@ -41,7 +42,8 @@ def grid_world(
     ``label(x, y, ch)``, followed by an action vertex with one edge per move.
     Moving into a wall crashes (a dead end) when ``harmful_walls``, else the
     robot stays put. At a charger every move keeps the robot there, so a belief
-    that holds the charger and another cell can continue.
+    that holds the charger and another cell can continue. With ``slip`` a move that
+    succeeds may also slide one cell further, where that cell is free.
     """
     h = len(rows)
     cells = {(x, y): ch for y, row in enumerate(rows) for x, ch in enumerate(row)}
@@ -86,6 +88,9 @@ def grid_world(
                     edges.append({"from": a, "to": v, "labels": [m]})
             else:
                 edges.append({"from": a, "to": names[tgt], "labels": [m]})
+                far = (tgt[0] + dx, tgt[1] + dy)
+                if slip and at(*far) != "#":
+                    edges.append({"from": a, "to": names[far], "labels": [m]})
     if need_crash:
         obs_v.append("crash")
     return {

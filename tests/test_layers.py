@@ -12,7 +12,7 @@ ORDER = [
     "errors", "interrupts", "progress", "stipulations", "world", "beliefs", "words", "constraints",
     "covers", "report", "checker", "local", "oracle", "encoding", "grow", "backends",
     "explore", "engine", "optimizer", "distinguish", "design", "render", "htmlreport", "examples",
-    "generators", "baseline", "batch", "commands", "cli",
+    "generators", "importers", "baseline", "batch", "commands", "cli",
 ]  # fmt: skip
 
 
