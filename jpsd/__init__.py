@@ -62,7 +62,7 @@ __all__ = [
     "suffices",
     "world_from_dict",
 ]
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 
 # Everything loads on first use, so `import jpsd` (and the CLI's start-up, where

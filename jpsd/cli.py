@@ -349,6 +349,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_import(sub)
 
+    p = sub.add_parser("examples", help="the example worlds and encodings that ship with jpsd")
+    p.add_argument("action", nargs="?", choices=["list", "copy"], default="list")
+    p.add_argument("dest", nargs="?", metavar="DIR", help="copy: the folder to write them to")
+
+    p = sub.add_parser("schema", help="print the JSON Schema of world files (or catalogues)")
+    p.add_argument("which", nargs="?", choices=["world", "catalogue"], default="world")
+
     p = sub.add_parser("encode", help="write the encoding in DIMACS with a variable table")
     p.add_argument("world")
     _add_constraint_flags(p)
@@ -507,7 +514,13 @@ def main(argv: Sequence[str] | None = None, early: list[int] | None = None) -> i
     except KeyboardInterrupt:
         return _interrupted(args, started=commands.OUTPUT_STARTED)
     except (beliefs.GraphTooLarge, LocalTooLarge) as err:
-        print(f"jpsd: error: {getattr(args, 'world', '')}: {err}", file=sys.stderr)
+        hint = ""
+        if "oracle" not in str(err) and args.command in ("enumerate", "count", "report"):
+            hint = (
+                "; on such worlds the oracle engine answers jpsd enumerate --partition "
+                "--coarsest, jpsd optimize and jpsd distinctions"
+            )
+        print(f"jpsd: error: {getattr(args, 'world', '')}: {err}{hint}", file=sys.stderr)
         return 2
     except MemoryError:
         print(

@@ -81,6 +81,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     from .report import JsonReporter, TextReporter
     from .world import load_world
 
+    args.t0 = time.monotonic()
     out = _DeferredInterrupt()
     try:
         signal.signal(signal.SIGINT, out)
@@ -104,7 +105,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     if args.coarsest and not args.partition:
         raise InputError("", "--coarsest", "needs --partition (it orders partitions by refinement)")
     try:
-        finest = None if world.stipulations else _finest(world)
+        finest = None if world.stipulations else _finest(world, args.time_limit)
         if args.coarsest and (args.all or args.constraint or cons != Constraints(partition=True)):
             raise InputError("", "--coarsest", "takes no other constraint and no --all")
         if args.coarsest:
@@ -129,7 +130,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
                 backend=args.backend,
                 solver=args.solver,
                 limit=args.limit,
-                time_limit=args.time_limit,
+                time_limit=_left(args),
                 custom=custom,
                 engine=args.engine,
                 progress=progress,
@@ -196,10 +197,17 @@ def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
     clash = cons.conflicts_in(len(world.observations))
     if clash:
         return f"these constraints admit no cover: {clash}"
-    from .beliefs import BeliefGraph
+    from .beliefs import BeliefGraph, GraphTooLarge
+    from .errors import TimeLimit
 
-    finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
-    res = check(BeliefGraph(world, cover=finest), finest)
+    if isinstance(run, _NoSensor):
+        res = run.finest
+    else:
+        finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
+        try:  # after the run: a few seconds at most
+            res = check(BeliefGraph(world, cover=finest, deadline=time.monotonic() + 3), finest)
+        except (TimeLimit, GraphTooLarge):
+            return "no cover was found"
     if not res.sufficient and not world.stipulations:
         last = res.reason.splitlines()[-1] if res.reason else ""
         return (
@@ -223,10 +231,17 @@ class _EmptyRun:
         self.stats: dict = {"solver_calls": 0, "seconds": 0}
 
 
-def _finest(world):
-    from .explore import finest_first
+def _left(args: argparse.Namespace) -> float | None:
+    """What is left of ``--time-limit`` since the command started (``args.t0``)."""
+    if args.time_limit is None:
+        return None
+    return max(0.01, args.time_limit - (time.monotonic() - getattr(args, "t0", time.monotonic())))
 
-    return finest_first(world)
+
+def _finest(world, time_limit: float | None = None):
+    from .explore import finest_deadline, finest_first
+
+    return finest_first(world, deadline=finest_deadline(time_limit))
 
 
 def _coarsest_run(world, args, finest, progress):
@@ -239,7 +254,7 @@ def _coarsest_run(world, args, finest, progress):
             world,
             backend=args.backend,
             limit=args.limit,
-            time_limit=args.time_limit,
+            time_limit=_left(args),
             progress=progress,
             finest=finest,
         )
@@ -249,7 +264,7 @@ def _coarsest_run(world, args, finest, progress):
         engine="local",
         backend=args.backend,
         limit=args.limit,
-        time_limit=args.time_limit,
+        time_limit=_left(args),
         progress=progress,
     )
 
@@ -619,9 +634,15 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
             )
             out += [f"  {conflict_words([k], ys)}: " + "; ".join(t) for k, t in d.why.items()]
         if not d.complete:
+            by = d.stats.get("stopped_by", "time limit")
+            what = (
+                "the belief bound (one sensor's own graph passed --max-beliefs)"
+                if by == "memory"
+                else "the time limit"
+            )
             out.append(
-                "INCOMPLETE: the time limit stopped the free-merge search; "
-                "free merges not yet proved are missing"
+                f"INCOMPLETE: {what} stopped the search; distinctions and free merges not "
+                "yet proved are missing"
             )
         return out
 
@@ -838,7 +859,32 @@ def cmd_import(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_examples(args: argparse.Namespace) -> int:
+    from . import resources
+
+    if args.action == "copy":
+        if not args.dest:
+            raise InputError("", "DIR", "jpsd examples copy DIR: name the folder to write to")
+        written = resources.copy_to(args.dest)
+        print(f"wrote {len(written)} files under {args.dest}", file=sys.stderr)
+        return 0
+    if args.dest:
+        raise InputError("", "DIR", "only `jpsd examples copy DIR` takes a folder")
+    for name in resources.names():
+        print(f"example:{name}")
+    return 0
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    from . import resources
+
+    sys.stdout.write(resources.schema_path(args.which).read_text())
+    return 0
+
+
 HANDLERS = {
+    "examples": cmd_examples,
+    "schema": cmd_schema,
     "import": cmd_import,
     "design": cmd_design,
     "report": cmd_report,

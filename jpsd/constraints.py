@@ -111,8 +111,10 @@ class Constraints:
 def read_custom(paths: list[str]) -> list[tuple[str, str]]:
     """Each constraint file's (path, source text), read once; bad paths are refused."""
     out = []
+    from .resources import resolve
+
     for p in paths:
-        path = Path(p)
+        path = Path(resolve(p))  # example:encodings/NAME is a packaged encoding
         if not path.is_file():
             raise InputError(p, "--constraint", "no such file")
         if path.suffix != ".py":

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .backends import Status, make_backend
-from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, GraphTooLarge, bits
 from .checker import check, explain, suffices, winning_region
 from .encoding import LocalEncoding
 from .errors import TimeLimit
@@ -232,10 +232,10 @@ def distinctions(
     deadline = None if time_limit is None else time.monotonic() + time_limit
     require_plain(world, "jpsd distinctions")
     if graph is None:
-        from .explore import choose_engine, finest_first
+        from .explore import choose_engine, finest_deadline, finest_first
 
-        finest = finest_first(world)
-        if not finest.sufficient:  # nothing suffices: said at once, whatever the size
+        finest = finest_first(world, deadline=finest_deadline(time_limit))
+        if finest is not None and not finest.sufficient:  # nothing suffices: said at once
             stats = {
                 "engine": "finest-sensor check",
                 "beliefs": finest.beliefs,
@@ -246,7 +246,7 @@ def distinctions(
         if choose_engine(world, engine, finest, task="distinctions") == "oracle":
             d = partition_distinctions(world, deadline=deadline, why_limit=why_limit, t0=t0)
             full = (1 << len(world.observations)) - 1
-            d.one_reading = bool(full) and _one_reading(world, full)  # said in words
+            d.one_reading = bool(full) and _one_reading(world, full, deadline)  # in words
             return d
     try:
         graph = graph or BeliefGraph(world, deadline=deadline)
@@ -349,10 +349,18 @@ def _maximal(sets) -> list[int]:
 FREE_BUDGET = 30.0
 
 
-def _one_reading(world: World, full: int) -> bool:
-    """Does the sensor with one reading for everything suffice? (lazily)"""
-    g = BeliefGraph(world, cover=[full])
-    return suffices(g, [full])
+def _one_reading(world: World, full: int, deadline: float | None = None) -> bool:
+    """Does the sensor with one reading for everything suffice? (lazily; a blind robot's
+    beliefs can be many, so at most a second, and past the caller's deadline it is not said)"""
+    from .oracle import Oracle
+
+    oracle = Oracle(world)
+    soon = time.monotonic() + 1.0
+    oracle.deadline = soon if deadline is None else min(soon, deadline)
+    try:
+        return oracle.decide([full]).sufficient
+    except TimeLimit:  # MemoryLimit included: unknown, so not said
+        return False
 
 
 def partition_distinctions(
@@ -387,28 +395,31 @@ def partition_distinctions(
     t0 = time.perf_counter() if t0 is None else t0
     n = len(world.observations)
     oracle = Oracle(world)
+    oracle.deadline = deadline  # one sensor's check stops inside, too
     finest = [1 << i for i in range(n)]
-    v = oracle.decide(finest)
-    plan = v.plan_masks or ()
     essential: list[int] = []
     complete = True
-    for a in range(n):
-        for b in range(a + 1, n):
-            pair = 1 << a | 1 << b
-            if not any(m & pair == pair for m in plan):
-                continue  # the finest plan never sees a with b: merging them keeps it
-            if deadline is not None and time.monotonic() > deadline:
-                complete = False
-                break
-            merged = [pair, *(m for m in finest if not m & pair)]
-            if not oracle.decide(merged, assume_lose=v.lose).sufficient:
-                essential.append(pair)
-        if not complete:
-            break
+    stopped = ""
+    try:
+        v = oracle.decide(finest)
+        plan = v.plan_masks or ()
+        for a in range(n):
+            for b in range(a + 1, n):
+                pair = 1 << a | 1 << b
+                if not any(m & pair == pair for m in plan):
+                    continue  # the finest plan never sees a with b: merging them keeps it
+                merged = [pair, *(m for m in finest if not m & pair)]
+                if not oracle.decide(merged, assume_lose=v.lose).sufficient:
+                    essential.append(pair)
+    except TimeLimit as err:  # MemoryLimit too: the pairs found so far stand, the rest unknown
+        complete, stopped = False, err.reason
     why: dict[int, list[str]] = {}
     for pair in essential[:why_limit]:
         merged = tuple([pair, *(m for m in finest if not m & pair)])
-        g = BeliefGraph(world, cover=merged, dynamics=oracle.dyn)
+        try:
+            g = BeliefGraph(world, cover=merged, dynamics=oracle.dyn, deadline=deadline)
+        except (TimeLimit, GraphTooLarge):
+            break
         why[pair] = check(g, merged).reason.splitlines()
     free: list[int] = []
     partitions = calls = 0
@@ -422,6 +433,7 @@ def partition_distinctions(
             pairs = {(x, y) for x in range(n) for y in range(x + 1, n) if ids[x] == ids[y]}
             together = pairs if together is None else together & pairs
         complete = run.complete
+        stopped = "" if complete else run.stop_reason
         calls = run.stats.get("oracle_calls", 0)
         if complete and together:
             from .explore import blocks_of_pairs
@@ -435,4 +447,6 @@ def partition_distinctions(
         "coarsest_partitions": partitions,
         "seconds": round(time.perf_counter() - t0, 4),
     }
+    if stopped:
+        stats["stopped_by"] = stopped
     return Distinctions(list(order(essential)), list(order(free)), why, complete, "", stats)

@@ -452,7 +452,7 @@ def count_covers(
         from .explore import finest_first
 
         finest = finest_first(world)
-        if not finest.sufficient:  # nothing suffices, at any size: said at once
+        if finest is not None and not finest.sufficient:  # nothing suffices: said at once
             stats = {
                 "engine": "finest-sensor check",
                 "beliefs": finest.beliefs,

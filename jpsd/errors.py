@@ -33,6 +33,20 @@ class InputError(Exception):
 class TimeLimit(Exception):
     """The time limit ran out while building something (belief graph, encoding)."""
 
+    #: what ``stopped_by`` says
+    reason = "time limit"
+
     def __init__(self, phase: str) -> None:
         self.phase = phase
         super().__init__(f"time limit reached during {phase}")
+
+
+class MemoryLimit(TimeLimit):
+    """A size or memory bound was reached: every loop stops as it does on its time limit,
+    keeping what it found, but says ``stopped_by: "memory"``."""
+
+    reason = "memory"
+
+    def __init__(self, phase: str) -> None:
+        Exception.__init__(self, f"the memory bound was reached during {phase}")
+        self.phase = phase

@@ -126,6 +126,8 @@ class Exploration:
         self.t0 = time.perf_counter()
         self.deadline = None if time_limit is None else time.monotonic() + time_limit
         setting.deadline = self.deadline  # type: ignore[attr-defined]
+        if isinstance(getattr(setting, "oracle", None), Oracle):
+            setting.oracle.deadline = self.deadline  # type: ignore[attr-defined]
         self.complete = False
         self.stop_reason = ""
         self.found: list[tuple[int, ...]] = []
@@ -172,8 +174,8 @@ class Exploration:
                 if not more:  # the map is empty
                     self.complete = True
                     break
-        except TimeLimit:
-            self.stop_reason = "time limit"
+        except TimeLimit as err:
+            self.stop_reason = err.reason
         except KeyboardInterrupt:
             self.stop_reason = "interrupted"
         finally:
@@ -475,19 +477,34 @@ class Finest:
     widest: int
 
 
-def finest_first(world: World, dynamics: Dynamics | None = None) -> Finest:
+def finest_deadline(time_limit: float | None) -> float | None:
+    """The finest sensor's check gets a quarter of the time limit (at least a second): if
+    even it is that slow, the main search makes better use of the rest."""
+    return None if time_limit is None else time.monotonic() + max(1.0, time_limit / 4)
+
+
+def finest_first(
+    world: World, dynamics: Dynamics | None = None, deadline: float | None = None
+) -> Finest | None:
     """Check the finest sensor on its own lazily built graph (milliseconds at any |Y|).
+
+    ``None`` when that graph alone passes the deadline or the belief bound (a noisy
+    world can give even the finest sensor many beliefs): the answer is unknown, and
+    the caller goes on without it.
 
     >>> from jpsd.examples import door
     >>> f = finest_first(door())
     >>> f.sufficient, f.beliefs
     (True, 5)
     """
-    from .beliefs import OPEN, BeliefGraph
+    from .beliefs import OPEN, BeliefGraph, GraphTooLarge
     from .checker import check
 
     finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
-    g = BeliefGraph(world, cover=finest, dynamics=dynamics)
+    try:
+        g = BeliefGraph(world, cover=finest, dynamics=dynamics, deadline=deadline)
+    except (TimeLimit, GraphTooLarge):
+        return None
     res = check(g, finest)
     widths = [b.ymask.bit_count() for b in g.beliefs if b.is_obs and b.status == OPEN]
     estimate = len(g) + sum((1 << w) - 1 for w in widths)

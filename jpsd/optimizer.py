@@ -141,10 +141,10 @@ def optimize(
     weighted = bool(weights) and any(c != 1 for c in weights.values())
     t0 = time.perf_counter()
     if not world.stipulations:
-        from .explore import choose_engine, finest_first
+        from .explore import choose_engine, finest_deadline, finest_first
 
-        finest = finest_first(world)
-        if not finest.sufficient:
+        finest = finest_first(world, deadline=finest_deadline(time_limit))
+        if finest is not None and not finest.sufficient:
             last = finest.reason.splitlines()[-1] if finest.reason else ""
             return OptimizeResult(
                 world,
@@ -251,6 +251,8 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
     from .explore import CheapestPartition, Exploration
 
     setting = CheapestPartition(world, minimize=minimize, weights=weights, method=method)
+    if time_limit is not None:  # what the finest sensor's check left
+        time_limit = max(0.01, time_limit - (time.perf_counter() - t0))
     run = Exploration(setting, time_limit=time_limit)
     try:
         setting.deadline = run.deadline
@@ -280,14 +282,20 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
             f"{plural(cores, 'fatal core')} the oracle found, and this one suffices"
         )
     else:
-        proof = (
-            f"time limit: not proved optimal; every partition cheaper than {setting.lower} fails"
+        why = (
+            "belief bound (one sensor's own graph passed --max-beliefs)"
+            if run.stop_reason == "memory"
+            else "time limit"
+        )
+        found = "not proved optimal" if best is not None else "no sufficient partition found yet"
+        proof = f"{why}: {found}" + (
+            f"; every partition cheaper than {setting.lower} fails" if setting.lower > 1 else ""
         )
     stats = dict(
         setting.stats,
         oracle_calls=setting.oracle.calls,
         cores=cores,
-        all_sensors_estimate=finest.estimate,
+        all_sensors_estimate=None if finest is None else finest.estimate,
     )
     how = "SAT over the bound (totalizer)" if method == "sat" else "CP-SAT objective"
     return OptimizeResult(

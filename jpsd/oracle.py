@@ -34,11 +34,14 @@ Examples
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
+from . import beliefs as _beliefs
 from .beliefs import GOAL, LOSE, Dynamics, bits
+from .errors import MemoryLimit, TimeLimit
 from .world import World, require_plain
 
 # node kinds of one exploration
@@ -77,6 +80,8 @@ class Oracle:
         self.calls = 0
         self.beliefs = 0  # summed over calls
         self.most_beliefs = 0  # the largest single sensor's graph
+        #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
+        self.deadline: float | None = None
 
     def decide(
         self,
@@ -153,7 +158,14 @@ class Oracle:
         root = node(dyn.initial)
         fell = kind[root] == _LOSE
         stack = [root]
+        deadline, bound, steps = self.deadline, _beliefs.MAX_BELIEFS, 0
         while stack and not fell:
+            steps += 1
+            if not steps & 63:  # one sensor's graph can be huge: bounded like any build
+                if deadline is not None and time.monotonic() > deadline:
+                    raise TimeLimit("one sensor's check")
+                if len(masks) > bound:
+                    raise MemoryLimit(f"one sensor's check (past {bound} beliefs; --max-beliefs)")
             i = stack.pop()
             k = kind[i]
             if (k != _OBS and k != _ACT) or succ[i]:

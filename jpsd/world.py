@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import InputError, quote
+from .resources import resolve
 from .stipulations import Formula, StipulationSyntaxError, parse
 
 
@@ -299,6 +300,7 @@ MAX_DEPTH = 32
 def read_bytes(path: str | Path) -> bytes:
     """A world file's bytes, capped at :data:`MAX_BYTES`; failures name the file."""
     src = str(path)
+    path = resolve(path)  # example:NAME is a packaged file
     try:
         with open(path, "rb") as f:
             raw = f.read(MAX_BYTES + 1)

@@ -209,7 +209,8 @@ def test_every_import_is_a_valid_world_with_the_pomdps_support(m, threshold, act
     p = parse(_write(*m))
     doc = pomdp.to_world(p, goal=[p.states[-1]], threshold=threshold, act_first=act_first)
     w = world_from_dict(doc)
-    assert set(w.goal) and w.initial
+    assert w.initial
+    assert bool(w.goal) != ("No goal can be reached" in doc["description"])
     # each action edge out of a non-goal state is a transition above the threshold, or
     # the row's most likely one
     for e in doc["edges"]:

@@ -9,7 +9,8 @@ PKG = Path(__file__).resolve().parent.parent / "jpsd"
 
 #: every module, each after everything it may import
 ORDER = [
-    "errors", "interrupts", "progress", "stipulations", "world", "beliefs", "words", "constraints",
+    "errors", "resources", "interrupts", "progress", "stipulations", "world", "beliefs", "words",
+    "constraints",
     "covers", "report", "checker", "local", "oracle", "encoding", "grow", "backends",
     "explore", "engine", "optimizer", "distinguish", "design", "render", "htmlreport", "examples",
     "generators", "importers", "baseline", "batch", "commands", "cli",

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from jpsd.beliefs import BeliefGraph
 from jpsd.checker import check, suffices
 from jpsd.covers import set_partitions
+from jpsd.errors import TimeLimit
 from jpsd.explore import (
     CheapestPartition,
     CoarsestPartitions,
@@ -172,7 +173,12 @@ def test_cheapest_partition_holds_its_bound_under_a_time_limit():
     world = world_from_dict(global_localisation(24, seed=0, width=6, height=6))
     s = CheapestPartition(world, minimize="distinctions")
     run = Exploration(s, time_limit=1e-9)
-    s.start()
+    with pytest.raises(TimeLimit):  # even the finest sensor's check is bounded now
+        s.start()
+    s = CheapestPartition(world, minimize="distinctions")
+    run = Exploration(s, time_limit=30)
+    s.start()  # the finest sensor takes milliseconds here: the first upper bound
+    run.deadline = s.deadline = s.oracle.deadline = time.monotonic()  # then time runs out
     list(run)
     assert not run.complete and run.stop_reason == "time limit"
     assert s.best is not None and s.lower <= s.best_cost

@@ -32,6 +32,7 @@ from typing import Any
 
 from ..errors import InputError, quote
 from ..generators import MOVES, grid_world
+from ..resources import resolve
 
 _MOVINGAI_FREE = set(".GS")
 _MOVINGAI_BLOCKED = set("@OTW")
@@ -233,7 +234,7 @@ def parse_map(
 
 def read(path: str | Path, **options: Any) -> dict[str, Any]:
     """Read a map file into a SPEC section 1 document; options as :func:`parse_map`."""
-    path = Path(path)
+    path = Path(resolve(path))
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:

@@ -47,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, quote
+from ..resources import resolve
 
 #: rows and the start vector must sum to 1 within this
 TOLERANCE = 1e-4
@@ -647,6 +648,8 @@ def to_world(
         words.append(
             f"{never} (action, state) pairs have no T: row: that action is not possible there."
         )
+    if not goal_vertices:
+        words.append("No goal can be reached from the start: no sensor can suffice.")
     if len(reach) < len(S):
         words.append(f"{len(S) - len(reach)} states the robot cannot reach were left out.")
     return {
@@ -663,7 +666,7 @@ def to_world(
 
 def read(path: str | Path, **options: Any) -> dict[str, Any]:
     """Read a ``.POMDP`` file into a SPEC section 1 document; options as :func:`to_world`."""
-    path = Path(path)
+    path = Path(resolve(path))
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
