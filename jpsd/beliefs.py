@@ -22,7 +22,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
-from itertools import combinations
 from typing import TYPE_CHECKING
 
 from .errors import TimeLimit
@@ -36,6 +35,9 @@ MAX_BELIEFS = 500_000
 #: refuse an observation belief that sees more observations than this at once:
 #: it alone would have 2^k readings
 MAX_VISIBLE = 20
+#: refuse an action belief whose action sets (with stipulations) reach more distinct
+#: successor beliefs than this
+MAX_ACTION_SETS = 100_000
 
 
 class GraphTooLarge(Exception):
@@ -281,17 +283,25 @@ class Dynamics:
             per_a[a] = 0
             for i in bits(mask):
                 per_a[a] |= self.by_label[i][a]
-        if self.world.stipulations:
-            choices = [c for r in range(1, len(common) + 1) for c in combinations(common, r)]
-        else:
-            choices = [(a,) for a in common]
-        acts = []
-        for c in choices:
-            t = 0
-            for a in c:
-                t |= per_a[a]
-            acts.append((c, t))
-        return acts
+        if not self.world.stipulations:
+            return [((a,), per_a[a]) for a in common]
+        # every non-empty action set (SPEC 6) leads to the union of its actions' targets:
+        # only the distinct unions matter, and their closure costs O(k·d), not 2^k
+        reps: dict[int, tuple[str, ...]] = {}
+        for a in common:
+            t_a = per_a[a]
+            add: dict[int, tuple[str, ...]] = {} if t_a in reps else {t_a: (a,)}
+            for t, c in reps.items():
+                u = t | t_a
+                if u not in reps and u not in add:
+                    add[u] = (*c, a)
+            reps.update(add)
+            if len(reps) > MAX_ACTION_SETS:
+                raise GraphTooLarge(
+                    f"an action belief has more than {MAX_ACTION_SETS} distinct action-set "
+                    "successors (stipulations expand every set of common actions)"
+                )
+        return sorted(((c, t) for t, c in reps.items()), key=lambda ct: len(ct[0]))
 
     def names_of_mask(self, mask: int) -> tuple[str, ...]:
         return tuple(sorted(self.vertex_names[i] for i in bits(mask)))

@@ -29,8 +29,8 @@ ROWS = [
     ("cheese.95", 0.0), ("cheese.95", 0.1),
     ("hallway", 0.0), ("hallway", 0.1), ("hallway", 0.2),
     ("hallway2", 0.0), ("hallway2", 0.1), ("hallway2", 0.2),
-    ("tiger-grid", 0.0), ("tiger-grid", 0.1),
-    ("mit", 0.0), ("mit", 0.1),
+    ("tiger-grid", 0.0), ("tiger-grid", 0.1), ("tiger-grid", 0.2),
+    ("mit", 0.0), ("mit", 0.1), ("mit", 0.2),
     ("network", 0.0), ("network", 0.1),
     ("tiger.95", 0.0), ("tiger.95", 0.2),
 ]  # fmt: skip
@@ -79,7 +79,7 @@ def cheapest(r: dict) -> str:
         return "refused"
     cost = d.get("cost")
     if cost is None:
-        return "none suffices"
+        return "none suffices" if d.get("optimal") else f"stopped: {d.get('proof', '')[:60]}"
     sensor = d.get("sets") or []
     shown = " ".join("{" + ",".join(s) + "}" for s in sensor[:4])
     more = " ..." if len(sensor) > 4 else ""

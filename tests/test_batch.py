@@ -305,3 +305,15 @@ def test_a_cut_short_result_file_is_run_again(tmp_path):
     res.write_text(res.read_text()[:40])  # as after a disk filled up mid-write elsewhere
     (r,), _ = run_batch([str(REF / "door.json")], out, SETTINGS, workers=1, progress=False)
     assert r["complete"] and json.loads(res.read_text())["covers"] == [[["a"], ["b"]]]
+
+
+def test_result_files_are_named_relative_to_the_named_folder(tmp_path):
+    """Issue 21: names were the flattened absolute path (tmp__tmp.XXXX__in__world-62b40a)."""
+    src = tmp_path / "deep" / "in"
+    (src / "sub").mkdir(parents=True)
+    shutil.copy(REF / "door.json", src / "sub" / "door.json")
+    shutil.copy(REF / "door.json", src / "top.json")
+    out = tmp_path / "o"
+    run_batch([str(src)], out, {"mode": "upper"}, progress=False)
+    names = sorted(p.name for p in out.glob("*.json"))
+    assert [n.rsplit("-", 1)[0] for n in names] == ["sub__door", "top"], names

@@ -225,3 +225,39 @@ def test_enumerate_passes_its_progress_on(monkeypatch, capsys):
     assert "jpsd:" in err and "covers" in err
     assert cli.main(["enumerate", "instances/motivating/harmful.json", "--quiet"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_action_sets_expand_by_distinct_successors_not_by_subsets():
+    """Issue 21: 24 common actions under a stipulation were 2^24 action sets in one list."""
+    import time as _time
+
+    from jpsd.beliefs import BeliefGraph
+    from jpsd.checker import check
+    from jpsd.world import world_from_dict
+
+    acts = [f"a{i}" for i in range(24)]
+    doc = {
+        "name": "many-actions",
+        "observation_vertices": ["o", "p", "G"],
+        "action_vertices": ["u", "v"],
+        "edges": [
+            {"from": "o", "to": "u", "labels": ["y"]},
+            {"from": "p", "to": "v", "labels": ["z"]},
+            {"from": "u", "to": "G", "labels": acts[:12]},
+            {"from": "u", "to": "p", "labels": acts[12:]},
+            {"from": "v", "to": "G", "labels": acts},
+            {"from": "G", "to": "v", "labels": ["y"]},
+        ],
+        "initial": ["o"],
+        "goal": ["G"],
+        "stipulations": ["not known(p)"],
+    }
+    w = world_from_dict(doc)
+    t = _time.perf_counter()
+    g = BeliefGraph(w)
+    assert _time.perf_counter() - t < 5  # 2^24 subsets took minutes
+    choices = g.dyn.actions(1 << g.dyn.vindex["u"])
+    names = {frozenset(g.dyn.names_of_mask(t)) for _, t in choices}
+    assert names == {frozenset({"G"}), frozenset({"p"}), frozenset({"G", "p"})}
+    # the plan must never know it is at p: from u take an action set reaching {G, p}
+    assert check(g, [0b11]).sufficient

@@ -30,6 +30,7 @@ from ..errors import InputError
 from .files import (
     DEFAULT_TIME_LIMIT,
     LOCK_NAME,
+    base_of,
     find_worlds,
     looks_like_world,
     prepare_out,
@@ -124,7 +125,10 @@ def run_batch(
         custom = _read_custom(settings.get("custom", []))
         runner = make_runner(scheduler, workers, retries)
         try:
-            return _run(worlds, out, settings, custom, runner, force=force, progress=progress)
+            names = {w: result_name(w, base_of(w, paths)) for w in worlds}
+            return _run(
+                worlds, out, settings, custom, runner, force=force, progress=progress, names=names
+            )
         finally:
             runner.close()
     finally:
@@ -162,7 +166,7 @@ def _worlds(paths: list[str]) -> list[Path]:
     return worlds
 
 
-def _run(worlds, out, settings, custom, runner, *, force, progress):
+def _run(worlds, out, settings, custom, runner, *, force, progress, names=None):
     from ..progress import BatchProgress
     from ..world import read_bytes
 
@@ -171,7 +175,7 @@ def _run(worlds, out, settings, custom, runner, *, force, progress):
     # a batch of thousands of worlds never holds them all
     todo: list[tuple[Path, dict[str, Any]]] = []
     for w in worlds:
-        target = out / result_name(w)
+        target = out / (names[w] if names else result_name(w))
         s = _settings_for(settings, target)
         if not force:
             try:

@@ -94,13 +94,25 @@ def find_worlds(paths: list[str], exclude: tuple[str, ...] = DEFAULT_EXCLUDE) ->
     return out
 
 
-def result_name(world: Path) -> str:
-    """A flat, unique, readable file name for a world's result."""
+def base_of(world: Path, paths: list[str]) -> Path:
+    """The folder a result is named from: the first named folder holding ``world``, else
+    the world's own folder (a world named as a file)."""
+    w = world.resolve()
+    for p in map(Path, paths):
+        p = p.resolve()
+        if p.is_dir() and w.is_relative_to(p):
+            return p
+    return w.parent
+
+
+def result_name(world: Path, base: Path | None = None) -> str:
+    """A flat, unique, readable file name for a world's result: its path relative to the
+    folder that was named (``sub__world-1a2b3c.json``), never the absolute path."""
     rel = world.resolve()
-    try:
-        rel = rel.relative_to(Path.cwd())
-    except ValueError:
-        pass
+    for root in ([base.resolve()] if base is not None else []) + [Path.cwd()]:
+        if rel.is_relative_to(root):
+            rel = rel.relative_to(root)
+            break
     stem = "__".join(rel.with_suffix("").parts[-4:])
     digest = hashlib.sha1(str(world.resolve()).encode()).hexdigest()[:6]
     return f"{stem}-{digest}.json"
