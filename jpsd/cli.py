@@ -15,7 +15,8 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, TimeLimit
+from .interrupts import parse_size
 
 
 def _add_constraint_flags(p: argparse.ArgumentParser) -> None:
@@ -360,6 +361,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("world")
     _add_constraint_flags(p)
     p.add_argument("--dimacs", required=True, metavar="FILE")
+    for name, each in sub.choices.items():
+        if name in ("examples", "schema"):
+            continue
+        each.add_argument(
+            "--max-memory",
+            metavar="SIZE",
+            default=None,
+            help="stop cleanly (exit 3, stopped_by: memory) once this process holds SIZE "
+            "(e.g. 2G, 500M; a bare number is MiB; 'none' lifts it; default: the smaller "
+            "of 4 GiB and half the RAM)",
+        )
     return ap
 
 
@@ -431,11 +443,24 @@ def cmd_check(args: argparse.Namespace) -> int:
 EXIT_CRASH = 70
 
 
+_MEMORY_LINE = (
+    "jpsd {}: stopped: past the memory bound (--max-memory SIZE raises it); "
+    "what was found is written, marked incomplete"
+)
+
+
 def _interrupted(args: argparse.Namespace, started: bool) -> int:
-    """Ctrl-C before a command wrote anything: still one valid answer, marked incomplete."""
-    print("jpsd: interrupted", file=sys.stderr)
+    """Ctrl-C (or the memory bound) before a command wrote anything: still one valid
+    answer, marked incomplete."""
+    from . import interrupts
+
+    reason = interrupts.stop_reason()
+    if reason == "memory":
+        print(_MEMORY_LINE.format(args.command), file=sys.stderr)
+    else:
+        print("jpsd: interrupted", file=sys.stderr)
     if getattr(args, "format", "text") == "json" and not started:
-        doc: dict[str, Any] = {"complete": False, "stopped_by": "interrupted"}
+        doc: dict[str, Any] = {"complete": False, "stopped_by": reason}
         if args.command == "enumerate":
             doc = {"instance": getattr(args, "world", None), "covers": [], **doc}
         elif args.command == "count":
@@ -445,7 +470,7 @@ def _interrupted(args: argparse.Namespace, started: bool) -> int:
         except ValueError:
             pass
         _emit(doc)
-    return 130
+    return interrupts.exit_code()
 
 
 def _check_numbers(args: argparse.Namespace) -> None:
@@ -507,7 +532,11 @@ def main(argv: Sequence[str] | None = None, early: list[int] | None = None) -> i
         beliefs.MAX_BELIEFS = args.max_beliefs
     try:
         _check_numbers(args)
-        return handlers[args.command](args)
+        interrupts.watch_memory(parse_size(getattr(args, "max_memory", None)))
+        code = handlers[args.command](args)
+        if interrupts.memory_hit():
+            print(_MEMORY_LINE.format(args.command), file=sys.stderr)
+        return code
     except InputError as err:
         print(f"jpsd: error: {err}", file=sys.stderr)
         return 2
@@ -522,6 +551,13 @@ def main(argv: Sequence[str] | None = None, early: list[int] | None = None) -> i
             )
         print(f"jpsd: error: {getattr(args, 'world', '')}: {err}{hint}", file=sys.stderr)
         return 2
+    except TimeLimit as err:  # a phase with no partial answer to write
+        print(
+            f"jpsd {args.command}: stopped: {err}; nothing to write yet "
+            "(a longer --time-limit, or a smaller world)",
+            file=sys.stderr,
+        )
+        return 3
     except MemoryError:
         print(
             f"jpsd {args.command}: out of memory on {getattr(args, 'world', '')}; "

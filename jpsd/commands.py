@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+from . import interrupts
 from .constraints import load_custom
 from .covers import LISTED_Y
 from .encoding import Constraints, Encoding
@@ -136,7 +137,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
                 progress=progress,
             )
     except KeyboardInterrupt:  # during the belief graph or the encoding
-        run = _EmptyRun("interrupted")
+        run = _EmptyRun(interrupts.stop_reason())
         interrupted = True
     n = 0
     clash = cons.conflicts_in(len(world.observations))
@@ -154,14 +155,14 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
                 for item in it:
                     n += 1
                     rep.cover(n, item)
-            except KeyboardInterrupt:  # Ctrl-C outside a solver call
+            except KeyboardInterrupt:  # Ctrl-C (or the memory bound) outside a solver call
                 interrupted = True
                 it.close()  # finishes the run's bookkeeping (stats, solver cleanup)
                 run.complete = False
-                run.stop_reason = "interrupted"
+                run.stop_reason = interrupts.stop_reason()
     except KeyboardInterrupt:
         interrupted = True
-    if run.stop_reason == "interrupted":
+    if run.stop_reason in ("interrupted", "memory"):
         interrupted = True
     progress.close()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
@@ -169,7 +170,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     why = _why_empty(world, run, cons, bool(custom)) if n == 0 and run.complete else ""
     rep.tail(run, n, mode, why)
     if interrupted:
-        return 130
+        return interrupts.exit_code()
     return 0 if run.complete else 3
 
 
@@ -477,6 +478,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
         if not Path(p).exists():
             raise InputError(p, "PATH", "no such file or folder")
     from .batch import DEFAULT_TIME_LIMIT, BatchStopped, make_settings
+    from .interrupts import parse_size
     from .report import emit
 
     settings = make_settings(
@@ -487,6 +489,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
         render=args.render,
         report=args.report,
         custom=args.constraint,
+        max_memory=parse_size(args.max_memory),
     )
     out = Path(args.out)
     stopped = None
@@ -574,6 +577,13 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _memory_words() -> str:
+    """Which size bound stopped a run: the process's memory, or one sensor's beliefs."""
+    if interrupts.memory_hit():
+        return "the memory bound (--max-memory)"
+    return "the belief bound (one sensor's own graph passed --max-beliefs)"
+
+
 def cmd_distinctions(args: argparse.Namespace) -> int:
     from .distinguish import distinctions
     from .report import conflict_words, emit, one_conflict, set_words
@@ -635,11 +645,7 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
             out += [f"  {conflict_words([k], ys)}: " + "; ".join(t) for k, t in d.why.items()]
         if not d.complete:
             by = d.stats.get("stopped_by", "time limit")
-            what = (
-                "the belief bound (one sensor's own graph passed --max-beliefs)"
-                if by == "memory"
-                else "the time limit"
-            )
+            what = "the time limit" if by != "memory" else _memory_words()
             out.append(
                 f"INCOMPLETE: {what} stopped the search; distinctions and free merges not "
                 "yet proved are missing"
@@ -757,7 +763,14 @@ def cmd_report(args: argparse.Namespace) -> int:
     except OSError as err:
         raise InputError(str(out), "--output", f"cannot write: {err.strerror or err}") from None
     n = len(data["covers"])
-    print(f"wrote {out} ({n} upper {'cover' if n == 1 else 'covers'}, {len(page) // 1024} KiB)")
+    split = "; time used: " + ", ".join(
+        f"{k} {v['used']:g} of {v['allowed']:g} s" for k, v in data["budget"].items()
+    )
+    print(
+        f"wrote {out} ({n} upper {'cover' if n == 1 else 'covers'}, {len(page) // 1024} KiB"
+        + (split if data["budget"] else "")
+        + ")"
+    )
     return 0 if data["complete"] else 3
 
 

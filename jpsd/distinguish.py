@@ -413,6 +413,12 @@ def partition_distinctions(
                     essential.append(pair)
     except TimeLimit as err:  # MemoryLimit too: the pairs found so far stand, the rest unknown
         complete, stopped = False, err.reason
+    except KeyboardInterrupt:
+        from .interrupts import memory_hit
+
+        if not memory_hit():
+            raise
+        complete, stopped = False, "memory"
     why: dict[int, list[str]] = {}
     for pair in essential[:why_limit]:
         merged = tuple([pair, *(m for m in finest if not m & pair)])

@@ -177,7 +177,9 @@ class Exploration:
         except TimeLimit as err:
             self.stop_reason = err.reason
         except KeyboardInterrupt:
-            self.stop_reason = "interrupted"
+            from .interrupts import stop_reason
+
+            self.stop_reason = stop_reason()  # Ctrl-C, or the memory bound on its path
         finally:
             gc.set_threshold(*thresholds)
             if old is not None:

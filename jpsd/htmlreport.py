@@ -12,6 +12,7 @@ Worlds with stipulations get the table and the plan only (SPEC section 9).
 from __future__ import annotations
 
 import html
+import time
 from typing import Any
 
 from .beliefs import BeliefGraph
@@ -26,6 +27,50 @@ td, th { border: 1px solid #bbb; padding: 0.3em 0.6em; vertical-align: top; text
 th { background: #eee; } .note { color: #666; } svg { max-width: 100%; height: auto; }
 pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; }
 """
+
+
+class Budget:
+    """``--time-limit`` split between the report's phases: each gets its share of what the
+    earlier ones left (covers 5, distinctions 2, cheapest 2, parts 1), so the whole page
+    stays within the limit and a fast phase hands its time on."""
+
+    SHARES = {"covers": 5, "distinctions": 2, "cheapest": 2, "parts": 1}
+
+    def __init__(self, time_limit: float | None, parts: bool) -> None:
+        self.time_limit = time_limit
+        self.deadline = None if time_limit is None else time.monotonic() + time_limit
+        self.phases = [p for p in self.SHARES if parts or p != "parts"]
+        self.allowed: dict[str, float] = {}
+        self.started: dict[str, float] = {}
+
+    def left(self, phase: str) -> float | None:
+        """The seconds ``phase`` may use, from now."""
+        if self.deadline is None:
+            return None
+        rest = self.phases[self.phases.index(phase) :]
+        now = time.monotonic()
+        share = (
+            max(0.01, self.deadline - now) * self.SHARES[phase] / sum(self.SHARES[p] for p in rest)
+        )
+        self.allowed[phase], self.started[phase] = round(share, 2), now
+        return share
+
+    def report(self) -> dict[str, dict[str, float]]:
+        """Per phase that ran: the seconds it was allowed and the seconds it used."""
+        starts = [*self.started.values(), time.monotonic()]
+        return {
+            p: {"allowed": a, "used": round(starts[i + 1] - starts[i], 2)}
+            for i, (p, a) in enumerate(self.allowed.items())
+        }
+
+    def words(self) -> str:
+        """The rule, not the timings, so that the same run writes the same page."""
+        total = sum(self.SHARES[p] for p in self.phases)
+        shares = ", ".join(f"{p} {self.SHARES[p]}/{total}" for p in self.phases)
+        return (
+            f"The time limit is shared by the phases: {shares} of what is left when each "
+            "starts (unused time passes on)"
+        )
 
 
 def build_report(
@@ -52,10 +97,11 @@ def build_report(
 
     cons = constraints or Constraints()
     plain = cons == Constraints() and not custom
-    graph = BeliefGraph(world)
+    budget = Budget(time_limit, catalogue is not None)
+    graph = BeliefGraph(world, deadline=budget.deadline)
     ys = world.observations
     run = Enumeration(
-        world, cons, graph=graph, limit=limit, time_limit=time_limit, custom=list(custom)
+        world, cons, graph=graph, limit=limit, time_limit=budget.left("covers"), custom=list(custom)
     )
     covers = list(run)
     data: dict[str, Any] = {
@@ -104,7 +150,7 @@ def build_report(
     if not world.stipulations and covers and plain:
         from .distinguish import distinctions
 
-        d = distinctions(world, graph=graph, why_limit=0, time_limit=time_limit)
+        d = distinctions(world, graph=graph, why_limit=0, time_limit=budget.left("distinctions"))
         data["essential"] = [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in d.essential]
         data["free"] = [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in d.free]
         ess = conflict_words(d.essential, ys) if d.essential else "none"
@@ -122,7 +168,7 @@ def build_report(
                 parts.append(f"<h2>Conflicts of upper cover {i}</h2>{svg}")
         from .optimizer import optimize
 
-        best = optimize(world, graph=graph, time_limit=time_limit)
+        best = optimize(world, graph=graph, time_limit=budget.left("cheapest"))
         if best.cover is not None:
             data["cheapest"] = {"cost": best.cost, "optimal": best.optimal, "sets": best.sets}
             parts.append(
@@ -133,7 +179,7 @@ def build_report(
                 + "</p>"
             )
     if catalogue:
-        parts.append(_parts_section(world, catalogue, time_limit, data))
+        parts.append(_parts_section(world, catalogue, budget.left("parts"), data))
     if covers:
         k = min(max(plan, 1), len(covers))
         lines = "\n".join(covers[k - 1].plan.lines())
@@ -141,6 +187,9 @@ def build_report(
             f"<h2>A witness plan</h2><details><summary>the plan of upper cover {k}</summary>"
             f"<pre>{html.escape(lines)}</pre></details>"
         )
+    data["budget"] = budget.report()
+    if data["budget"]:
+        parts.append(f'<p class="note">{html.escape(budget.words())}.</p>')
     page = (
         "<!DOCTYPE html><html><head><meta charset='utf-8'>"
         f"<title>jpsd report: {html.escape(world.name)}</title><style>{_STYLE}</style></head>"

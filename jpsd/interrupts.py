@@ -10,6 +10,12 @@ raises :class:`KeyboardInterrupt` in the main thread as usual.
 
 :func:`deferred` holds Ctrl-C back across a critical section (imports of
 compiled modules, which turn it into ``ImportError``) and re-raises it after.
+
+The memory bound rides on the same path: :func:`watch_memory` polls the resident size
+from a thread, and past the bound it sends this process a SIGINT. Every loop that stops
+cleanly on Ctrl-C then stops cleanly on memory too; :func:`stop_reason` and
+:func:`exit_code` tell the two apart (``"memory"`` and exit 3, not ``"interrupted"`` and
+130).
 """
 
 from __future__ import annotations
@@ -23,6 +29,8 @@ from collections.abc import Callable, Iterator
 _stop: Callable[[], None] | None = None
 _installed = False
 _seen = threading.Event()
+_memory_hit = threading.Event()
+_memory_watch: dict[str, float] = {}
 
 
 def install() -> bool:
@@ -98,3 +106,89 @@ def deferred() -> Iterator[None]:
         signal.signal(signal.SIGINT, old)
         if hit:
             raise KeyboardInterrupt
+
+
+def resident_bytes(pid: int | str = "self") -> int:
+    """A process's resident set size now (Linux /proc; 0 where it cannot be read)."""
+    try:
+        with open(f"/proc/{pid}/statm", "rb") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return 0
+
+
+def default_memory_bound() -> int:
+    """The smaller of 4 GiB and half the machine's RAM."""
+    try:
+        ram = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (OSError, ValueError):
+        ram = 8 << 30
+    return min(4 << 30, ram // 2)
+
+
+def watch_memory(bound: int | None, every: float = 0.02) -> None:
+    """Stop this process cleanly once its resident size passes ``bound`` bytes (None: the
+    bound is lifted). Needs :func:`install` (the SIGINT path) to have run."""
+    if bound is None:
+        _memory_watch.pop("bound", None)
+        return
+    first = "bound" not in _memory_watch and "thread" not in _memory_watch
+    _memory_watch["bound"] = float(bound)
+    if not first:
+        return
+    _memory_watch["thread"] = 1.0
+
+    def poll() -> None:
+        import time
+
+        while True:
+            time.sleep(every)
+            b = _memory_watch.get("bound")
+            if b is None or _memory_hit.is_set():
+                continue
+            if resident_bytes() > b:
+                _memory_hit.set()
+                stop = _stop
+                if stop is not None:
+                    with contextlib.suppress(Exception):
+                        stop()
+                with contextlib.suppress(Exception):
+                    signal.raise_signal(signal.SIGINT)
+
+    threading.Thread(target=poll, name="jpsd-memory-watch", daemon=True).start()
+
+
+def memory_hit() -> bool:
+    """Did the memory bound stop this process?"""
+    return _memory_hit.is_set()
+
+
+def stop_reason() -> str:
+    """What a KeyboardInterrupt means here: ``"memory"`` or ``"interrupted"``."""
+    return "memory" if _memory_hit.is_set() else "interrupted"
+
+
+def exit_code() -> int:
+    """3 (incomplete) after the memory bound, 130 after Ctrl-C."""
+    return 3 if _memory_hit.is_set() else 130
+
+
+def parse_size(text: str | None) -> int | None:
+    """``"2G"``, ``"500M"``, ``"1.5GiB"``, ``"800"`` (MiB) -> bytes; ``"none"`` -> None;
+    None -> the default bound."""
+    from .errors import InputError
+
+    if text is None:
+        return default_memory_bound()
+    t = text.strip().lower().removesuffix("ib").removesuffix("b")
+    if t in ("none", "off", "0"):
+        return None
+    units = {"k": 1 << 10, "m": 1 << 20, "g": 1 << 30, "t": 1 << 40}
+    scale = units.get(t[-1:], 0)
+    try:
+        value = float(t[:-1] if scale else t)
+    except ValueError:
+        value = -1.0
+    if not value > 0:
+        raise InputError("", "--max-memory", f"expected a size such as 2G or 500M, not {text!r}")
+    return int(value * (scale or 1 << 20))

@@ -93,6 +93,7 @@ class OptimizeResult:
             "proof": self.proof,
             "seconds": self.seconds,
             **({"note": self.note} if self.note else {}),
+            **({"stopped_by": self.stats["stopped_by"]} if "stopped_by" in self.stats else {}),
             "trace": [{"cost": c, "seconds": s} for c, s in self.trace],
             "stats": self.stats,
         }
@@ -282,17 +283,22 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
             f"{plural(cores, 'fatal core')} the oracle found, and this one suffices"
         )
     else:
-        why = (
-            "belief bound (one sensor's own graph passed --max-beliefs)"
-            if run.stop_reason == "memory"
-            else "time limit"
-        )
+        from .interrupts import memory_hit
+
+        why = "time limit"
+        if run.stop_reason == "memory":
+            why = (
+                "memory bound (--max-memory)"
+                if memory_hit()
+                else ("belief bound (one sensor's own graph passed --max-beliefs)")
+            )
         found = "not proved optimal" if best is not None else "no sufficient partition found yet"
         proof = f"{why}: {found}" + (
             f"; every partition cheaper than {setting.lower} fails" if setting.lower > 1 else ""
         )
     stats = dict(
         setting.stats,
+        **({"stopped_by": run.stop_reason} if run.stop_reason and not optimal else {}),
         oracle_calls=setting.oracle.calls,
         cores=cores,
         all_sensors_estimate=None if finest is None else finest.estimate,

@@ -64,7 +64,7 @@ def run(args: list[str]) -> dict:
 def words_of_enumerate(r: dict) -> str:
     d = r["doc"]
     if r["rc"] == 2:
-        return f"refused: {r['error'].split(': ', 2)[-1][:90]}"
+        return f"refused: {r['error'].split('.json: ', 1)[-1][:90]}"
     covers = d.get("covers", [])
     if not covers:
         why = (d.get("stats") or {}).get("why_empty") or d.get("reason") or "no sensor suffices"

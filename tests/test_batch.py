@@ -317,3 +317,20 @@ def test_result_files_are_named_relative_to_the_named_folder(tmp_path):
     run_batch([str(src)], out, {"mode": "upper"}, progress=False)
     names = sorted(p.name for p in out.glob("*.json"))
     assert [n.rsplit("-", 1)[0] for n in names] == ["sub__door", "top"], names
+
+
+def test_a_world_past_the_memory_bound_is_recorded_and_the_batch_goes_on(tmp_path):
+    """Issue 21: batch records the memory stop per world and goes on."""
+    from jpsd.batch import make_settings
+    from jpsd.generators import global_localisation
+
+    src = tmp_path / "in"
+    src.mkdir()
+    shutil.copy(REF / "door.json", src / "door.json")
+    (src / "global.json").write_text(json.dumps(global_localisation(12, seed=3)))
+    settings = make_settings(time_limit=120, max_memory=250 << 20)
+    results, finished = run_batch([str(src)], tmp_path / "o", settings, progress=False)
+    r = _by_name(results)
+    assert finished and r["door.json"]["status"] == "ok"
+    assert r["global.json"]["status"] == "memory (killed)"
+    assert "memory bound of 250 MiB" in r["global.json"]["error"]

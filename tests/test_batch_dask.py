@@ -219,10 +219,10 @@ def test_resume_works_across_runners(tmp_path, cluster):
     run_batch([str(src)], out, SETTINGS, scheduler=cluster.scheduler_address, progress=False)
     after = {n: p.stat().st_mtime_ns for n, p in _files(out).items()}
     assert [n for n in after if after[n] != stamps[n]] == [
-        n for n in after if "worlds__broken" in n
+        n for n in after if n.startswith("broken-")
     ]
     # and the reverse: a world the cluster finished is skipped locally
-    door = next(p for n, p in _files(out).items() if "worlds__door" in n)
+    door = next(p for n, p in _files(out).items() if n.startswith("door-"))
     door.unlink()
     run_batch([str(src)], out, SETTINGS, scheduler=cluster.scheduler_address, progress=False)
     stamp = door.stat().st_mtime_ns
@@ -324,7 +324,7 @@ def test_ctrl_c_at_the_terminal_stops_quietly_and_keeps_what_finished(tmp_path, 
     )
     for _ in range(300):  # wait until the broken world is recorded: the run is under way
         time.sleep(0.1)
-        if out.exists() and any("worlds__broken" in n for n in os.listdir(out)):
+        if out.exists() and any(n.startswith("broken-") for n in os.listdir(out)):
             break
     time.sleep(1.0)
     os.killpg(p.pid, signal.SIGINT)  # what Ctrl-C at a terminal does: the whole group

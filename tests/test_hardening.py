@@ -261,3 +261,45 @@ def test_action_sets_expand_by_distinct_successors_not_by_subsets():
     assert names == {frozenset({"G"}), frozenset({"p"}), frozenset({"G", "p"})}
     # the plan must never know it is at p: from u take an action set reaching {G, p}
     assert check(g, [0b11]).sufficient
+
+
+def test_max_memory_sizes_are_parsed_and_bad_ones_refused():
+    from jpsd.cli import parse_size
+    from jpsd.errors import InputError
+    from jpsd.interrupts import default_memory_bound
+
+    assert parse_size("2G") == 2 << 30 and parse_size("500M") == 500 << 20
+    assert parse_size("1.5GiB") == 3 << 29 and parse_size("800") == 800 << 20
+    assert parse_size("none") is None and parse_size(None) == default_memory_bound()
+    assert default_memory_bound() <= 4 << 30
+    for bad in ("lots", "-1G", "G"):
+        with pytest.raises(InputError, match="--max-memory"):
+            parse_size(bad)
+
+
+def test_max_memory_stops_cleanly_with_partial_json_and_exit_3(tmp_path):
+    """Issue 21: the all-sensors graph of a robot that may start anywhere took gigabytes;
+    under --max-memory it stops inside the bound, says so, and the JSON is valid."""
+    import json as _json
+
+    from jpsd.generators import global_localisation
+
+    world = tmp_path / "global.json"
+    world.write_text(_json.dumps(global_localisation(12, seed=3)))
+    probe = (
+        "import resource, subprocess, sys\n"
+        "r = subprocess.run(sys.argv[1:], capture_output=True, text=True)\n"
+        "sys.stdout.write(r.stdout); sys.stderr.write(r.stderr)\n"
+        "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr)\n"
+        "sys.exit(r.returncode)\n"
+    )
+    cmd = [sys.executable, "-c", probe, sys.executable, "-m", "jpsd", "enumerate", str(world),
+           "--engine", "local", "--format", "json", "--max-memory", "250M", "--max-beliefs",
+           "5000000"]  # fmt: skip
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 3, r.stderr[-800:]
+    doc = _json.loads(r.stdout)
+    assert doc["complete"] is False and doc["stopped_by"] == "memory"
+    peak_kib = int(r.stderr.strip().splitlines()[-1])
+    assert peak_kib <= 250 * 1024 * 1.1
+    assert "memory bound" in r.stderr

@@ -113,3 +113,23 @@ def test_report_takes_constraint_flags(tmp_path):
     p = _cli("report", str(REF / "door.json"), "--partition", "-o", str(out))
     assert p.returncode == 0, p.stderr
     assert "Under partition" in out.read_text()
+
+
+def test_the_report_splits_its_time_limit_between_its_phases():
+    """Issue 21: the same --time-limit went to each phase in turn (three times the limit)."""
+    import time
+
+    from jpsd.examples import door
+    from jpsd.htmlreport import build_report
+
+    t = time.monotonic()
+    page, data = build_report(door(), time_limit=4)
+    assert time.monotonic() - t < 4 + 2
+    given = data["budget"]
+    assert set(given) == {"covers", "distinctions", "cheapest"}
+    assert sum(v["used"] for v in given.values()) <= 4 + 0.05
+    assert all(v["used"] <= v["allowed"] + 0.5 for v in given.values())
+    assert given["covers"]["allowed"] == pytest.approx(4 * 5 / 9, abs=0.1)
+    assert "The time limit is shared by the phases: covers 5/9" in page
+    _, data = build_report(door())
+    assert data["budget"] == {}

@@ -112,10 +112,11 @@ def make_backend(name: str, encoding, solver: str | None = None) -> Backend:
     entry = _entry(family)
     assert entry is not None
     try:
-        # Ctrl-C while a compiled solver library loads would surface as ImportError
+        # Ctrl-C while a compiled solver library loads would surface as ImportError; only
+        # the import is held: building the clauses can take long and stays interruptible
         with deferred():
             cls = getattr(importlib.import_module(f".{entry.module}", __name__), entry.cls)
-            return cls(encoding, solver) if entry.solvers else cls(encoding)
+        return cls(encoding, solver) if entry.solvers else cls(encoding)
     except ImportError as err:
         raise ValueError(
             f"the {family} backend needs {entry.package} (pip install {entry.package}): {err}"

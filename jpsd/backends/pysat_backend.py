@@ -18,13 +18,24 @@ def _rank_bits(size: int) -> int:
 
 def cnf_of(enc):
     """Every constraint of ``enc`` as CNF; new variables come from ``enc.pool``."""
+    import time
+
     from pysat.card import CardEnc, EncType
     from pysat.formula import CNF
+
+    from ..errors import TimeLimit
+
+    deadline = getattr(enc, "deadline", None)
+
+    def tick(i: int) -> None:  # a large encoding's CNF takes seconds: bounded like its build
+        if not i & 1023 and deadline is not None and time.monotonic() > deadline:
+            raise TimeLimit("the encoding's CNF")
 
     cnf = CNF()
     for c in enc.clauses:
         cnf.append(c)
-    for card in enc.cards:
+    for i, card in enumerate(enc.cards):
+        tick(i)
         lits = list(card.lits)
         if card.kind == "<=" and card.bound >= len(lits):
             continue
@@ -39,7 +50,8 @@ def cnf_of(enc):
             continue
         part = fn(lits=lits, bound=card.bound, vpool=enc.pool, encoding=enc_type)
         cnf.extend(part.clauses)
-    for o in enc.orders:
+    for k, o in enumerate(enc.orders):
+        tick(k)
         # lit -> bits(a) > bits(b), most significant bit first; g_i: "a > b on bits i.."
         nb = _rank_bits(o.size)
         xa = [enc.pool.id(("rankbit", o.a, i)) for i in range(nb)]

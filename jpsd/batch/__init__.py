@@ -73,8 +73,12 @@ def make_settings(
     render: bool = False,
     report: bool = False,
     custom: list[str] | tuple[str, ...] = (),
+    max_memory: int | None = None,
 ) -> dict[str, Any]:
     """The settings every world of a batch runs with (plain data: they go into the key).
+
+    ``max_memory``: bytes one world's process may hold; past it the world is stopped and
+    recorded as ``memory (killed)``, and the batch goes on.
 
     ``constraints`` is a :class:`~jpsd.constraints.Constraints` (default: none);
     ``custom`` are constraint file paths, recorded resolved.
@@ -95,6 +99,7 @@ def make_settings(
         "render": render,
         "report": report,
         "custom": [str(Path(c).resolve()) for c in custom],
+        **({"max_memory": max_memory} if max_memory else {}),
     }
 
 

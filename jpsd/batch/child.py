@@ -10,7 +10,10 @@ Invariants:
 - One world's crash, hang or runaway memory costs that world only: a child
   past the hard limit is killed and the world recorded ``time-out
   (killed)``; a child that dies is recorded as a ``crash`` with the last
-  line of its stderr; the next world gets a fresh child.
+  line of its stderr; the next world gets a fresh child. A child past the
+  world's memory bound (``max_memory``) is killed the same way and the world
+  recorded ``memory (killed)``; a warm child already holding half that bound
+  is replaced before the next world.
 - A child serves at most :data:`MAX_TASKS` worlds and is replaced once its
   peak memory passes :data:`MAX_RSS_MIB`, so one big world does not keep
   its memory for the rest of the batch.
@@ -37,6 +40,7 @@ import time
 import weakref
 from collections.abc import Callable
 
+from ..interrupts import resident_bytes
 from .task import Files, Result, Task, failure, hard_limit, run_guarded
 
 #: worlds one child runs before it is replaced
@@ -100,6 +104,7 @@ class Child:
         self, task: Task, stop: Callable[[], bool] | None, poll: float
     ) -> tuple[Result, Files] | None:
         hard = hard_limit(task.settings)
+        bound = task.settings.get("max_memory")
         t0 = time.perf_counter()
         self.err.truncate(0)
         self.err.seek(0)
@@ -123,6 +128,16 @@ class Child:
             if stop is not None and stop():
                 self.kill()
                 return None
+            if (
+                bound and resident_bytes(self.proc.pid) > bound
+            ):  # this world only: the batch goes on
+                self.kill()
+                return failure(
+                    task,
+                    "memory (killed)",
+                    f"past the memory bound of {bound / (1 << 20):.0f} MiB (--max-memory)",
+                    time.perf_counter() - t0,
+                ), {}
             if hard is not None and time.perf_counter() - t0 > hard:
                 self.kill()
                 return failure(
@@ -158,7 +173,9 @@ def run_isolated(
 ) -> tuple[Result, Files] | None:
     """Run the task in this thread's child process; ``None`` when ``stop()`` said to give up."""
     child: Child | None = getattr(_local, "child", None)
-    if child is None or not child.usable():
+    bound = task.settings.get("max_memory")
+    heavy = child is not None and bool(bound) and child.rss_mib * (1 << 20) > bound / 2
+    if child is None or not child.usable() or heavy:
         if child is not None:
             child.close()
         child = _local.child = Child()
