@@ -331,6 +331,7 @@ class BeliefGraph:
         max_beliefs = MAX_BELIEFS if max_beliefs is None else max_beliefs
         self.dyn = dyn = dynamics or Dynamics(world)
         self.cover = None if cover is None else tuple(cover)
+        self._deadline = deadline
         self.vertex_names = dyn.vertex_names
         self.vindex = dyn.vindex
         self.yindex = dyn.yindex
@@ -393,7 +394,10 @@ class BeliefGraph:
                 f"belief {self.label_of_mask(b.mask)} can see {len(per_y)} observations at "
                 f"once: 2^{len(per_y)} readings, past the bound of 2^{MAX_VISIBLE}"
             )
-        for s in sorted(submasks(ymask)):
+        deadline = self._deadline
+        for i, s in enumerate(sorted(submasks(ymask))):
+            if not i & 0x3FFF and deadline is not None and time.monotonic() > deadline:
+                raise TimeLimit("belief-graph construction (one belief's 2^k readings)")
             low = s & -s
             rest = s ^ low
             single = per_y[low.bit_length() - 1]

@@ -270,9 +270,24 @@ def _coarsest_run(world, args, finest, progress):
     )
 
 
+#: bytes one belief of the all-sensors graph takes, at least (measured: 1.7-1.8 KiB with
+#: its readings; docs/benchmarks.md)
+BYTES_PER_BELIEF = 1024
+
+
 def _refuse_wide(world, finest) -> None:
-    """Refuse the all-sensors graph up front where one belief alone would have 2^k readings."""
+    """Refuse the all-sensors graph up front where one belief alone would have 2^k readings,
+    or where the finest sensor's estimate of it is far past the memory bound."""
     from .beliefs import MAX_VISIBLE, GraphTooLarge
+
+    bound = interrupts.memory_bound()
+    if finest is not None and bound and finest.estimate * BYTES_PER_BELIEF > 2 * bound:
+        raise GraphTooLarge(
+            f"the all-sensors belief graph would hold at least {finest.estimate} beliefs, "
+            f"about {finest.estimate * BYTES_PER_BELIEF >> 20} MiB, far past the memory bound "
+            f"of {bound >> 20} MiB (--max-memory); the oracle engine runs at this size "
+            "(jpsd check, jpsd enumerate --partition --coarsest, jpsd optimize)"
+        )
 
     if finest is not None and finest.widest > MAX_VISIBLE:
         raise GraphTooLarge(

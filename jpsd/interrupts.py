@@ -158,6 +158,12 @@ def watch_memory(bound: int | None, every: float = 0.02) -> None:
     threading.Thread(target=poll, name="jpsd-memory-watch", daemon=True).start()
 
 
+def memory_bound() -> int | None:
+    """The bound :func:`watch_memory` holds, in bytes (None: none)."""
+    b = _memory_watch.get("bound")
+    return None if b is None else int(b)
+
+
 def memory_hit() -> bool:
     """Did the memory bound stop this process?"""
     return _memory_hit.is_set()

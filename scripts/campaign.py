@@ -8,7 +8,7 @@ Families (generated, so nothing outside the repository is needed):
 - ``wide``: a belief that sees 20 observations at once (2^20 readings);
 - ``global``: a 5×5 grid where the robot may start anywhere (10^5 beliefs for all sensors);
 - ``chain``: a 3 000-step corridor (long chains, deep recursion);
-- ``maze``: a random 10×10 MovingAI map imported with every cell a start and slip.
+- ``maze``: a random 12×12 map imported with every free cell a start.
 
 Each run is one jpsd command in a fresh process with ``--format json`` and one of: a time
 limit of 1-60 s; Ctrl-C at a random moment (and a time limit); a memory cap from 200 MB
@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from jpsd.generators import global_localisation, random_world
+from jpsd.generators import global_localisation
 from jpsd.importers.grid import parse_map
 
 #: runs the wrapper: jpsd in a child, Ctrl-C after ``delay`` s (if >= 0); prints
@@ -84,7 +84,24 @@ def worlds(folder: Path, rng: random.Random) -> dict[str, Path]:
         "goal": ["G"],
         "stipulations": ["not known(q)"],
     }
-    wide = random_world(40, 20, seed=rng.randrange(1000), n_initial=20, n_actions=3)
+    # 20 starts, each its own observation: one belief sees all 20 (2^20 readings), and the
+    # robot must tell the even starts from the odd ones
+    wide = {
+        "name": "wide",
+        "observation_vertices": [f"s{i}" for i in range(20)] + ["G", "T"],
+        "action_vertices": [f"u{i}" for i in range(20)],
+        "edges": [
+            e
+            for i in range(20)
+            for e in (
+                {"from": f"s{i}", "to": f"u{i}", "labels": [f"y{i}"]},
+                {"from": f"u{i}", "to": "G", "labels": ["a" if i % 2 else "b"]},
+                {"from": f"u{i}", "to": "T", "labels": ["b" if i % 2 else "a"]},
+            )
+        ],  # fmt: skip
+        "initial": [f"s{i}" for i in range(20)],
+        "goal": ["G"],
+    }
     chain_obs = [f"c{i}" for i in range(3000)] + ["G"]
     chain = {
         "name": "chain",
@@ -102,9 +119,9 @@ def worlds(folder: Path, rng: random.Random) -> dict[str, Path]:
         "initial": ["c0", "c1", "c2"],
         "goal": ["G"],
     }
-    rows = ["".join("#" if rng.random() < 0.2 else "." for _ in range(10)) for _ in range(10)]
+    rows = ["".join("#" if rng.random() < 0.15 else "." for _ in range(12)) for _ in range(12)]
     rows[0] = "." + rows[0][1:]
-    maze = parse_map("\n".join(rows), "maze.txt", goal=["0,0"], slip=True, sensor="walls")
+    maze = parse_map("\n".join(rows), "maze.txt", goal=["0,0"], sensor="walls")
     docs = {
         "actions": many,
         "wide": wide,

@@ -303,3 +303,35 @@ def test_max_memory_stops_cleanly_with_partial_json_and_exit_3(tmp_path):
     peak_kib = int(r.stderr.strip().splitlines()[-1])
     assert peak_kib <= 250 * 1024 * 1.1
     assert "memory bound" in r.stderr
+
+
+def test_an_all_sensors_graph_far_past_the_memory_bound_is_refused_up_front(tmp_path):
+    """Issue 21: estimate before building, and refuse in one line pointing to the oracle."""
+    import json as _json
+    import time as _time
+
+    n = 18  # one belief sees 18 observations: 2^18 readings, about 256 MiB at least
+    doc = {
+        "name": "wide",
+        "observation_vertices": [f"s{i}" for i in range(n)] + ["G", "T"],
+        "action_vertices": [f"u{i}" for i in range(n)],
+        "edges": [
+            e
+            for i in range(n)
+            for e in (
+                {"from": f"s{i}", "to": f"u{i}", "labels": [f"y{i}"]},
+                {"from": f"u{i}", "to": "G", "labels": ["a" if i % 2 else "b"]},
+                {"from": f"u{i}", "to": "T", "labels": ["b" if i % 2 else "a"]},
+            )
+        ],  # fmt: skip
+        "initial": [f"s{i}" for i in range(n)],
+        "goal": ["G"],
+    }
+    world = tmp_path / "wide.json"
+    world.write_text(_json.dumps(doc))
+    t = _time.monotonic()
+    r = subprocess.run([sys.executable, "-m", "jpsd", "enumerate", str(world), "--max-memory",
+                        "100M"], capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 2 and _time.monotonic() - t < 10
+    assert "far past the memory bound of 100 MiB" in r.stderr and "oracle" in r.stderr
+    assert r.stderr.count("\n") == 1

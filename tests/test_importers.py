@@ -360,3 +360,26 @@ def test_cli_import_writes_a_world_and_refuses_bad_input_in_one_line(tmp_path):
     r = subprocess.run(run, capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.count("\n") == 1
     assert "line 14" in r.stderr and "sums to 0.95" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_reward_rows_and_matrices_and_every_goal_rule():
+    text = HEAD + "T: * identity\nO: * uniform\n"
+    text += "R: a : s0 : s1\n1 2\n"  # a row over the observations
+    text += "R: b : s1\n0 0\n0 0\n0 7\n"  # a matrix: end state x observation
+    text += "R: * : s2 : * : * 3\n"
+    p = parse(text)
+    assert (0, 0, 1, 1, 2.0) in p.rewards and (1, 1, 2, 1, 7.0) in p.rewards
+    assert pomdp.goals_by_reward(p) == ([2], [])  # 7 is paid on entering s2
+    p = parse(HEAD + "T: * identity\nO: * uniform\nR: * : s1 : * : * 4\nR: b : s2 : * : * 4\n")
+    assert pomdp.goals_by_reward(p) == ([1], [(1, 2)])  # a state, and an action in a state
+    with pytest.raises(InputError, match="no reward in the file is positive"):
+        pomdp.goals_by_reward(parse(HEAD + "T: * identity\nO: * uniform\nR: * : * : * : * -1"))
+    with pytest.raises(InputError, match="costs"):
+        pomdp.goals_by_reward(parse("values: cost\n" + HEAD + "T: * identity\nO: * uniform"))
+
+
+def test_identity_observations_and_identity_rows():
+    text = "states: 2\nactions: a\nobservations: 2\nT: a : 1 identity\nT: a : 0 : 1 1\n"
+    text += "O: a identity\n"
+    p = parse(text)
+    assert p.T[0] == [[0.0, 1.0], [0.0, 1.0]] and p.O[0] == [[1.0, 0.0], [0.0, 1.0]]
