@@ -196,7 +196,7 @@ class Enumeration:
             for fn in self.custom:
                 fn(self.enc)
         except TimeLimit as err:
-            self.stop_reason = "time limit"
+            self.stop_reason = err.reason
             self.stats["stopped_in"] = err.phase
             if not hasattr(self, "graph"):
                 self.graph = None  # type: ignore[assignment]
@@ -483,6 +483,9 @@ def count_covers(
     if run.stop_reason == "interrupted":
         raise KeyboardInterrupt
     graph = run.graph
+    if graph is None:  # the time limit ended while the belief graph was built
+        stats = dict(run.stats, seconds=round(time.perf_counter() - t0, 4))
+        return CountResult(0, "stopped before counting", False, 0, stats)
     if c.partition:
         # a partition has no smaller covering sub-family, and distinct partitions
         # are distinct solutions: one solution per upper cover (of size k if asked)

@@ -116,6 +116,8 @@ def make_backend(name: str, encoding, solver: str | None = None) -> Backend:
         # the import is held: building the clauses can take long and stays interruptible
         with deferred():
             cls = getattr(importlib.import_module(f".{entry.module}", __name__), entry.cls)
+            for module in cls.requires:
+                importlib.import_module(module)
         return cls(encoding, solver) if entry.solvers else cls(encoding)
     except ImportError as err:
         raise ValueError(

@@ -22,6 +22,9 @@ class Backend(ABC):
 
     name: str = "?"
     calls: int = 0
+    #: the compiled modules the adapter imports lazily; the registry imports them first
+    #: with Ctrl-C held (an interrupted import of a compiled module is an ImportError)
+    requires: tuple[str, ...] = ()
 
     @abstractmethod
     def add_clause(self, lits: Sequence[int]) -> None: ...

@@ -10,6 +10,7 @@ from .base import Backend, Status
 
 class CpsatBackend(Backend):
     name = "cpsat"
+    requires = ("ortools.sat.python.cp_model",)
 
     def __init__(self, enc, workers: int = 1) -> None:
         from ortools.sat.python import cp_model

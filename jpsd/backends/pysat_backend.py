@@ -70,6 +70,8 @@ def cnf_of(enc):
 
 
 class PysatBackend(Backend):
+    requires = ("pysat.solvers", "pysat.card", "pysat.formula")
+
     def __init__(self, enc, solver: str | None = None) -> None:
         from pysat.solvers import Solver
 
@@ -112,9 +114,12 @@ class PysatBackend(Backend):
                 self.s.interrupt()
 
             timer = threading.Timer(time_limit, on_time) if time_limit is not None else None
-            if timer is not None:
-                timer.start()
             try:
+                if timer is not None:
+                    # a daemon started inside the try: a Ctrl-C that lands in start() must
+                    # not leave a live timer the interpreter waits for at exit
+                    timer.daemon = True
+                    timer.start()
                 # always the interruptible call: Ctrl-C reaches it through the watchdog
                 with interrupts.solving(self.s.interrupt):
                     ok = self.s.solve_limited(assumptions=assumptions, expect_interrupt=True)
