@@ -15,7 +15,7 @@ limit of 1-60 s; Ctrl-C at a random moment (and a time limit); a memory cap from
 (and a time limit). A run passes when its wall time is within the limit + 2 s (+10 % over
 20 s; after Ctrl-C, the signal's time + 2 s), its peak resident memory within the cap +
 10 %, its standard output is empty or one valid JSON object, and its exit code is one of
-0, 1, 2, 3, 130.
+0, 1, 2, 3, 130 (a process ended by the SIGINT itself counts as 130, what a shell shows).
 """
 
 from __future__ import annotations
@@ -148,6 +148,8 @@ def one(world: Path, command: list[str], mode: str, rng: random.Random) -> dict:
                        text=True)  # fmt: skip
     tail = [ln for ln in p.stderr.splitlines() if ln.startswith("@@ ")][-1].split()
     rc, wall, peak_mib = int(tail[1]), float(tail[2]), int(tail[3]) / 1024
+    if rc == -2:  # ended by the SIGINT itself (before Python's handler was in place, or as
+        rc = 130  # Python's own exit for an unhandled Ctrl-C): a shell reports 128 + 2
     problems = []
     if rc not in EXIT_CODES:
         problems.append(f"exit code {rc}")
