@@ -71,7 +71,8 @@ class MapSolver:
     def grow(self, cover: tuple[int, ...]) -> tuple[Status, tuple[int, ...]]:
         if self.how == "checker":
             assert self.grower is not None
-            grown = self.grower.grow(cover)
+            left = self.left()
+            grown = self.grower.grow(cover, None if left is None else time.monotonic() + left)
             return Status.SAT, (order(grown) if self.local is not None else grown)
         if self.how == "solver":
             return self._grow_by_solver(cover)

@@ -11,12 +11,14 @@ overlap bound).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 from .beliefs import GOAL, OPEN, BeliefGraph, bits
 from .constraints import Constraints
 from .covers import normalize
 from .encoding import Encoding
+from .errors import TimeLimit
 
 
 class Grower:
@@ -93,7 +95,9 @@ class Grower:
         k = self.pair_bound
         return k is None or all((m & h).bit_count() <= k for h in cover)
 
-    def grow(self, start: Sequence[int]) -> tuple[int, ...]:
+    def grow(self, start: Sequence[int], deadline: float | None = None) -> tuple[int, ...]:
+        """``start`` made maximal; past ``deadline`` (time.monotonic()) TimeLimit: on a large
+        graph every failed candidate costs a pass over it."""
         cover = list(start)
         inside = set(cover)
         n = len(self.g)
@@ -140,6 +144,8 @@ class Grower:
             raise RuntimeError(f"encoding bug: insufficient cover {normalize(cover)} from backend")
         failed: set[int] = set()
         for m in self.order:
+            if deadline is not None and time.monotonic() > deadline:
+                raise TimeLimit("growth")
             if m in inside or not self._compatible(cover, m):
                 continue
             # a superset of a set that already failed fails too (no stipulations)
