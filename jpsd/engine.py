@@ -204,9 +204,18 @@ class Enumeration:
             return
         self.stats.update(self.enc.size())
         self.stats["encode_seconds"] = round(time.perf_counter() - self.t0, 4)
+        left = self._left()
+        if left is not None and left <= 0:  # loading a solver with millions of clauses, and
+            self.stop_reason = "time limit"  # the grower's tables, take seconds of their own
+            self.stats["stopped_in"] = "encoding"
+            return
         # built here, not on first iteration, so a bad --solver fails before any output
         try:
             self.backend = make_backend(backend, self.enc, solver)
+        except TimeLimit as err:  # the CNF of a large encoding
+            self.stop_reason = err.reason
+            self.stats["stopped_in"] = err.phase
+            return
         except ValueError as err:
             from .errors import InputError
 
@@ -291,6 +300,12 @@ class Enumeration:
         if grows:
             # seeds with more sets need less growth: |Y| = 32 scale world 54 -> 68 covers/s
             self.backend.prefer(enc.user_vars)
+        left = self._left()
+        if left is not None and left <= 0:  # before the grower's tables (a pass over the graph)
+            self.stop_reason, self.stats["stopped_in"] = "time limit", "encoding"
+            self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
+            self.stats["solver_calls"] = 0
+            return
         setting = UpperCovers(self, MapSolver(enc, self.backend, grow=how, left=self._left))
         left = self._left()
         loop = Exploration(
