@@ -360,6 +360,10 @@ class BeliefGraph:
                             "(--max-beliefs N raises the bound)"
                         )
                     todo.append(self._add(t))
+                    # one wide belief can add 2^k beliefs at once: checked as they come
+                    if not len(self.beliefs) & 0x3FF and deadline is not None:
+                        if time.monotonic() > deadline:
+                            raise TimeLimit("belief-graph construction")
             if b.is_obs:
                 b.readings = {s: self.index[t] for s, t in b.readings.items()}
             else:

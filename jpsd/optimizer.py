@@ -188,7 +188,10 @@ def optimize(
         raise ValueError("rc2 cannot be stopped by a time limit; use sat or cpsat")
     if overlap is not None and overlap < 0:
         raise ValueError(f"overlap must be 0 or more, not {overlap}")
-    deadline = None if time_limit is None else time.monotonic() + time_limit
+    # t0 is the call's start: the finest sensor's check already spent part of the limit
+    deadline = (
+        None if time_limit is None else time.monotonic() + time_limit - (time.perf_counter() - t0)
+    )
     note = ""
     if not world.stipulations and overlap is not None and minimize == "readings":
         note = (
@@ -267,11 +270,20 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
         raise KeyboardInterrupt
     best, cost = setting.best, setting.best_cost
     plan = None
+    unchecked = False
     if best is not None:
-        res = check(BeliefGraph(world, cover=best, dynamics=setting.oracle.dyn), best)
-        if not res.sufficient:
-            raise RuntimeError(f"oracle bug: optimize proposed an insufficient sensor {best}")
-        plan = res.plan
+        # the solver-free re-check and its plan: within the limit, plus a second's grace
+        soon = time.monotonic() + 1.0
+        until = soon if run.deadline is None else max(run.deadline, soon)
+        try:
+            g = BeliefGraph(world, cover=best, dynamics=setting.oracle.dyn, deadline=until)
+        except TimeLimit:
+            unchecked = True  # the oracle's verdict stands; said in the proof
+        else:
+            res = check(g, best)
+            if not res.sufficient:
+                raise RuntimeError(f"oracle bug: optimize proposed an insufficient sensor {best}")
+            plan = res.plan
         cost = _cost_of(best, None, minimize, weights, world)
     optimal = setting.proved
     cores = len(setting.cores)
@@ -296,6 +308,8 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
         proof = f"{why}: {found}" + (
             f"; every partition cheaper than {setting.lower} fails" if setting.lower > 1 else ""
         )
+    if unchecked:
+        proof += "; the plan was not rebuilt in time (the oracle's own check stands)"
     stats = dict(
         setting.stats,
         **({"stopped_by": run.stop_reason} if run.stop_reason and not optimal else {}),
