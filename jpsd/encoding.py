@@ -271,7 +271,12 @@ class Encoding:
                 self.clauses.append([-R(b.id)])
 
         # strongly connected components of the open part: where ranks are needed
+        calls = [0]
+
         def open_succ(b: int) -> list[int]:
+            calls[0] += 1
+            if not calls[0] & 0x3FF:  # a pass over 10^5 beliefs takes seconds: bounded
+                self._tick()
             return [t for t in g[b].successors() if g[t].status == OPEN]
 
         comp: dict[int, int] = {}
