@@ -171,7 +171,8 @@ def one(world: Path, command: list[str], mode: str, rng: random.Random) -> dict:
         "world": world.stem, "command": " ".join(command), "mode": mode, "limit": limit,
         "cap_mb": cap_mb, "sigint_at": delay if delay >= 0 else None, "rc": rc,
         "wall": round(wall, 2), "peak_mib": round(peak_mib), "ok": not problems,
-        "problems": problems, "last_line": (lines or [""])[-1][:200],
+        "problems": problems,
+        "last_line": (lines or [""])[-1].replace(f"{world.parent}/", "")[:200],
     }  # fmt: skip
 
 

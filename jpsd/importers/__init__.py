@@ -12,6 +12,7 @@ file, line and token of the first thing it cannot read.
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 from types import ModuleType
 
 #: format name -> (module, one line for ``--help``)
@@ -19,6 +20,21 @@ REGISTRY: dict[str, tuple[str, str]] = {
     "pomdp": ("jpsd.importers.pomdp", "Cassandra's .POMDP text format (pomdp-solve, SARSOP)"),
     "grid": ("jpsd.importers.grid", "ASCII floor plans and MovingAI .map grid maps"),
 }
+
+
+def read_source(path: str | Path) -> tuple[str, str]:
+    """(the text, the name messages use) of a file to import; ``example:NAME`` works too.
+    A file that cannot be read is an :class:`~jpsd.errors.InputError` naming it."""
+    from ..errors import InputError
+    from ..resources import resolve
+
+    path = Path(resolve(path))
+    try:
+        return path.read_text(), str(path)
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(
+            str(path), "", f"cannot read the file ({exc.__class__.__name__})"
+        ) from None
 
 
 def importer(name: str) -> ModuleType:

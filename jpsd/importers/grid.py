@@ -32,7 +32,6 @@ from typing import Any
 
 from ..errors import InputError, quote
 from ..generators import MOVES, grid_world
-from ..resources import resolve
 
 _MOVINGAI_FREE = set(".GS")
 _MOVINGAI_BLOCKED = set("@OTW")
@@ -234,11 +233,7 @@ def parse_map(
 
 def read(path: str | Path, **options: Any) -> dict[str, Any]:
     """Read a map file into a SPEC section 1 document; options as :func:`parse_map`."""
-    path = Path(resolve(path))
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(
-            str(path), "", f"cannot read the file ({exc.__class__.__name__})"
-        ) from None
-    return parse_map(text, str(path), **options)
+    from . import read_source
+
+    text, source = read_source(path)
+    return parse_map(text, source, **options)

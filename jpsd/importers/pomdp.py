@@ -47,7 +47,6 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, quote
-from ..resources import resolve
 
 #: rows and the start vector must sum to 1 within this
 TOLERANCE = 1e-4
@@ -666,11 +665,7 @@ def to_world(
 
 def read(path: str | Path, **options: Any) -> dict[str, Any]:
     """Read a ``.POMDP`` file into a SPEC section 1 document; options as :func:`to_world`."""
-    path = Path(resolve(path))
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(
-            str(path), "", f"cannot read the file ({exc.__class__.__name__})"
-        ) from None
-    return to_world(parse(text, str(path)), **options)
+    from . import read_source
+
+    text, source = read_source(path)
+    return to_world(parse(text, source), **options)
