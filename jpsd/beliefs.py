@@ -179,6 +179,50 @@ class Dynamics:
         self._actions: dict[int, list[tuple[tuple[str, ...], int]]] = {}
         self._targets: dict[int, tuple[int, ...]] = {}
 
+    @property
+    def goal_distance(self) -> list[float]:
+        """Per vertex: the fewest world edges to a goal vertex (``inf``: none).
+
+        A pure fact of the world graph, whatever the sensor or the plan; the
+        plan search orders beliefs by it and drops beliefs holding an
+        unreachable vertex (the true state may be that vertex, and from it no
+        execution ever reaches the goal, so the belief loses under every sensor).
+        """
+        got = self.__dict__.get("_goal_distance")
+        if got is None:
+            n = len(self.vertex_names)
+            into: list[list[int]] = [[] for _ in range(n)]
+            for i, d in enumerate(self.by_label):
+                for t in set(d.values()):
+                    for j in bits(t):
+                        into[j].append(i)
+            got = [float("inf")] * n
+            frontier = list(bits(self.goal_mask))
+            for j in frontier:
+                got[j] = 0
+            step = 0
+            while frontier:
+                step += 1
+                nxt = []
+                for j in frontier:
+                    for i in into[j]:
+                        if got[i] == float("inf"):
+                            got[i] = step
+                            nxt.append(i)
+                frontier = nxt
+            self.__dict__["_goal_distance"] = got
+            self.__dict__["_hopeless"] = sum(
+                1 << i for i, d in enumerate(got) if d == float("inf")
+            )
+        return got
+
+    @property
+    def hopeless(self) -> int:
+        """Vertices from which no path of the world graph reaches a goal vertex (a mask)."""
+        if "_hopeless" not in self.__dict__:
+            self.goal_distance  # noqa: B018 - computes both
+        return self.__dict__["_hopeless"]
+
     #: beliefs remembered before :meth:`trim` forgets them all (about 1 KiB each)
     MEMO = 100_000
 

@@ -50,3 +50,16 @@ class MemoryLimit(TimeLimit):
     def __init__(self, phase: str) -> None:
         Exception.__init__(self, f"the memory bound was reached during {phase}")
         self.phase = phase
+
+
+class Undecided(MemoryLimit):
+    """One sensor's check passed ``--max-beliefs`` before its plan search decided it.
+
+    Never a "fails": the caller treats that sensor as unknown (the partition
+    search does not block on it and counts it in ``stats``)."""
+
+    reason = "belief bound"
+
+    def __init__(self, phase: str) -> None:
+        Exception.__init__(self, phase)
+        self.phase = phase

@@ -34,6 +34,7 @@ Examples
 
 from __future__ import annotations
 
+import heapq
 import time
 from collections import deque
 from collections.abc import Iterable, Sequence
@@ -41,7 +42,7 @@ from dataclasses import dataclass, field
 
 from . import beliefs as _beliefs
 from .beliefs import GOAL, LOSE, Dynamics, bits
-from .errors import MemoryLimit, TimeLimit
+from .errors import MemoryLimit, TimeLimit, Undecided
 from .world import World, require_plain
 
 # node kinds of one exploration
@@ -80,6 +81,8 @@ class Oracle:
         self.calls = 0
         self.beliefs = 0  # summed over calls
         self.most_beliefs = 0  # the largest single sensor's graph
+        self.undecided = 0  # checks that passed the belief bound undecided
+        self._last: tuple = ()
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
         self.deadline: float | None = None
 
@@ -89,7 +92,262 @@ class Oracle:
         assume_lose: Iterable[int] | set[int] = frozenset(),
         assume_win: Iterable[int] | set[int] = frozenset(),
     ) -> Verdict:
-        """Does the sensor with these preimages (Y-bitmasks covering Y) suffice?"""
+        """Does the sensor with these preimages (Y-bitmasks covering Y) suffice?
+
+        A best-first AND-OR search for one plan over the sensor's lazy belief
+        graph (SPEC section 10), not an exploration of all of it:
+
+        - the frontier is ordered by belief size, then by the largest world
+          distance to the goal of a vertex in it (smaller first, newest first
+          among equals): the plan that localises the robot is found first;
+        - wins and losses propagate up as soon as they are known (an action
+          belief needs one winning successor, an observation belief every
+          reading), and the search stops the moment the initial belief is
+          decided;
+        - a belief whose parents are all decided is not expanded (it cannot
+          matter any more);
+        - a belief holding a vertex from which the goal is unreachable loses
+          at once, under every sensor.
+
+        Winning in the order wins are found is a ranking (every win rests on
+        earlier wins only), so the plan is acyclic: the least fixpoint of
+        SPEC section 4. When the frontier runs out, the undecided beliefs
+        reachable from the root through undecided beliefs form a trap (each
+        keeps a successor inside or has every successor lost), so they lose:
+        the verdict is exact, as :meth:`decide_exhaustive`'s.
+        """
+        self.calls += 1
+        dyn = self.dyn
+        dyn.trim()
+        assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
+        assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
+        partition = sum(m.bit_count() for m in sets) == self.n
+        blockof = [0] * self.n
+        if partition:
+            for m in sets:
+                for y in bits(m):
+                    blockof[y] = m
+        dist = dyn.goal_distance
+        hopeless = dyn.hopeless
+        ids: dict[int, int] = {}
+        masks: list[int] = []
+        kind: list[int] = []
+        state: list[int] = []  # 0 undecided, 1 won, 2 lost
+        order: list[int] = []  # when a node won: the plan steps to earlier wins only
+        succ: list[list[int]] = []  # distinct successor ids, once expanded
+        proj: list[list[int]] = []  # obs nodes: reading projections, parallel to ``step``
+        step: list[list[int]] = []  # obs nodes: the successor of each projection
+        ymasks: list[int] = []
+        preds: list[list[int]] = []
+        need: list[int] = []  # obs: successors not yet won; act: successors not yet lost
+        expanded: list[bool] = []
+        heap: list[tuple[int, float, int, int]] = []
+        won = [0]  # the win counter
+
+        def node(m: int) -> int:
+            i = ids.get(m)
+            if i is not None:
+                return i
+            i = len(masks)
+            ids[m] = i
+            masks.append(m)
+            if m in assume_win:
+                k = _WIN
+            elif m in assume_lose:
+                k = _LOSE
+            else:
+                st = dyn.classify(m)[0]
+                if st == GOAL:
+                    k = _WIN
+                elif st == LOSE or m & hopeless:
+                    k = _LOSE
+                else:
+                    k = _OBS if dyn.is_obs(m) else _ACT
+            kind.append(k)
+            state.append(1 if k == _WIN else 2 if k == _LOSE else 0)
+            order.append(won[0] if k == _WIN else -1)
+            if k == _WIN:
+                won[0] += 1
+            succ.append([])
+            proj.append([])
+            step.append([])
+            ymasks.append(0)
+            preds.append([])
+            need.append(0)
+            expanded.append(False)
+            return i
+
+        def settle(i: int, s: int) -> None:
+            """Node i is decided (1 won, 2 lost): pass it on to its parents."""
+            state[i] = s
+            if s == 1:
+                order[i] = won[0]
+                won[0] += 1
+            work = [i]
+            while work:
+                t = work.pop()
+                st = state[t]
+                for p in preds[t]:
+                    if state[p]:
+                        continue
+                    obs = kind[p] == _OBS
+                    if st == 1:
+                        if obs:
+                            need[p] -= 1
+                            if need[p]:
+                                continue
+                        state[p] = 1
+                        order[p] = won[0]
+                        won[0] += 1
+                    else:
+                        if not obs:
+                            need[p] -= 1
+                            if need[p]:
+                                continue
+                        state[p] = 2
+                    work.append(p)
+
+        def push(i: int) -> None:
+            m = masks[i]
+            far = max(dist[v] for v in bits(m))
+            heapq.heappush(heap, (m.bit_count(), far, -i, i))
+
+        root = node(dyn.initial)
+        if not state[root]:
+            push(root)
+        deadline, bound, steps = self.deadline, _beliefs.MAX_BELIEFS, 0
+        while heap and not state[root]:
+            steps += 1
+            if not steps & 63:  # one sensor's graph can be huge: bounded like any build
+                if deadline is not None and time.monotonic() > deadline:
+                    raise TimeLimit("one sensor's check")
+                if len(masks) > bound:
+                    self.undecided += 1
+                    raise Undecided(
+                        f"one sensor's check passed {bound} beliefs undecided (--max-beliefs)"
+                    )
+            i = heapq.heappop(heap)[3]
+            if expanded[i] or state[i]:
+                continue
+            if i != root and all(state[p] for p in preds[i]):
+                continue  # nothing undecided needs it (pushed again if something does)
+            expanded[i] = True
+            m = masks[i]
+            if kind[i] == _OBS:
+                ymasks[i] = ym = dyn.ymask(m)
+                ps = proj[i]
+                if partition:
+                    rest = ym
+                    while rest:
+                        sub = blockof[(rest & -rest).bit_length() - 1] & ym
+                        rest &= ~sub
+                        ps.append(sub)
+                else:
+                    seen = set()
+                    for g in sets:
+                        sub = g & ym
+                        if sub and sub not in seen:
+                            seen.add(sub)
+                            ps.append(sub)
+                step[i] = [node(dyn.after(m, sub)) for sub in ps]
+                out = list(dict.fromkeys(step[i]))
+            else:
+                out = [node(t) for t in dyn.targets(m)]
+            succ[i] = out
+            for t in out:
+                preds[t].append(i)
+            if kind[i] == _OBS:
+                if any(state[t] == 2 for t in out):
+                    settle(i, 2)
+                    continue
+                need[i] = sum(1 for t in out if not state[t])
+                if not need[i]:
+                    settle(i, 1)
+                    continue
+            else:
+                if any(state[t] == 1 for t in out):
+                    settle(i, 1)
+                    continue
+                need[i] = sum(1 for t in out if not state[t])
+                if not need[i]:
+                    settle(i, 2)
+                    continue
+            for t in out:
+                if not state[t] and not expanded[t]:
+                    push(t)
+        n_nodes = len(masks)
+        self.beliefs += n_nodes
+        self.most_beliefs = max(self.most_beliefs, n_nodes)
+        if not state[root]:
+            # the frontier ran out: what the root reaches through undecided beliefs is a trap
+            work = [root]
+            state[root] = 2
+            while work:
+                for t in succ[work.pop()]:
+                    if not state[t]:
+                        state[t] = 2
+                        work.append(t)
+        win = {masks[i] for i in range(n_nodes) if state[i] == 1}
+        lose = {masks[i] for i in range(n_nodes) if state[i] == 2}
+        if state[root] == 1:
+            plan: set[int] = set()
+            leaned = False  # the plan ends at an assumed winner
+            seen_nodes = {root}
+            work = [root]
+            while work:
+                i = work.pop()
+                if kind[i] == _OBS:
+                    plan.add(ymasks[i])
+                    nxt = succ[i]
+                elif kind[i] == _ACT:
+                    r = order[i]
+                    nxt = [next(t for t in succ[i] if state[t] == 1 and order[t] < r)]
+                else:
+                    leaned = leaned or masks[i] in assume_win
+                    continue
+                for t in nxt:
+                    if t not in seen_nodes:
+                        seen_nodes.add(t)
+                        work.append(t)
+            self._last = (masks, kind, state, order, succ)
+            return Verdict(True, win, lose, None if leaned else tuple(plan), None, n_nodes)
+        par = [step[i] if kind[i] == _OBS else succ[i] for i in range(n_nodes)]
+        trap, assumed = self._trap(
+            root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2
+        )
+        return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
+
+    def plan_beliefs(self) -> set[int]:
+        """The beliefs (masks) of the plan of the last winning :meth:`decide`."""
+        masks, kind, state, order, succ = self._last
+        out = {masks[0]}
+        work = [0]
+        while work:
+            i = work.pop()
+            if kind[i] == _OBS:
+                nxt = succ[i]
+            elif kind[i] == _ACT:
+                nxt = [next(t for t in succ[i] if state[t] == 1 and order[t] < order[i])]
+            else:
+                continue
+            for t in nxt:
+                if masks[t] not in out:
+                    out.add(masks[t])
+                    work.append(t)
+        return out
+
+    def decide_exhaustive(
+        self,
+        sets: Sequence[int],
+        assume_lose: Iterable[int] | set[int] = frozenset(),
+        assume_win: Iterable[int] | set[int] = frozenset(),
+    ) -> Verdict:
+        """The same question by exploring *every* belief the sensor reaches.
+
+        Kept as the independent reference the plan search is tested against
+        (and measured against in ``scripts/bench_plansearch.py``); a loss is
+        still found early, a win only after the whole graph is built.
+        """
         self.calls += 1
         dyn = self.dyn
         dyn.trim()
