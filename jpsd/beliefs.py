@@ -211,9 +211,7 @@ class Dynamics:
                             nxt.append(i)
                 frontier = nxt
             self.__dict__["_goal_distance"] = got
-            self.__dict__["_hopeless"] = sum(
-                1 << i for i, d in enumerate(got) if d == float("inf")
-            )
+            self.__dict__["_hopeless"] = sum(1 << i for i, d in enumerate(got) if d == float("inf"))
         return got
 
     @property
@@ -370,8 +368,15 @@ class BeliefGraph:
         *,
         cover: Sequence[int] | None = None,
         dynamics: Dynamics | None = None,
+        plan: set[int] | frozenset[int] | None = None,
+        trap: set[int] | frozenset[int] | None = None,
     ) -> None:
         self.world = world
+        # a certificate's own beliefs (with ``cover``): ``plan`` keeps the actions into
+        # it (all readings stay: winning here wins in the full graph); ``trap`` keeps
+        # the readings into it (all actions stay: losing here loses in the full graph)
+        self._plan = plan
+        self._trap = trap
         max_beliefs = MAX_BELIEFS if max_beliefs is None else max_beliefs
         self.dyn = dyn = dynamics or Dynamics(world)
         self.cover = None if cover is None else tuple(cover)
@@ -417,6 +422,10 @@ class BeliefGraph:
     def _add(self, mask: int) -> int:
         bid = len(self.beliefs)
         status, reason = self.dyn.classify(mask)
+        if self._trap is not None and status == OPEN and mask & self.dyn.hopeless:
+            far = mask & self.dyn.hopeless
+            v = self.vertex_names[(far & -far).bit_length() - 1]
+            status, reason = LOSE, f"no path of the world leads from {v!r} to a goal vertex"
         self.beliefs.append(Belief(bid, mask, self.dyn.is_obs(mask), status, reason))
         self.index[mask] = bid
         return bid
@@ -426,6 +435,9 @@ class BeliefGraph:
         dyn = self.dyn
         if not b.is_obs:
             b.actions = list(dyn.actions(b.mask))  # the graph rewrites it with ids
+            if self._plan is not None:
+                b.actions = [(a, t) for a, t in b.actions if t in self._plan]
+                return list({t for _, t in b.actions})
             return list(dyn.targets(b.mask))
         per_y = dyn.per_y(b.mask)
         b.ymask = ymask = dyn.ymask(b.mask)
@@ -435,6 +447,8 @@ class BeliefGraph:
                 s = g & ymask
                 if s and s not in succ:
                     succ[s] = dyn.after(b.mask, s)
+            if self._trap is not None:  # never none: no readings would be a vacuous win
+                succ = {s: t for s, t in succ.items() if t in self._trap} or succ
             b.readings = succ
             return list(set(succ.values()))
         if len(per_y) > MAX_VISIBLE:

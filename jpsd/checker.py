@@ -139,7 +139,8 @@ def required_successors(graph: BeliefGraph, cover: Sequence[int]) -> list[set[in
         if b.is_obs and b.status == OPEN:
             if b.ymask not in seen:
                 seen[b.ymask] = {m & b.ymask for m in cover} - {0}
-            req.append({b.readings[s] for s in seen[b.ymask]})
+            # a trap certificate's graph keeps only some readings (beliefs.BeliefGraph)
+            req.append({b.readings[s] for s in seen[b.ymask] if s in b.readings})
         else:
             req.append(None)
     return req
@@ -299,7 +300,7 @@ def explain(
             bad = [
                 (i, m & node.ymask)
                 for i, m in enumerate(normalize(cover), start=1)
-                if m & node.ymask and rank[node.readings[m & node.ymask]] < 0
+                if (m & node.ymask) in node.readings and rank[node.readings[m & node.ymask]] < 0
             ]
             i, s = bad[0]
             t = node.readings[s]

@@ -12,6 +12,7 @@ import argparse
 import json
 import signal
 import sys
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -158,6 +159,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("world")
     p.add_argument("--cover", required=True, metavar="COVER.json")
     p.add_argument("--format", choices=["text", "json"], default="text")
+    p.add_argument(
+        "--time-limit", type=float, metavar="S", default=None, help="stop undecided after S s"
+    )
     _add_max_beliefs(p)
 
     p = sub.add_parser("enumerate", help="every upper cover (maximal sufficient sensor)")
@@ -388,16 +392,29 @@ def cmd_check(args: argparse.Namespace) -> int:
 
     world = load_world(args.world)
     cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
-    # only the beliefs this sensor reaches (SPEC section 10): any |Y|, any start uncertainty
-    graph = BeliefGraph(world, cover=cover)
-    res = check(graph, cover)
+    deadline = None if args.time_limit is None else time.monotonic() + args.time_limit
     merges = []
-    if not res.sufficient and not world.stipulations:
-        from .distinguish import fatal_merges
+    try:
+        if world.stipulations:  # a finer sensor may reveal too much: the sensor's whole graph
+            graph = BeliefGraph(world, cover=cover, deadline=deadline)
+            res = check(graph, cover)
+            engine = "lazy (this sensor's beliefs only)"
+        else:  # one plan (or one trap) searched for, and re-checked on its own beliefs
+            from .oracle import certified_check
 
-        for m in fatal_merges(graph, res.cover):
-            readings = [i for i, g in enumerate(res.cover, start=1) if g & m == m]
-            merges.append((m, readings))
+            res, graph, verdict = certified_check(world, cover, deadline)
+            engine = (
+                f"plan search ({verdict.beliefs} beliefs searched; the "
+                f"{'plan' if res.sufficient else 'trap'} re-checked on its own {len(graph)})"
+            )
+        if not res.sufficient and not world.stipulations:
+            from .distinguish import fatal_merges
+
+            for m in fatal_merges(graph, res.cover, deadline=deadline):
+                readings = [i for i, g in enumerate(res.cover, start=1) if g & m == m]
+                merges.append((m, readings))
+    except TimeLimit as err:  # a time limit, or the belief bound (Undecided): never "fails"
+        return _check_undecided(args, world, cover, err)
     doc = {
         "instance": world.name,
         "observations": list(world.observations),
@@ -409,13 +426,13 @@ def cmd_check(args: argparse.Namespace) -> int:
         "fatal_merges": [
             {"observations": list(graph.labels_of(m)), "readings": r} for m, r in merges
         ],
-        "stats": {"beliefs": len(graph), "engine": "lazy (this sensor's beliefs only)"},
+        "stats": {"beliefs": len(graph), "engine": engine},
     }
 
     def text() -> list[str]:
         sets = " ".join("{" + ",".join(s) + "}" for s in doc["cover"])
         verdict = "suffices" if res.sufficient else "does NOT suffice"
-        out = [f"{world.name}: cover {sets} {verdict} ({len(graph)} beliefs under this sensor)"]
+        out = [f"{world.name}: cover {sets} {verdict} ({engine})"]
         if res.plan:
             return out + ["plan:"] + ["  " + line for line in res.plan.lines()]
         out += ["why:"] + ["  " + line for line in res.reason.splitlines()]
@@ -436,6 +453,25 @@ def cmd_check(args: argparse.Namespace) -> int:
 
     emit(args.format, doc, text)
     return 0 if res.sufficient else 1
+
+
+def _check_undecided(args: argparse.Namespace, world, cover, err: Exception) -> int:
+    """The check stopped before it decided: say so (exit 3), never "does not suffice"."""
+    from .covers import to_labels
+    from .report import emit
+
+    reason = getattr(err, "reason", "time limit")
+    doc = {
+        "instance": world.name,
+        "observations": list(world.observations),
+        "cover": to_labels(cover, world.observations),
+        "sufficient": None,
+        "complete": False,
+        "stopped_by": reason,
+        "reason": str(err),
+    }
+    emit(args.format, doc, lambda: [f"{world.name}: undecided ({err}); nothing proved either way"])
+    return 3
 
 
 #: exit code of an unexpected failure (sysexits' EX_SOFTWARE): never 1, which

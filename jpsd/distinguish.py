@@ -281,7 +281,12 @@ def distinctions(
     return d
 
 
-def fatal_merges(graph: BeliefGraph, cover: Sequence[int], budget: int = 5000) -> list[int]:
+def fatal_merges(
+    graph: BeliefGraph,
+    cover: Sequence[int],
+    budget: int = 5000,
+    deadline: float | None = None,
+) -> list[int]:
     """A minimal set of the cover's merges that together defeat every plan.
 
     A merge is a set of two or more observations some reading shows together;
@@ -294,11 +299,13 @@ def fatal_merges(graph: BeliefGraph, cover: Sequence[int], budget: int = 5000) -
     the failure uses, and each trial that still fails hands over its own
     trap, so the merges only shrink. Beliefs won under a cover stay won under
     every trial below it. Past ``budget`` oracle calls the merges found so far
-    are returned: still fatal together, not proved minimal.
+    are returned: still fatal together, not proved minimal; so are they past
+    ``deadline`` (if the first two checks finished).
     """
     from .oracle import Oracle
 
     oracle = Oracle(graph.world, graph.dyn)
+    oracle.deadline = deadline
     singles = [1 << i for i in range(len(graph.world.observations))] or [1]
     v = oracle.decide([*cover, *singles])
     if v.sufficient or not oracle.decide(singles).sufficient:
@@ -310,7 +317,11 @@ def fatal_merges(graph: BeliefGraph, cover: Sequence[int], budget: int = 5000) -
     def fails(trial: list[int]) -> bool:
         nonlocal tops, won, calls
         calls += 1
-        t = oracle.decide([*trial, *singles], assume_win=won)
+        try:
+            t = oracle.decide([*trial, *singles], assume_win=won)
+        except TimeLimit:  # Undecided too: unknown, so the merges found so far stand
+            calls = budget
+            return False
         if t.sufficient:
             return False
         won |= t.win

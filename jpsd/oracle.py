@@ -83,6 +83,7 @@ class Oracle:
         self.most_beliefs = 0  # the largest single sensor's graph
         self.undecided = 0  # checks that passed the belief bound undecided
         self._last: tuple = ()
+        self._last_trap: set[int] = set()
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
         self.deadline: float | None = None
 
@@ -312,10 +313,15 @@ class Oracle:
             self._last = (masks, kind, state, order, succ)
             return Verdict(True, win, lose, None if leaned else tuple(plan), None, n_nodes)
         par = [step[i] if kind[i] == _OBS else succ[i] for i in range(n_nodes)]
-        trap, assumed = self._trap(
+        trap, assumed, self._last_trap = self._trap(
             root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2
         )
         return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
+
+    def trap_beliefs(self) -> set[int]:
+        """The beliefs (masks) of the trap of the last losing :meth:`decide`: each
+        observation belief keeps one losing reading, each action belief every action."""
+        return set(self._last_trap)
 
     def plan_beliefs(self) -> set[int]:
         """The beliefs (masks) of the plan of the last winning :meth:`decide`."""
@@ -474,7 +480,7 @@ class Oracle:
         self.most_beliefs = max(self.most_beliefs, n_nodes)
         if fell:
             lose = {masks[i] for i in range(n_nodes) if dead[i] != -1}
-            trap, assumed = self._trap(
+            trap, assumed, _ = self._trap(
                 root, kind, succ, proj, masks, assume_lose, lambda t: dead[t] != -1
             )
             return Verdict(False, set(), lose, None, None if assumed else trap, n_nodes)
@@ -527,7 +533,7 @@ class Oracle:
             # a plan that ends at assumed winners is no certificate of its own
             masks_of_plan = None if assume_win else tuple(plan)
             return Verdict(True, win, lose, masks_of_plan, None, n_nodes)
-        trap, assumed = self._trap(
+        trap, assumed, _ = self._trap(
             root, kind, succ, proj, masks, assume_lose, lambda t: rank[t] < 0
         )
         return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
@@ -561,4 +567,39 @@ class Oracle:
                 if t not in seen:
                     seen.add(t)
                     work.append(t)
-        return tuple(sorted(needed)), assumed
+        return tuple(sorted(needed)), assumed, {masks[i] for i in seen}
+
+
+def certified_check(world: World, cover: Sequence[int], deadline: float | None = None):
+    """``jpsd check``'s engine: the plan search, its answer re-checked without it.
+
+    Returns ``(result, graph, verdict)``: a :class:`~jpsd.checker.CheckResult`
+    computed by the solver-free checker on the certificate's own beliefs only —
+    the plan's (actions restricted to the plan, every reading kept: winning
+    there wins) or the trap's (readings restricted to the trap, every action
+    kept: losing there loses). So a huge belief space costs only what the
+    plan or the trap visits. Without stipulations only.
+    """
+    from .beliefs import BeliefGraph
+    from .checker import check
+    from .covers import normalize
+
+    cover = normalize(cover)
+    oracle = Oracle(world)
+    oracle.deadline = deadline
+    verdict = oracle.decide(cover)
+    if verdict.sufficient:
+        graph = BeliefGraph(
+            world, cover=cover, dynamics=oracle.dyn, plan=oracle.plan_beliefs(), deadline=deadline
+        )
+    else:
+        graph = BeliefGraph(
+            world, cover=cover, dynamics=oracle.dyn, trap=oracle.trap_beliefs(), deadline=deadline
+        )
+    res = check(graph, cover)
+    if res.sufficient != verdict.sufficient:  # the two are independent: never expected
+        raise AssertionError(
+            f"the plan search said {'suffices' if verdict.sufficient else 'fails'}, "
+            "and its certificate did not re-check"
+        )
+    return res, graph, verdict

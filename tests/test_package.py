@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import site
 import subprocess
 import sys
 import venv
@@ -123,10 +124,17 @@ def _readme_commands_from_an_empty_folder(bindir: Path, folder: Path) -> None:
 def test_the_wheel_installed_alone_runs_the_readme_examples(wheel, tmp_path):
     # fast: a fresh environment that borrows the installed dependencies, with only the
     # wheel's jpsd in its own site-packages (which comes first on sys.path)
-    bindir = _fresh_env(tmp_path / "env", system=True)
+    # The borrowed site-packages are this interpreter's (a virtual environment's, in CI),
+    # named in a .pth file: the base interpreter's own site-packages may lack them.
+    bindir = _fresh_env(tmp_path / "env", system=False)
     r = subprocess.run([str(bindir / "python"), "-m", "pip", "install", "-q", "--no-deps",
                         str(wheel)], capture_output=True, text=True)  # fmt: skip
     assert r.returncode == 0, r.stderr[-2000:]
+    where = "import site; print(site.getsitepackages()[0])"
+    r = subprocess.run([str(bindir / "python"), "-c", where], capture_output=True, text=True,
+                       check=True)  # fmt: skip
+    mine = [p for p in site.getsitepackages() if Path(p).is_dir()]
+    (Path(r.stdout.strip()) / "borrowed.pth").write_text("\n".join(mine) + "\n")
     empty = tmp_path / "empty"
     empty.mkdir()
     _readme_commands_from_an_empty_folder(bindir, empty)
