@@ -385,8 +385,6 @@ def _emit(obj: Any) -> None:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from .beliefs import BeliefGraph
-    from .checker import check
     from .covers import parse_cover, sensor_map, to_labels
     from .world import load_world, read_document
 
@@ -395,17 +393,16 @@ def cmd_check(args: argparse.Namespace) -> int:
     deadline = None if args.time_limit is None else time.monotonic() + args.time_limit
     merges = []
     try:
-        if world.stipulations:  # a finer sensor may reveal too much: the sensor's whole graph
-            graph = BeliefGraph(world, cover=cover, deadline=deadline)
-            res = check(graph, cover)
-            engine = "lazy (this sensor's beliefs only)"
-        else:  # one plan (or one trap) searched for, and re-checked on its own beliefs
-            from .oracle import certified_check
+        from .oracle import certified_check
 
-            res, graph, verdict = certified_check(world, cover, deadline)
+        # one plan (or one trap) searched for, and re-checked on its own beliefs
+        res, graph, verdict = certified_check(world, cover, deadline)
+        if verdict is None:  # stipulations: a finer sensor may reveal too much
+            engine = f"lazy (this sensor's {len(graph)} beliefs)"
+        else:
             engine = (
-                f"plan search ({verdict.beliefs} beliefs searched; the "
-                f"{'plan' if res.sufficient else 'trap'} re-checked on its own {len(graph)})"
+                f"plan search: {verdict.beliefs} beliefs searched, the "
+                f"{'plan' if res.sufficient else 'trap'} re-checked on its own {len(graph)}"
             )
         if not res.sufficient and not world.stipulations:
             from .distinguish import fatal_merges
@@ -426,7 +423,11 @@ def cmd_check(args: argparse.Namespace) -> int:
         "fatal_merges": [
             {"observations": list(graph.labels_of(m)), "readings": r} for m, r in merges
         ],
-        "stats": {"beliefs": len(graph), "engine": engine},
+        "stats": {
+            "beliefs": len(graph),  # the certificate's own (the whole graph with stipulations)
+            "searched": len(graph) if verdict is None else verdict.beliefs,
+            "engine": engine,
+        },
     }
 
     def text() -> list[str]:

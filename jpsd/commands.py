@@ -193,20 +193,19 @@ def _cheap_partition_count(world, run, cons: Constraints, custom, args) -> str:
 
 def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
     """Say why no cover came out: a hopeless world, or constraints too strict."""
-    from .checker import check
-
     clash = cons.conflicts_in(len(world.observations))
     if clash:
         return f"these constraints admit no cover: {clash}"
-    from .beliefs import BeliefGraph, GraphTooLarge
+    from .beliefs import GraphTooLarge
     from .errors import TimeLimit
+    from .oracle import certified_check
 
     if isinstance(run, _NoSensor):
         res = run.finest
     else:
         finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
         try:  # after the run: a few seconds at most
-            res = check(BeliefGraph(world, cover=finest, deadline=time.monotonic() + 3), finest)
+            res = certified_check(world, finest, time.monotonic() + 3)[0]
         except (TimeLimit, GraphTooLarge):
             return "no cover was found"
     if not res.sufficient and not world.stipulations:
@@ -802,14 +801,13 @@ def cmd_design(args: argparse.Namespace) -> int:
     doc = d.to_json()
     plans = {}
     if args.plans:
-        from .beliefs import BeliefGraph
-        from .checker import check
+        from .oracle import certified_check
 
         n = len(world.observations)
         by_name = {p.name: p for p in parts}
         for c in d.minimal:
             cover = product([by_name[x] for x in c.components], n)
-            plans[c.components] = check(BeliefGraph(world, cover=cover), cover).plan
+            plans[c.components] = certified_check(world, cover, expect=True)[0].plan
         for entry, c in zip(doc["minimal"], d.minimal, strict=True):
             entry["plan"] = plans[c.components].to_json()
 

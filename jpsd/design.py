@@ -39,7 +39,7 @@ from .backends import Status, make_backend
 from .beliefs import Dynamics
 from .errors import InputError, TimeLimit, quote
 from .explore import Exploration, Formula
-from .oracle import Oracle, Verdict
+from .oracle import Oracle, Verdict, certified_check
 from .world import World, require_plain
 
 
@@ -337,11 +337,8 @@ def design(
     n = len(world.observations)
     every = oracle.decide(product(parts, n))
     if not every.sufficient:
-        from .beliefs import BeliefGraph
-        from .checker import check
-
         cover = product(parts, n)
-        why = check(BeliefGraph(world, cover=cover, dynamics=oracle.dyn), cover).reason
+        why = certified_check(world, cover, dynamics=oracle.dyn, expect=False)[0].reason
         stats = {
             "engine": "oracle (parts)",
             "oracle_calls": oracle.calls,

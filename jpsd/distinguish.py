@@ -401,7 +401,7 @@ def partition_distinctions(
         merged sensor's own graph.
     """
     from .explore import CoarsestPartitions
-    from .oracle import Oracle
+    from .oracle import Oracle, certified_check
 
     t0 = time.perf_counter() if t0 is None else t0
     n = len(world.observations)
@@ -434,10 +434,10 @@ def partition_distinctions(
     for pair in essential[:why_limit]:
         merged = tuple([pair, *(m for m in finest if not m & pair)])
         try:
-            g = BeliefGraph(world, cover=merged, dynamics=oracle.dyn, deadline=deadline)
+            res = certified_check(world, merged, deadline, oracle.dyn, expect=False)[0]
         except (TimeLimit, GraphTooLarge):
             break
-        why[pair] = check(g, merged).reason.splitlines()
+        why[pair] = res.reason.splitlines()
     free: list[int] = []
     partitions = calls = 0
     if complete:

@@ -44,8 +44,8 @@ from typing import Any, Protocol
 from .backends import Status, make_backend
 from .beliefs import Dynamics, bits
 from .covers import normalize
-from .errors import TimeLimit
-from .oracle import Oracle, Verdict
+from .errors import TimeLimit, Undecided
+from .oracle import Oracle, Verdict, certified_check
 from .world import World, require_plain
 
 
@@ -162,7 +162,9 @@ class Exploration:
                     self.stop_reason = "time limit"
                     break
                 verdict = s.check(seed)
-                if verdict.sufficient:
+                if verdict.sufficient is None:  # undecided (the belief bound): skip it alone
+                    more = s.block_point(seed)  # type: ignore[attr-defined]
+                elif verdict.sufficient:
                     point, verdict = s.grow(seed, verdict)
                     self.found.append(point)
                     if self.progress is not None:
@@ -181,6 +183,10 @@ class Exploration:
 
             self.stop_reason = stop_reason()  # Ctrl-C, or the memory bound on its path
         finally:
+            if self.stats.get("undecided") and self.complete:
+                # some checks passed --max-beliefs: what was found stands, all is not proved
+                self.complete = False
+                self.stop_reason = "belief bound"
             gc.set_threshold(*thresholds)
             if old is not None:
                 signal.signal(signal.SIGINT, old)
@@ -325,10 +331,28 @@ class PartitionSearch:
         self.map.add_clause([-self.same[p] for p in pairs])
         return True
 
+    def block_point(self, point: tuple[int, ...]) -> bool:
+        """No later seed is ``point`` itself (its check was undecided: nothing follows)."""
+        block = self._block_ids(point)
+        clause = [-v if block[a] == block[b] else v for (a, b), v in self.same.items()]
+        if not clause:
+            return False
+        self.map.add_clause(clause)
+        return True
+
     # -- oracle, grow, shrink -----------------------------------------------------
     def check(self, point: tuple[int, ...]) -> Verdict:
         self._tick()
-        return self.oracle.decide(point)
+        try:
+            return self.oracle.decide(point)
+        except Undecided:
+            return self._undecided("seeds")
+
+    def _undecided(self, where: str) -> Verdict:
+        """A check past --max-beliefs: unknown, never "fails" (counted in ``stats``)."""
+        und = self.stats.setdefault("undecided", {})
+        und[where] = und.get(where, 0) + 1
+        return Verdict(None)  # type: ignore[arg-type]
 
     def _tick(self) -> None:
         if self.deadline is not None and time.monotonic() > self.deadline:
@@ -390,7 +414,12 @@ class PartitionSearch:
                 if self._holds_core(trial):
                     failed.append((x, y))
                     continue
-                v = self.oracle.decide(trial, assume_lose=lost)
+                try:
+                    v = self.oracle.decide(trial, assume_lose=lost)
+                except Undecided:  # not merged, not learnt: this point's maximality is unproved
+                    self._undecided("growth")
+                    failed.append((x, y))
+                    continue
                 if v.sufficient:
                     blocks, verdict = trial, v
                     lost |= v.lose
@@ -416,7 +445,12 @@ class PartitionSearch:
         while i < len(core):
             self._tick()
             rest = core[:i] + core[i + 1 :]
-            v = self.oracle.decide(blocks_of_pairs(self.n, rest), assume_win=won)
+            try:
+                v = self.oracle.decide(blocks_of_pairs(self.n, rest), assume_win=won)
+            except Undecided:  # kept: the core still fails, its minimality is unproved
+                self._undecided("shrinking")
+                i += 1
+                continue
             if v.sufficient:
                 i += 1  # core[i] is needed, given the rest
                 continue
@@ -448,9 +482,7 @@ class PartitionSearch:
         return out
 
     def close(self) -> None:
-        self.stats["oracle_calls"] = self.oracle.calls
-        self.stats["beliefs_explored"] = self.oracle.beliefs
-        self.stats["most_beliefs_one_sensor"] = self.oracle.most_beliefs
+        self.stats.update(self.oracle.summary())
         self.stats["cores"] = len(self.cores)
         self.stats["solver_calls"] = self.map.calls
         self.map.close()
@@ -488,26 +520,31 @@ def finest_deadline(time_limit: float | None) -> float | None:
 def finest_first(
     world: World, dynamics: Dynamics | None = None, deadline: float | None = None
 ) -> Finest | None:
-    """Check the finest sensor on its own lazily built graph (milliseconds at any |Y|).
+    """Check the finest sensor by the plan search (milliseconds at any |Y|).
 
-    ``None`` when that graph alone passes the deadline or the belief bound (a noisy
-    world can give even the finest sensor many beliefs): the answer is unknown, and
-    the caller goes on without it.
+    ``beliefs`` counts the certificate's own beliefs (the plan's or the trap's).
+    ``None`` when the search passes the deadline or the belief bound: the answer
+    is unknown, and the caller goes on without it.
 
     >>> from jpsd.examples import door
     >>> f = finest_first(door())
     >>> f.sufficient, f.beliefs
-    (True, 5)
+    (True, 4)
     """
-    from .beliefs import OPEN, BeliefGraph, GraphTooLarge
-    from .checker import check
+    from .beliefs import OPEN, GraphTooLarge
 
     finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
-    try:
-        g = BeliefGraph(world, cover=finest, dynamics=dynamics, deadline=deadline)
+    try:  # the estimate is over the certificate's beliefs: a lower bound, as before
+        res, g, _ = certified_check(world, finest, deadline, dynamics)
     except (TimeLimit, GraphTooLarge):
         return None
-    res = check(g, finest)
+    cut = g.dyn.initial & g.dyn.hopeless
+    if cut:  # one line for a map in pieces, not a walk through beliefs
+        names = g.names_of_mask(cut)
+        res.reason = (
+            f"{len(names)} of {g.dyn.initial.bit_count()} start vertices are not connected "
+            f"to the goal (e.g. {names[0]!r}): from there no path of the world reaches it"
+        )
     widths = [b.ymask.bit_count() for b in g.beliefs if b.is_obs and b.status == OPEN]
     estimate = len(g) + sum((1 << w) - 1 for w in widths)
     return Finest(res.sufficient, res.reason, len(g), estimate, max(widths, default=0))
@@ -704,7 +741,6 @@ class CoarsestPartitions:
         self._stop = value
 
     def __iter__(self):
-        from .beliefs import BeliefGraph
         from .checker import check
         from .covers import CoverResult
 
@@ -713,10 +749,12 @@ class CoarsestPartitions:
         try:
             for found in self.run:
                 cover = found.point
-                g = self.graph or BeliefGraph(self.world, cover=cover, dynamics=self.dyn)
-                res = check(g, cover)
-                if not res.sufficient:
-                    raise RuntimeError(f"{self.engine} engine bug: insufficient partition {cover}")
+                if self.graph is not None:
+                    g, res = self.graph, check(self.graph, cover)
+                    if not res.sufficient:
+                        raise RuntimeError(f"{self.engine} engine bug: insufficient {cover}")
+                else:
+                    res, g, _ = certified_check(self.world, cover, dynamics=self.dyn, expect=True)
                 self.covers.append(cover)
                 yield CoverResult(g, cover=cover, plan=res.plan, seconds=found.seconds)
         finally:
@@ -779,6 +817,7 @@ class CheapestPartition(PartitionSearch):
         self.best_cost: int | None = None
         self.trace: list[tuple[int, float]] = []
         self.proved = False
+        self.sound_lower: int | None = None  # the bound when the first seed was undecided
         self._tot = None
         self.t0 = time.perf_counter()
         self.stats["engine"] = "oracle (implicit hitting sets)"
@@ -856,8 +895,17 @@ class CheapestPartition(PartitionSearch):
             return super().grow(point, verdict)
         return point, verdict  # the cheapest candidate that suffices is the optimum
 
+    def block_point(self, point: tuple[int, ...]) -> bool:
+        # an undecided seed is skipped unproved: from here on the bound proves nothing
+        if self.sound_lower is None:
+            self.sound_lower = self.lower
+        return super().block_point(point)
+
+    def proved_lower(self) -> int:
+        return self.lower if self.sound_lower is None else self.sound_lower
+
     def block_down(self, point: tuple[int, ...]) -> bool:
         self._improve(point)
         self.lower = max(self.lower, self.cost(point))
-        self.proved = True
+        self.proved = self.sound_lower is None
         return False  # one answer: the optimum

@@ -251,8 +251,8 @@ def optimize(
 
 def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> OptimizeResult:
     """The implicit-hitting-set loop of :class:`~jpsd.explore.CheapestPartition`."""
-    from .beliefs import BeliefGraph
     from .explore import CheapestPartition, Exploration
+    from .oracle import certified_check
 
     setting = CheapestPartition(world, minimize=minimize, weights=weights, method=method)
     if time_limit is not None:  # what the finest sensor's check left
@@ -276,13 +276,10 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
         soon = time.monotonic() + 1.0
         until = soon if run.deadline is None else max(run.deadline, soon)
         try:
-            g = BeliefGraph(world, cover=best, dynamics=setting.oracle.dyn, deadline=until)
+            res = certified_check(world, best, until, setting.oracle.dyn, expect=True)[0]
         except TimeLimit:
             unchecked = True  # the oracle's verdict stands; said in the proof
         else:
-            res = check(g, best)
-            if not res.sufficient:
-                raise RuntimeError(f"oracle bug: optimize proposed an insufficient sensor {best}")
             plan = res.plan
         cost = _cost_of(best, None, minimize, weights, world)
     optimal = setting.proved
@@ -298,7 +295,10 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
         from .interrupts import memory_hit
 
         why = "time limit"
-        if run.stop_reason == "memory":
+        if run.stop_reason == "belief bound":
+            n_und = sum(setting.stats.get("undecided", {}).values())
+            why = f"belief bound ({n_und} checks passed --max-beliefs undecided)"
+        elif run.stop_reason == "memory":
             why = (
                 "memory bound (--max-memory)"
                 if memory_hit()
@@ -306,7 +306,9 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
             )
         found = "not proved optimal" if best is not None else "no sufficient partition found yet"
         proof = f"{why}: {found}" + (
-            f"; every partition cheaper than {setting.lower} fails" if setting.lower > 1 else ""
+            f"; every partition cheaper than {setting.proved_lower()} fails"
+            if setting.proved_lower() > 1
+            else ""
         )
     if unchecked:
         proof += "; the plan was not rebuilt in time (the oracle's own check stands)"
@@ -323,7 +325,7 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
         minimize,
         cost,
         optimal,
-        cost if optimal else setting.lower,
+        cost if optimal else setting.proved_lower(),
         best,
         plan,
         f"implicit hitting sets, {how}, oracle engine (SPEC section 10)",

@@ -82,6 +82,7 @@ class Oracle:
         self.beliefs = 0  # summed over calls
         self.most_beliefs = 0  # the largest single sensor's graph
         self.undecided = 0  # checks that passed the belief bound undecided
+        self.sizes: list[int] = []  # beliefs built, per call
         self._last: tuple = ()
         self._last_trap: set[int] = set()
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
@@ -279,6 +280,7 @@ class Oracle:
         n_nodes = len(masks)
         self.beliefs += n_nodes
         self.most_beliefs = max(self.most_beliefs, n_nodes)
+        self.sizes.append(n_nodes)
         if not state[root]:
             # the frontier ran out: what the root reaches through undecided beliefs is a trap
             work = [root]
@@ -317,6 +319,16 @@ class Oracle:
             root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2
         )
         return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
+
+    def summary(self) -> dict[str, int]:
+        """What the calls so far cost: the numbers ``stats`` reports."""
+        sizes = sorted(self.sizes)
+        return {
+            "oracle_calls": self.calls,
+            "beliefs_explored": self.beliefs,
+            "median_beliefs_one_sensor": sizes[len(sizes) // 2] if sizes else 0,
+            "most_beliefs_one_sensor": self.most_beliefs,
+        }
 
     def trap_beliefs(self) -> set[int]:
         """The beliefs (masks) of the trap of the last losing :meth:`decide`: each
@@ -478,6 +490,7 @@ class Oracle:
         n_nodes = len(masks)
         self.beliefs += n_nodes
         self.most_beliefs = max(self.most_beliefs, n_nodes)
+        self.sizes.append(n_nodes)
         if fell:
             lose = {masks[i] for i in range(n_nodes) if dead[i] != -1}
             trap, assumed, _ = self._trap(
@@ -570,36 +583,55 @@ class Oracle:
         return tuple(sorted(needed)), assumed, {masks[i] for i in seen}
 
 
-def certified_check(world: World, cover: Sequence[int], deadline: float | None = None):
-    """``jpsd check``'s engine: the plan search, its answer re-checked without it.
+def certified_check(
+    world: World,
+    cover: Sequence[int],
+    deadline: float | None = None,
+    dynamics: Dynamics | None = None,
+    expect: bool | None = None,
+):
+    """Decide one cover and re-check the answer without the search: the one way to do it.
 
     Returns ``(result, graph, verdict)``: a :class:`~jpsd.checker.CheckResult`
     computed by the solver-free checker on the certificate's own beliefs only —
     the plan's (actions restricted to the plan, every reading kept: winning
     there wins) or the trap's (readings restricted to the trap, every action
     kept: losing there loses). So a huge belief space costs only what the
-    plan or the trap visits. Without stipulations only.
+    plan or the trap visits. With stipulations (no monotonicity, no oracle)
+    the checker runs on the sensor's whole lazy graph and ``verdict`` is None.
+
+    ``expect``: what the caller's engine claimed; a different answer raises
+    ``RuntimeError`` naming the engine bug (never expected).
     """
     from .beliefs import BeliefGraph
     from .checker import check
     from .covers import normalize
 
     cover = normalize(cover)
-    oracle = Oracle(world)
-    oracle.deadline = deadline
-    verdict = oracle.decide(cover)
-    if verdict.sufficient:
-        graph = BeliefGraph(
-            world, cover=cover, dynamics=oracle.dyn, plan=oracle.plan_beliefs(), deadline=deadline
-        )
+    verdict = None
+    if world.stipulations:
+        graph = BeliefGraph(world, cover=cover, dynamics=dynamics, deadline=deadline)
     else:
+        oracle = Oracle(world, dynamics)
+        oracle.deadline = deadline
+        verdict = oracle.decide(cover)
+        keep = oracle.plan_beliefs() if verdict.sufficient else None
         graph = BeliefGraph(
-            world, cover=cover, dynamics=oracle.dyn, trap=oracle.trap_beliefs(), deadline=deadline
+            world,
+            cover=cover,
+            dynamics=oracle.dyn,
+            deadline=deadline,
+            plan=keep,
+            trap=None if verdict.sufficient else oracle.trap_beliefs(),
         )
     res = check(graph, cover)
-    if res.sufficient != verdict.sufficient:  # the two are independent: never expected
+    if verdict is not None and res.sufficient != verdict.sufficient:  # independent: never
         raise AssertionError(
             f"the plan search said {'suffices' if verdict.sufficient else 'fails'}, "
             "and its certificate did not re-check"
+        )
+    if expect is not None and res.sufficient != expect:
+        raise RuntimeError(
+            f"engine bug: a cover said to {'suffice' if expect else 'fail'} does not: {cover}"
         )
     return res, graph, verdict

@@ -197,7 +197,8 @@ def test_finest_first_says_why_nothing_suffices():
         "goal": [],
     }
     f = finest_first(world_from_dict(doc))
-    assert not f.sufficient and "no out-edges" in f.reason
+    # the pit is a dead end, so the start cannot reach any goal: said in one line
+    assert not f.sufficient and "1 of 1 start vertices are not connected" in f.reason
 
 
 # -- the command line, at sizes the all-sensors engine refuses -----------------

@@ -1,0 +1,214 @@
+"""The per-sensor check as plan search (Oracle.decide) against the exhaustive check it
+replaced (Oracle.decide_exhaustive), the solver-free checker, and its own certificates."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+from helpers import random_worlds, reference_worlds
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from jpsd import beliefs
+from jpsd.beliefs import BeliefGraph
+from jpsd.checker import suffices
+from jpsd.covers import set_partitions
+from jpsd.errors import MemoryLimit, Undecided
+from jpsd.generators import global_localisation, grid_localisation
+from jpsd.importers import grid
+from jpsd.oracle import Oracle, certified_check
+from jpsd.world import load_world, world_from_dict
+
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PLAIN = [p for p, _ in reference_worlds() if not load_world(p).stipulations]
+
+#: a floor plan of rooms joined by doors, as in the MovingAI room maps: every cell a start
+ROOMS = """\
+.....#......
+.....#......
+..........##
+.....#......
+##.###......
+.....###.###
+.....#......
+...........#
+.....#......
+###.####.###
+.....#......
+..##......C.
+"""
+
+
+def _same(world, sets, o_plan: Oracle, o_full: Oracle) -> None:
+    """Same verdict; what the plan search proves won/lost is so; its certificate re-checks."""
+    v = o_plan.decide(sets)
+    ex = o_full.decide_exhaustive(sets)
+    assert v.sufficient == ex.sufficient, sets
+    # never a belief proved both ways; where the exhaustive check saw everything (it
+    # stops at the first loss that sinks the root), it knows every fate
+    assert not v.win & ex.lose and not v.lose & ex.win, sets
+    if ex.sufficient:
+        assert v.win <= ex.win and v.lose <= ex.lose, sets
+    res, graph, _ = certified_check(world, sets)
+    assert res.sufficient == ex.sufficient
+    assert len(graph) <= ex.beliefs or not ex.sufficient
+
+
+@SETTINGS
+@given(random_worlds(labels=(2, 5)), st.data())
+def test_plan_search_decides_as_the_exhaustive_check(world, data):
+    o_plan, o_full = Oracle(world), Oracle(world)
+    n = len(world.observations)
+    for p in set_partitions(n):
+        _same(world, p, o_plan, o_full)
+    fam = data.draw(st.sets(st.integers(1, (1 << n) - 1), min_size=1, max_size=5))
+    cover = sorted(fam | {1 << i for i in range(n)})
+    _same(world, cover, o_plan, o_full)
+    g = BeliefGraph(world)
+    assert o_plan.decide(cover).sufficient == suffices(g, cover)
+
+
+@SETTINGS
+@given(random_worlds(labels=(2, 4)), st.data())
+def test_assumptions_keep_their_meaning(world, data):
+    """Assumed winners and losers are leaves, exactly as in the exhaustive check."""
+    o = Oracle(world)
+    n = len(world.observations)
+    finest = [1 << i for i in range(n)]
+    ex = o.decide_exhaustive(finest)
+    pool = sorted(ex.win | ex.lose)
+    won = set(data.draw(st.lists(st.sampled_from(pool), max_size=3))) & ex.win if pool else set()
+    lost = set(data.draw(st.lists(st.sampled_from(pool), max_size=3))) & ex.lose if pool else set()
+    for p in set_partitions(n):
+        # coarser than the finest: its losers stay lost; the finest's own winners are no
+        # assumption a coarser sensor may use, so those are tried on the finest only
+        a = o.decide(p, assume_lose=lost)
+        b = o.decide_exhaustive(p, assume_lose=lost)
+        assert a.sufficient == b.sufficient
+    assert o.decide(finest, assume_win=won).sufficient == ex.sufficient
+
+
+@pytest.mark.parametrize("path", PLAIN, ids=[f"{p.parent.name}/{p.name}" for p in PLAIN])
+def test_reference_worlds(path):
+    world = load_world(path)
+    n = len(world.observations)
+    o_plan, o_full = Oracle(world), Oracle(world)
+    sensors = [[1 << i for i in range(n)], [(1 << n) - 1]]
+    if n <= 6:
+        sensors += list(set_partitions(n))
+    for s in sensors:
+        _same(world, s, o_plan, o_full)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_global_localisation_family(seed):
+    world = world_from_dict(
+        global_localisation(4, seed=seed, width=4, height=4, harmful_walls=seed % 2 == 0)
+    )
+    o_plan, o_full = Oracle(world), Oracle(world)
+    for p in set_partitions(4):
+        _same(world, p, o_plan, o_full)
+    world = world_from_dict(grid_localisation(5, seed=seed))
+    for p in list(set_partitions(5))[::7]:
+        _same(world, p, Oracle(world), Oracle(world))
+
+
+def _rooms_doc(harmful: bool = False) -> dict:
+    return grid.parse_map(ROOMS.replace("C", "."), "<rooms>", goal=["10,11"], sensor="walls",
+                          starts="all", harmful_walls=harmful)  # fmt: skip
+
+
+def _rooms(harmful: bool = False):
+    return world_from_dict(_rooms_doc(harmful))
+
+
+def test_a_blind_robot_localises_on_a_room_map():
+    """Every cell a start, benign walls: one reading suffices, found without the power set
+    (the exhaustive check passes its belief bound here)."""
+    world = _rooms()
+    n = len(world.observations)
+    o = Oracle(world)
+    v = o.decide([(1 << n) - 1])
+    assert v.sufficient and v.beliefs < 5_000
+    res, graph, _ = certified_check(world, [(1 << n) - 1])
+    assert res.sufficient and len(graph) < 2_000
+    old = beliefs.MAX_BELIEFS
+    beliefs.MAX_BELIEFS = 20_000
+    try:
+        with pytest.raises(MemoryLimit):  # the old check: every belief, past 20 000
+            o.decide_exhaustive([(1 << n) - 1])
+    finally:
+        beliefs.MAX_BELIEFS = old
+
+
+def test_harmful_walls_room_map_needs_a_sensor():
+    world = _rooms(harmful=True)
+    n = len(world.observations)
+    o = Oracle(world)
+    assert o.decide([1 << i for i in range(n)]).sufficient
+    v = o.decide([(1 << n) - 1])
+    assert not v.sufficient and v.trap
+    res, _, _ = certified_check(world, [(1 << n) - 1])
+    assert not res.sufficient and "losing" in res.reason
+
+
+def test_past_the_belief_bound_a_check_is_undecided(tmp_path):
+    world = _rooms()
+    n = len(world.observations)
+    old = beliefs.MAX_BELIEFS
+    beliefs.MAX_BELIEFS = 10
+    try:
+        with pytest.raises(Undecided):
+            Oracle(world).decide([(1 << n) - 1])
+    finally:
+        beliefs.MAX_BELIEFS = old
+    cover = tmp_path / "one.json"
+    cover.write_text(json.dumps([list(world.observations)]))
+    wpath = tmp_path / "w.json"
+    wpath.write_text(json.dumps(_rooms_doc()))
+    for fmt in ("json", "text"):
+        p = subprocess.run(
+            [sys.executable, "-m", "jpsd", "check", str(wpath), "--cover", str(cover),
+             "--max-beliefs", "10", "--format", fmt],
+            capture_output=True, text=True,
+        )  # fmt: skip
+        assert p.returncode == 3, p.stderr
+        assert "Traceback" not in p.stderr
+    p = subprocess.run(
+        [sys.executable, "-m", "jpsd", "check", str(wpath), "--cover", str(cover),
+         "--max-beliefs", "10", "--format", "json"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    out = json.loads(p.stdout)
+    assert out["sufficient"] is None and out["complete"] is False
+    assert out["stopped_by"] == "belief bound"
+    p = subprocess.run(
+        [sys.executable, "-m", "jpsd", "check", str(wpath), "--cover", str(cover)],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert p.returncode == 0 and "suffices" in p.stdout.splitlines()[0]
+
+
+def test_a_start_that_cannot_reach_the_goal_loses_at_once():
+    """Two islands: no sensor helps a robot that may start where the goal is unreachable."""
+    doc = {
+        "name": "islands",
+        "observation_vertices": ["p", "q", "G"],
+        "action_vertices": ["ap", "aq"],
+        "edges": [
+            {"from": "p", "to": "ap", "labels": ["a"]},
+            {"from": "ap", "to": "G", "labels": ["go"]},
+            {"from": "q", "to": "aq", "labels": ["b"]},
+            {"from": "aq", "to": "q", "labels": ["go"]},
+        ],
+        "initial": ["p", "q"],
+        "goal": ["G"],
+    }
+    world = world_from_dict(doc)
+    o = Oracle(world)
+    v = o.decide([0b01, 0b10])
+    assert not v.sufficient and v.beliefs <= 3
+    res, _, _ = certified_check(world, [0b01, 0b10])
+    assert not res.sufficient and "no path of the world leads from 'q'" in res.reason
+    assert not o.decide_exhaustive([0b01, 0b10]).sufficient
