@@ -172,6 +172,15 @@ class Dynamics:
             [(self.yindex[lab], t) for lab, t in d.items()] if (self.obs_mask >> i) & 1 else []
             for i, d in enumerate(self.by_label)
         ]
+        # whole-mask tests instead of a walk over a belief's vertices: dead ends, and per
+        # action the action vertices that accept it
+        self.dead_mask = sum(1 << i for i, d in enumerate(self.by_label) if not d)
+        self._has_action: dict[str, int] = {}
+        for i, d in enumerate(self.by_label):
+            if not (self.obs_mask >> i) & 1:
+                for a in d:
+                    self._has_action[a] = self._has_action.get(a, 0) | 1 << i
+        self._all_actions = sorted(self._has_action)
         self._status: dict[int, tuple[str, str]] = {}
         self._per_y: dict[int, dict[int, int]] = {}
         self._ymask: dict[int, int] = {}
@@ -213,6 +222,32 @@ class Dynamics:
             self.__dict__["_goal_distance"] = got
             self.__dict__["_hopeless"] = sum(1 << i for i, d in enumerate(got) if d == float("inf"))
         return got
+
+    def farthest(self, mask: int) -> int:
+        """The largest goal distance of a vertex of ``mask`` (its unreachable ones aside).
+
+        A binary search over the nested masks "distance at least d": a few
+        whole-mask tests, not a walk over the belief's vertices.
+        """
+        ge = self.__dict__.get("_at_least")
+        if ge is None:
+            dist = self.goal_distance
+            top = max((d for d in dist if d != float("inf")), default=0)
+            ge = [0] * (int(top) + 2)
+            for i, d in enumerate(dist):
+                if d != float("inf"):
+                    ge[int(d)] |= 1 << i
+            for d in range(len(ge) - 2, -1, -1):
+                ge[d] |= ge[d + 1]
+            self.__dict__["_at_least"] = ge
+        lo, hi = 0, len(ge) - 1  # ge[hi] is empty; find the last d with mask & ge[d]
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if mask & ge[mid]:
+                lo = mid
+            else:
+                hi = mid
+        return lo
 
     @property
     def hopeless(self) -> int:
@@ -259,20 +294,18 @@ class Dynamics:
                     return LOSE, f"breaks stipulation '{st}'"
         if mask & ~self.goal_mask == 0:
             return GOAL, ""
-        # name a non-goal dead end first: that is what makes the belief lose
-        for i in [*bits(mask & ~self.goal_mask), *bits(mask & self.goal_mask)]:
-            if not self.by_label[i]:
-                return LOSE, f"vertex {self.vertex_names[i]!r} has no out-edges"
+        dead = mask & self.dead_mask
+        if dead:  # name a non-goal dead end first: that is what makes the belief lose
+            dead = dead & ~self.goal_mask or dead
+            i = (dead & -dead).bit_length() - 1
+            return LOSE, f"vertex {self.vertex_names[i]!r} has no out-edges"
         if not self.is_obs(mask) and not self.common_actions(mask):
             return LOSE, "no action is available at every vertex"
         return OPEN, ""
 
     def common_actions(self, mask: int) -> list[str]:
-        common: set[str] | None = None
-        for i in bits(mask):
-            labs = set(self.by_label[i])
-            common = labs if common is None else common & labs
-        return sorted(common or ())
+        """The actions every vertex of ``mask`` (an action belief) accepts, sorted."""
+        return [a for a in self._all_actions if not mask & ~self._has_action[a]]
 
     def per_y(self, mask: int) -> dict[int, int]:
         """Observation belief: y -> every target of an edge bearing y (the keys are Y(B))."""
@@ -320,11 +353,11 @@ class Dynamics:
 
     def _make_actions(self, mask: int) -> list[tuple[tuple[str, ...], int]]:
         common = self.common_actions(mask)
-        per_a: dict[str, int] = {}
-        for a in common:
-            per_a[a] = 0
-            for i in bits(mask):
-                per_a[a] |= self.by_label[i][a]
+        per_a: dict[str, int] = dict.fromkeys(common, 0)
+        for i in bits(mask):  # one pass over the vertices, every action at once
+            for a, t in self.by_label[i].items():
+                if a in per_a:
+                    per_a[a] |= t
         if not self.world.stipulations:
             return [((a,), per_a[a]) for a in common]
         # every non-empty action set (SPEC 6) leads to the union of its actions' targets:
@@ -370,13 +403,18 @@ class BeliefGraph:
         dynamics: Dynamics | None = None,
         plan: set[int] | frozenset[int] | None = None,
         trap: set[int] | frozenset[int] | None = None,
+        holds: dict[int, int] | None = None,
     ) -> None:
         self.world = world
         # a certificate's own beliefs (with ``cover``): ``plan`` keeps the actions into
         # it (all readings stay: winning here wins in the full graph); ``trap`` keeps
         # the readings into it (all actions stay: losing here loses in the full graph)
+        # ``holds``: trap beliefs that lose because they hold another trap belief (SPEC
+        # section 10's monotonicity): leaves here, and the held one is built too, so
+        # the caller can see that it loses (certified_check does)
         self._plan = plan
         self._trap = trap
+        self._holds = holds or {}
         max_beliefs = MAX_BELIEFS if max_beliefs is None else max_beliefs
         self.dyn = dyn = dynamics or Dynamics(world)
         self.cover = None if cover is None else tuple(cover)
@@ -392,6 +430,9 @@ class BeliefGraph:
         self.index: dict[int, int] = {}
         self.initial = self._add(dyn.initial)
         todo = [self.initial]
+        for held in self._holds.values():
+            if held not in self.index:
+                todo.append(self._add(held))
         while todo:
             b = self.beliefs[todo.pop()]
             if b.status != OPEN:
@@ -422,7 +463,13 @@ class BeliefGraph:
     def _add(self, mask: int) -> int:
         bid = len(self.beliefs)
         status, reason = self.dyn.classify(mask)
-        if self._trap is not None and status == OPEN and mask & self.dyn.hopeless:
+        if status == OPEN and mask in self._holds:
+            held = self.label_of_mask(self._holds[mask])
+            status, reason = (
+                LOSE,
+                f"it holds {held}, which loses (so does every larger belief)",
+            )
+        elif self._trap is not None and status == OPEN and mask & self.dyn.hopeless:
             far = mask & self.dyn.hopeless
             v = self.vertex_names[(far & -far).bit_length() - 1]
             status, reason = LOSE, f"no path of the world leads from {v!r} to a goal vertex"

@@ -47,6 +47,12 @@ from .world import World, require_plain
 
 # node kinds of one exploration
 _WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
+#: lost beliefs up to this size are indexed for subsumption; a query tries this many
+_SUBSUME_SIZE = 64
+_SUBSUME_TRIES = 256
+#: one expansion in this many takes the largest frontier belief instead of the smallest:
+#: the small ones find plans, the large ones the traps that refute a sensor (0: never)
+_REFUTE_EVERY = 0
 
 
 @dataclass
@@ -85,6 +91,7 @@ class Oracle:
         self.sizes: list[int] = []  # beliefs built, per call
         self._last: tuple = ()
         self._last_trap: set[int] = set()
+        self._last_via: dict[int, int] = {}
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
         self.deadline: float | None = None
 
@@ -129,7 +136,6 @@ class Oracle:
             for m in sets:
                 for y in bits(m):
                     blockof[y] = m
-        dist = dyn.goal_distance
         hopeless = dyn.hopeless
         ids: dict[int, int] = {}
         masks: list[int] = []
@@ -145,6 +151,25 @@ class Oracle:
         expanded: list[bool] = []
         heap: list[tuple[int, float, int, int]] = []
         won = [0]  # the win counter
+        # subsumption (SPEC section 10): a belief holding a lost belief loses. Lost
+        # expanded beliefs are indexed by their lowest vertex; ``via`` names the
+        # lost belief a subsumed one contains (the trap goes on through it)
+        via: dict[int, int] = {}
+        by_low: dict[int, list[int]] = {}
+        lows = [0]
+
+        def lost_inside(m: int) -> int:
+            """A lost node whose belief lies inside ``m`` (-1: none found; bounded work)."""
+            cand = m & lows[0]
+            tried = 0
+            while cand and tried < _SUBSUME_TRIES:
+                low = cand & -cand
+                cand ^= low
+                for j in by_low[low]:
+                    tried += 1
+                    if not masks[j] & ~m:
+                        return j
+            return -1
 
         def node(m: int) -> int:
             i = ids.get(m)
@@ -165,6 +190,11 @@ class Oracle:
                     k = _LOSE
                 else:
                     k = _OBS if dyn.is_obs(m) else _ACT
+                    if lows[0]:
+                        j = lost_inside(m)
+                        if j >= 0:
+                            k = _LOSE
+                            via[i] = j
             kind.append(k)
             state.append(1 if k == _WIN else 2 if k == _LOSE else 0)
             order.append(won[0] if k == _WIN else -1)
@@ -179,12 +209,21 @@ class Oracle:
             expanded.append(False)
             return i
 
+        def index_lost(i: int) -> None:
+            m = masks[i]
+            if m.bit_count() <= _SUBSUME_SIZE:
+                low = m & -m
+                by_low.setdefault(low, []).append(i)
+                lows[0] |= low
+
         def settle(i: int, s: int) -> None:
             """Node i is decided (1 won, 2 lost): pass it on to its parents."""
             state[i] = s
             if s == 1:
                 order[i] = won[0]
                 won[0] += 1
+            elif kind[i] >= _OBS:
+                index_lost(i)
             work = [i]
             while work:
                 t = work.pop()
@@ -207,18 +246,26 @@ class Oracle:
                             if need[p]:
                                 continue
                         state[p] = 2
+                        index_lost(p)
                     work.append(p)
+
+        farthest = dyn.farthest
+
+        big: list[tuple[int, int]] = []  # the same frontier, largest first
+        every = _REFUTE_EVERY
 
         def push(i: int) -> None:
             m = masks[i]
-            far = max(dist[v] for v in bits(m))
-            heapq.heappush(heap, (m.bit_count(), far, -i, i))
+            size = m.bit_count()
+            heapq.heappush(heap, (size, farthest(m), -i, i))
+            if every:
+                heapq.heappush(big, (-size, i))
 
         root = node(dyn.initial)
         if not state[root]:
             push(root)
         deadline, bound, steps = self.deadline, _beliefs.MAX_BELIEFS, 0
-        while heap and not state[root]:
+        while (heap or big) and not state[root]:
             steps += 1
             if not steps & 63:  # one sensor's graph can be huge: bounded like any build
                 if deadline is not None and time.monotonic() > deadline:
@@ -228,13 +275,22 @@ class Oracle:
                     raise Undecided(
                         f"one sensor's check passed {bound} beliefs undecided (--max-beliefs)"
                     )
-            i = heapq.heappop(heap)[3]
+            if every and big and (not heap or not steps % every):
+                i = heapq.heappop(big)[1]
+            else:
+                i = heapq.heappop(heap)[3]
             if expanded[i] or state[i]:
                 continue
             if i != root and all(state[p] for p in preds[i]):
                 continue  # nothing undecided needs it (pushed again if something does)
-            expanded[i] = True
             m = masks[i]
+            if lows[0]:
+                j = lost_inside(m)
+                if j >= 0:  # a belief lost since this one was made lies inside it
+                    via[i] = j
+                    settle(i, 2)
+                    continue
+            expanded[i] = True
             if kind[i] == _OBS:
                 ymasks[i] = ym = dyn.ymask(m)
                 ps = proj[i]
@@ -316,8 +372,9 @@ class Oracle:
             return Verdict(True, win, lose, None if leaned else tuple(plan), None, n_nodes)
         par = [step[i] if kind[i] == _OBS else succ[i] for i in range(n_nodes)]
         trap, assumed, self._last_trap = self._trap(
-            root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2
+            root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2, via
         )
+        self._last_via = {masks[i]: masks[j] for i, j in via.items() if masks[i] in self._last_trap}
         return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
 
     def summary(self) -> dict[str, int]:
@@ -552,24 +609,29 @@ class Oracle:
         return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
 
     @staticmethod
-    def _trap(root, kind, succ, proj, masks, assume_lose, losing):
+    def _trap(root, kind, succ, proj, masks, assume_lose, losing, via=None):
         """The merged readings of a trap below the root, and whether it rests on an assumption.
 
         A trap is a set of losing beliefs closed under "some reading stays inside"
         and "every action stays inside"; any such set without a goal loses (it lies
         outside the least fixpoint), so each observation belief keeps just one
-        losing reading: the one showing the fewest observations.
+        losing reading: the one showing the fewest observations. A belief lost by
+        subsumption (``via``: it holds a lost belief) goes on into the one it holds:
+        a trap through it is still one (a subset's rank never exceeds its superset's).
         """
         needed: set[int] = set()
         assumed = False
         seen = {root}
         work = [root]
+        via = via or {}
         while work:
             i = work.pop()
-            if kind[i] == _LOSE:
+            if i in via:
+                nxt = [via[i]]
+            elif kind[i] == _LOSE:
                 assumed = assumed or masks[i] in assume_lose
                 continue
-            if kind[i] == _OBS:
+            elif kind[i] == _OBS:
                 _, j = min((proj[i][j].bit_count(), j) for j, t in enumerate(succ[i]) if losing(t))
                 if proj[i][j].bit_count() > 1:
                     needed.add(proj[i][j])
@@ -623,8 +685,12 @@ def certified_check(
             deadline=deadline,
             plan=keep,
             trap=None if verdict.sufficient else oracle.trap_beliefs(),
+            holds=None if verdict.sufficient else dict(oracle._last_via),
         )
     res = check(graph, cover)
+    held = [] if verdict is None or verdict.sufficient else list(oracle._last_via.values())
+    if any(graph.index[h] in res.winning for h in held):  # each holding leaf needs its loss
+        raise AssertionError("a trap belief held by a subsumed one wins on re-check")
     if verdict is not None and res.sufficient != verdict.sufficient:  # independent: never
         raise AssertionError(
             f"the plan search said {'suffices' if verdict.sufficient else 'fails'}, "
