@@ -187,6 +187,7 @@ class Dynamics:
         self._succ: dict[tuple[int, int], int] = {}
         self._actions: dict[int, list[tuple[tuple[str, ...], int]]] = {}
         self._targets: dict[int, tuple[int, ...]] = {}
+        self._far: dict[int, int] = {}
 
     @property
     def goal_distance(self) -> list[float]:
@@ -229,6 +230,9 @@ class Dynamics:
         A binary search over the nested masks "distance at least d": a few
         whole-mask tests, not a walk over the belief's vertices.
         """
+        got = self._far.get(mask)
+        if got is not None:
+            return got
         ge = self.__dict__.get("_at_least")
         if ge is None:
             dist = self.goal_distance
@@ -247,6 +251,7 @@ class Dynamics:
                 lo = mid
             else:
                 hi = mid
+        self._far[mask] = lo
         return lo
 
     @property
@@ -273,6 +278,7 @@ class Dynamics:
                 self._succ,
                 self._actions,
                 self._targets,
+                self._far,
             ):
                 table.clear()
 

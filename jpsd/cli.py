@@ -407,7 +407,8 @@ def cmd_check(args: argparse.Namespace) -> int:
         if not res.sufficient and not world.stipulations:
             from .distinguish import fatal_merges
 
-            for m in fatal_merges(graph, res.cover, deadline=deadline):
+            soon = time.monotonic() + FATAL_MERGE_SECONDS  # the verdict stands either way
+            for m in fatal_merges(graph, res.cover, deadline=min(deadline or soon, soon)):
                 readings = [i for i, g in enumerate(res.cover, start=1) if g & m == m]
                 merges.append((m, readings))
     except TimeLimit as err:  # a time limit, or the belief bound (Undecided): never "fails"
@@ -454,6 +455,10 @@ def cmd_check(args: argparse.Namespace) -> int:
 
     emit(args.format, doc, text)
     return 0 if res.sufficient else 1
+
+
+#: seconds ``check`` spends naming the fatal merges of a cover that fails (after the verdict)
+FATAL_MERGE_SECONDS = 10.0
 
 
 def _check_undecided(args: argparse.Namespace, world, cover, err: Exception) -> int:

@@ -307,8 +307,11 @@ def fatal_merges(
     oracle = Oracle(graph.world, graph.dyn)
     oracle.deadline = deadline
     singles = [1 << i for i in range(len(graph.world.observations))] or [1]
-    v = oracle.decide([*cover, *singles])
-    if v.sufficient or not oracle.decide(singles).sufficient:
+    try:
+        v = oracle.decide([*cover, *singles])
+        if v.sufficient or not oracle.decide(singles).sufficient:
+            return []
+    except TimeLimit:  # not even a first fatal set: nothing to say
         return []
     won = set(v.win)
     tops = _maximal(v.trap or ())

@@ -141,14 +141,14 @@ class Oracle:
         masks: list[int] = []
         kind: list[int] = []
         state: list[int] = []  # 0 undecided, 1 won, 2 lost
-        order: list[int] = []  # when a node won: the plan steps to earlier wins only
-        succ: list[list[int]] = []  # distinct successor ids, once expanded
-        proj: list[list[int]] = []  # obs nodes: reading projections, parallel to ``step``
-        step: list[list[int]] = []  # obs nodes: the successor of each projection
-        ymasks: list[int] = []
+        # what only some nodes have lives in dicts (a node is made far more often than
+        # it is expanded): ``i in succ`` is "expanded"
+        order: dict[int, int] = {}  # when a node won: the plan steps to earlier wins only
+        succ: dict[int, list[int]] = {}  # distinct successor ids
+        proj: dict[int, list[int]] = {}  # obs nodes: reading projections, parallel to ``step``
+        step: dict[int, list[int]] = {}  # obs nodes: the successor of each projection
         preds: list[list[int]] = []
-        need: list[int] = []  # obs: successors not yet won; act: successors not yet lost
-        expanded: list[bool] = []
+        need: dict[int, int] = {}  # obs: successors not yet won; act: not yet lost
         heap: list[tuple[int, float, int, int]] = []
         won = [0]  # the win counter
         # subsumption (SPEC section 10): a belief holding a lost belief loses. Lost
@@ -196,17 +196,13 @@ class Oracle:
                             k = _LOSE
                             via[i] = j
             kind.append(k)
-            state.append(1 if k == _WIN else 2 if k == _LOSE else 0)
-            order.append(won[0] if k == _WIN else -1)
             if k == _WIN:
+                state.append(1)
+                order[i] = won[0]
                 won[0] += 1
-            succ.append([])
-            proj.append([])
-            step.append([])
-            ymasks.append(0)
+            else:
+                state.append(2 if k == _LOSE else 0)
             preds.append([])
-            need.append(0)
-            expanded.append(False)
             return i
 
         def index_lost(i: int) -> None:
@@ -279,7 +275,7 @@ class Oracle:
                 i = heapq.heappop(big)[1]
             else:
                 i = heapq.heappop(heap)[3]
-            if expanded[i] or state[i]:
+            if state[i] or i in succ:
                 continue
             if i != root and all(state[p] for p in preds[i]):
                 continue  # nothing undecided needs it (pushed again if something does)
@@ -290,10 +286,9 @@ class Oracle:
                     via[i] = j
                     settle(i, 2)
                     continue
-            expanded[i] = True
             if kind[i] == _OBS:
-                ymasks[i] = ym = dyn.ymask(m)
-                ps = proj[i]
+                ym = dyn.ymask(m)
+                ps = proj[i] = []
                 if partition:
                     rest = ym
                     while rest:
@@ -331,7 +326,7 @@ class Oracle:
                     settle(i, 2)
                     continue
             for t in out:
-                if not state[t] and not expanded[t]:
+                if not state[t] and t not in succ:
                     push(t)
         n_nodes = len(masks)
         self.beliefs += n_nodes
@@ -342,7 +337,7 @@ class Oracle:
             work = [root]
             state[root] = 2
             while work:
-                for t in succ[work.pop()]:
+                for t in succ.get(work.pop(), ()):
                     if not state[t]:
                         state[t] = 2
                         work.append(t)
@@ -356,7 +351,7 @@ class Oracle:
             while work:
                 i = work.pop()
                 if kind[i] == _OBS:
-                    plan.add(ymasks[i])
+                    plan.add(dyn.ymask(masks[i]))
                     nxt = succ[i]
                 elif kind[i] == _ACT:
                     r = order[i]
@@ -370,7 +365,7 @@ class Oracle:
                         work.append(t)
             self._last = (masks, kind, state, order, succ)
             return Verdict(True, win, lose, None if leaned else tuple(plan), None, n_nodes)
-        par = [step[i] if kind[i] == _OBS else succ[i] for i in range(n_nodes)]
+        par = {i: step[i] if kind[i] == _OBS else out for i, out in succ.items()}
         trap, assumed, self._last_trap = self._trap(
             root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2, via
         )

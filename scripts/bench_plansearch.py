@@ -170,6 +170,8 @@ def answer(task: str, r: dict) -> tuple[str, str]:
         return ("suffices" if s else "undecided" if s is None else "fails", per)
     if task == "optimize":
         c = d.get("cost")
+        if c is None and d.get("optimal"):
+            return ("no sensor suffices", per)
         return (f"{c} readings{'' if d.get('optimal') else ' (unproved)'}", per)
     if task == "distinctions":
         ess = d.get("essential", [])
