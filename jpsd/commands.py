@@ -162,8 +162,10 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
                 run.stop_reason = interrupts.stop_reason()
     except KeyboardInterrupt:
         interrupted = True
-    if run.stop_reason in ("interrupted", "memory"):
-        interrupted = True
+    if run.stop_reason == "interrupted" or (
+        run.stop_reason == "memory" and interrupts.memory_hit()
+    ):
+        interrupted = True  # a size bound (MemoryLimit) that is no Ctrl-C stays exit 3
     progress.close()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
     out.pending = False

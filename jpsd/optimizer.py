@@ -263,8 +263,8 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
         setting.start()
         for _ in run:
             pass
-    except TimeLimit:  # while growing the first upper bound
-        run.stop_reason = "time limit"
+    except TimeLimit as err:  # while growing the first upper bound (or it was undecided)
+        run.stop_reason = err.reason
         setting.close()
     if run.stop_reason == "interrupted":
         raise KeyboardInterrupt
@@ -296,8 +296,10 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
 
         why = "time limit"
         if run.stop_reason == "belief bound":
-            n_und = sum(setting.stats.get("undecided", {}).values())
-            why = f"belief bound ({n_und} checks passed --max-beliefs undecided)"
+            n_und = sum(setting.stats.get("undecided", {}).values()) or 1
+            from .words import plural
+
+            why = f"belief bound ({plural(n_und, 'check')} passed --max-beliefs undecided)"
         elif run.stop_reason == "memory":
             why = (
                 "memory bound (--max-memory)"

@@ -673,14 +673,19 @@ def certified_check(
         oracle.deadline = deadline
         verdict = oracle.decide(cover)
         keep = oracle.plan_beliefs() if verdict.sufficient else None
+        trap = None if verdict.sufficient else oracle.trap_beliefs()
+        holds = None if verdict.sufficient else dict(oracle._last_via)
         graph = BeliefGraph(
             world,
+            # the certificate's beliefs and no more (the search built them all already),
+            # so --max-beliefs, which bounded the search, has nothing left to bound
+            max_beliefs=len(keep or trap or ()) + len(holds or ()) + 1,
             cover=cover,
             dynamics=oracle.dyn,
             deadline=deadline,
             plan=keep,
-            trap=None if verdict.sufficient else oracle.trap_beliefs(),
-            holds=None if verdict.sufficient else dict(oracle._last_via),
+            trap=trap,
+            holds=holds,
         )
     res = check(graph, cover)
     held = [] if verdict is None or verdict.sufficient else list(oracle._last_via.values())

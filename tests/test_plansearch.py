@@ -15,6 +15,7 @@ from jpsd.beliefs import BeliefGraph
 from jpsd.checker import suffices
 from jpsd.covers import set_partitions
 from jpsd.errors import MemoryLimit, Undecided
+from jpsd.explore import CoarsestPartitions
 from jpsd.generators import global_localisation, grid_localisation
 from jpsd.importers import grid
 from jpsd.oracle import Oracle, certified_check
@@ -212,3 +213,40 @@ def test_a_start_that_cannot_reach_the_goal_loses_at_once():
     res, _, _ = certified_check(world, [0b01, 0b10])
     assert not res.sufficient and "no path of the world leads from 'q'" in res.reason
     assert not o.decide_exhaustive([0b01, 0b10]).sufficient
+
+
+def test_undecided_checks_are_skipped_not_blocked():
+    """Past a small belief bound the partition search still reports only sufficient
+    partitions, counts what it could not decide, and says it is not complete."""
+    doc = grid.parse_map("....#..\n.#.....\n...#...\n.......", "<m>", goal=["0,0"],
+                         sensor="walls", starts="all", harmful_walls=True)  # fmt: skip
+    world = world_from_dict(doc)
+    old = beliefs.MAX_BELIEFS
+    beliefs.MAX_BELIEFS = 100
+    try:
+        run = CoarsestPartitions(world, time_limit=3)
+        found = list(run)
+    finally:
+        beliefs.MAX_BELIEFS = old
+    assert run.stats.get("undecided") and not run.complete
+    assert found
+    for c in found:
+        assert certified_check(world, c.cover)[0].sufficient
+        assert suffices(BeliefGraph(world, cover=c.cover), c.cover)
+
+
+def test_cli_past_the_belief_bound_exits_3_with_what_was_proved(tmp_path):
+    wpath = tmp_path / "rooms.json"
+    wpath.write_text(json.dumps(_rooms_doc()))
+    for cmd in (["enumerate", "--partition", "--coarsest"], ["optimize"]):
+        p = subprocess.run(
+            [sys.executable, "-m", "jpsd", cmd[0], str(wpath), *cmd[1:], "--max-beliefs", "50",
+             "--time-limit", "2", "--format", "json"],
+            capture_output=True, text=True,
+        )  # fmt: skip
+        assert p.returncode == 3, (cmd, p.stderr)
+        out = json.loads(p.stdout)
+        if cmd[0] == "optimize":
+            assert not out["optimal"] and "belief bound" in out["proof"]
+        else:
+            assert out["complete"] is False and out["stats"]["undecided"]
