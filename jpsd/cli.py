@@ -113,7 +113,12 @@ def _add_import(sub: Any) -> None:
         action="store_true",
         help="the robot acts before it sees anything, as in the POMDP (default: it sees first)",
     )
-    g = fmts.add_parser("grid", help=REGISTRY["grid"][1])
+    g = fmts.add_parser(
+        "grid",
+        help=REGISTRY["grid"][1],
+        description=GRID_LEGEND,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     g.add_argument("file", help="MovingAI .map file or ASCII map")
     g.add_argument(
         "--starts",
@@ -139,6 +144,17 @@ def _add_import(sub: Any) -> None:
             "-o", "--output", metavar="WORLD.json", help="write here (default stdout)"
         )
         each.add_argument("--name", help="the world's name (default: the file's stem)")
+
+
+#: what each character of a map means (``jpsd import grid --help``, docs/import.md)
+GRID_LEGEND = """\
+Map legend. MovingAI .map files (type/height/width/map header): '.', 'G', 'S'
+are free, '@', 'O', 'T', 'W' are blocked. ASCII floor plans: '.' floor, '#' wall,
+'S' stairs (a dead end), 'C' charger (a goal), a digit a start cell; ragged rows
+are fine, and outside the map is wall. Cells are x,y: column, then row, from 0
+at the top left. The robot moves N, E, S, W; into a wall it stays put
+(--harmful-walls: it crashes); --slip lets a move slide one cell further, and
+the worst case decides (every slip may happen, again and again)."""
 
 
 def build_parser() -> argparse.ArgumentParser:

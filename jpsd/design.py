@@ -40,7 +40,7 @@ from .beliefs import Dynamics
 from .errors import InputError, TimeLimit, quote
 from .explore import Exploration, Formula
 from .oracle import Oracle, Verdict, certified_check
-from .world import World, require_plain
+from .world import World, refuse_unknown, require_plain
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,8 @@ def read_catalogue(doc: Any, world: World, source: str) -> list[Part]:
     """
     if not isinstance(doc, dict) or not isinstance(doc.get("components"), dict):
         raise InputError(source, "components", "a catalogue is {components: {name: {...}}}")
+    # a typo ("cots: 5") would silently make a part free: refused, as in world files
+    refuse_unknown(doc, ("separator", "components"), source, "")
     sep = doc.get("separator", "/")
     if not isinstance(sep, str) or not sep:
         raise InputError(source, "separator", f"must be a non-empty string, got {quote(sep)}")
@@ -71,6 +73,7 @@ def read_catalogue(doc: Any, world: World, source: str) -> list[Part]:
         where = f"components.{name}"
         if not isinstance(spec, dict):
             raise InputError(source, where, "must be {cost: N, readings: {...}} or {cost, field}")
+        refuse_unknown(spec, ("cost", "field", "readings"), source, f"{where}.")
         cost = spec.get("cost", 0)
         if isinstance(cost, bool) or not isinstance(cost, int | float) or cost < 0:
             raise InputError(source, f"{where}.cost", f"must be a number >= 0, got {quote(cost)}")

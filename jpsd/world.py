@@ -147,7 +147,7 @@ FIELDS = (
 EDGE_FIELDS = ("from", "to", "labels")
 
 
-def _unknown(keys, known: tuple[str, ...], src: str, where: str) -> None:
+def refuse_unknown(keys, known: tuple[str, ...], src: str, where: str) -> None:
     """Refuse a field the format does not have (a typo would silently drop a rule)."""
     import difflib
 
@@ -163,7 +163,7 @@ def world_from_dict(doc: Any, source: str = "") -> World:
     src = source
     if not isinstance(doc, dict):
         raise InputError(src, "", f"the document must be an object, got {type(doc).__name__}")
-    _unknown(doc, FIELDS, src, "")
+    refuse_unknown(doc, FIELDS, src, "")
     name = doc.get("name", Path(source).stem if source else "world")
     if not isinstance(name, str):
         raise InputError(src, "name", f"must be a string, got {quote(name)}")
@@ -192,7 +192,7 @@ def world_from_dict(doc: Any, source: str = "") -> World:
         f = f"edges[{i}]"
         if not isinstance(e, dict):
             raise InputError(src, f, f"must be an object, got {quote(e)}")
-        _unknown(e, EDGE_FIELDS, src, f"{f}.")
+        refuse_unknown(e, EDGE_FIELDS, src, f"{f}.")
         for end in ("from", "to"):
             if end not in e:
                 raise InputError(src, f"{f}.{end}", "missing (required)")

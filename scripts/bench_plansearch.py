@@ -137,7 +137,7 @@ def run(cmd: list[str], code: str | None, limit: float) -> dict:
                 capture_output=True,
                 text=True,
                 env=env,
-                timeout=limit * 3 + 30,
+                timeout=limit + 30,
             )
         except subprocess.TimeoutExpired:
             return {"exit": "killed", "seconds": round(time.monotonic() - t0, 2)}
@@ -193,12 +193,13 @@ TASKS = {
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 16, 24, 32])
-    ap.add_argument("--kinds", nargs="+", default=list(MAPS))
+    ap.add_argument("--kinds", nargs="*", default=list(MAPS))
     ap.add_argument("--sensors", nargs="+", default=["walls", "colors:4"])
     ap.add_argument("--walls", nargs="+", default=["benign", "harmful"])
     ap.add_argument("--tasks", nargs="+", default=list(TASKS))
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--rooms", action="store_true", help="also instances/maps/rooms.map first")
     ap.add_argument("--before", metavar="DIR", help="run another checkout's jpsd (PYTHONPATH)")
     ap.add_argument("--out", type=Path, help="write the Markdown table here too")
     ap.add_argument("--json", type=Path, help="write every run here")
@@ -209,39 +210,48 @@ def main() -> None:
     rows = []
     records = []
     tmp = Path(tempfile.mkdtemp(prefix="bench_plansearch_"))
+    worlds = []
+    if args.rooms:  # the map: 12 x 16 rooms and doors, goal at 11,15
+        text = (ROOT / "instances/maps/rooms.map").read_text().split("map\n", 1)[1]
+        g = [list(r) for r in text.split()]
+        worlds.append(("rooms.map", (11, 15), g))
     for kind in args.kinds:
         for size in args.sizes:
             rng = random.Random(args.seed * 1000 + size)
             g, goal = connected_to_goal(MAPS[kind](size, size, rng))
-            free = sum(r.count(".") for r in g)
-            for sensor in args.sensors:
-                for walls in args.walls:
-                    name = f"{kind}{size}-{sensor.replace(':', '')}-{walls}"
-                    doc = parse_map(movingai(g), name, goal=[f"{goal[0]},{goal[1]}"],
-                                    sensor=sensor, starts="all", seed=args.seed,
-                                    harmful_walls=walls == "harmful", name=name)  # fmt: skip
-                    d = tmp / name
-                    d.mkdir()
-                    wpath = d / "world.json"
-                    wpath.write_text(json.dumps(doc))
-                    ys = sorted({lab for e in doc["edges"] if e["from"].startswith("c")
-                                 for lab in e["labels"]})  # fmt: skip
-                    (d / "finest.json").write_text(json.dumps([[y] for y in ys]))
-                    (d / "one.json").write_text(json.dumps([ys]))
-                    for task in args.tasks:
-                        cmd = TASKS[task](str(wpath), d) + [
-                            "--time-limit", str(args.time_limit), "--format", "json",
-                        ]  # fmt: skip
-                        r = run(cmd, args.before, args.time_limit)
-                        what, per = answer(task, r)
-                        cells = [f"{kind} {size}x{size}", free, sensor, walls, task, what, per,
-                                 r["seconds"], r.get("mib", "-")]  # fmt: skip
-                        row = "| " + " | ".join(map(str, cells)) + " |"
-                        print(row, flush=True)
-                        rows.append(row)
-                        records.append({"world": name, "free": free, "|Y|": len(ys),
-                                        "task": task, "answer": what, "beliefs": per,
-                                        **{k: v for k, v in r.items() if k != "doc"}})  # fmt: skip
+            worlds.append((f"{kind} {size}x{size}", goal, g))
+    for label, goal, g in worlds:
+        kind, size = label.split()[0].replace(".map", ""), len(g)
+        free = sum(r.count(".") for r in g)
+        for sensor in args.sensors:
+            for walls in args.walls:
+                name = f"{kind}{size}-{sensor.replace(':', '')}-{walls}"
+                doc = parse_map(movingai(g), name, goal=[f"{goal[0]},{goal[1]}"],
+                                sensor=sensor, starts="all", seed=args.seed,
+                                harmful_walls=walls == "harmful", name=name)  # fmt: skip
+                d = tmp / name
+                d.mkdir()
+                wpath = d / "world.json"
+                wpath.write_text(json.dumps(doc))
+                ys = sorted({lab for e in doc["edges"] if e["from"].startswith("c")
+                             for lab in e["labels"]})  # fmt: skip
+                (d / "finest.json").write_text(json.dumps([[y] for y in ys]))
+                (d / "one.json").write_text(json.dumps([ys]))
+                for task in args.tasks:
+                    # before the plan search, check had no --time-limit (run() kills it)
+                    bound = [] if args.before and task.startswith("check") else [
+                        "--time-limit", str(args.time_limit)]  # fmt: skip
+                    cmd = TASKS[task](str(wpath), d) + [*bound, "--format", "json"]
+                    r = run(cmd, args.before, args.time_limit)
+                    what, per = answer(task, r)
+                    cells = [label, free, sensor, walls, task, what, per,
+                             r["seconds"], r.get("mib", "-")]  # fmt: skip
+                    row = "| " + " | ".join(map(str, cells)) + " |"
+                    print(row, flush=True)
+                    rows.append(row)
+                    records.append({"world": name, "free": free, "|Y|": len(ys),
+                                    "task": task, "answer": what, "beliefs": per,
+                                    **{k: v for k, v in r.items() if k != "doc"}})  # fmt: skip
     head = [
         f"`python scripts/bench_plansearch.py {' '.join(sys.argv[1:])}`"
         f" ({'before: ' + args.before if args.before else 'this checkout'}; "

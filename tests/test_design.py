@@ -118,6 +118,8 @@ def test_cli_json_and_plans(tmp_path):
         ({"cost": 1, "readings": {"r": ["white/far/----"]}}, "components.eye.readings"),
         ({"cost": 1, "field": 7}, "components.eye.field"),
         ("camera", "components.eye"),
+        # a typo would make the part free (issue 33): refused, with the field it meant
+        ({"cots": 5, "field": 0}, "components.eye.cots"),
     ],
 )
 def test_bad_catalogues_are_one_line(tmp_path, component, field):
@@ -175,3 +177,11 @@ def test_the_report_gains_a_which_parts_section():
     if dot_available():  # the lattice of all 8 subsets, as a picture
         section = page.split("Which parts to buy", 1)[1]
         assert section.count('<g id="node') == 8
+
+
+def test_a_catalogue_typo_says_what_was_meant():
+    world = load_world("instances/motivating/harmful.json")
+    with pytest.raises(InputError, match="did you mean 'cost'"):
+        read_catalogue({"components": {"eye": {"cots": 5, "field": 0}}}, world, "bad.yaml")
+    with pytest.raises(InputError, match="did you mean 'components'"):
+        read_catalogue({"components": {}, "componets": {}}, world, "bad.yaml")

@@ -130,6 +130,10 @@ def test_a_state_without_t_rows_is_accepted():
         (HEAD + "T: a : 7 : 0 1", "line 4", "state number from 0 to 2"),
         ("T: a : 0 : 0 1", "line 1", "'states:' must come before 'T:'"),
         (HEAD + "start: 0.5 0.4 0", "line 4", "start: sums to 0.9"),
+        # rows that sum to 1 with numbers no probability can be (issue 33)
+        (HEAD + "T: a : 0\n2.0 -1.0 0.0\nO: * uniform", "line 4", "the probability 2"),
+        (HEAD + "T: * identity\nO: a : 0\n1.1 -0.1\nO: b uniform", "line 5", "probability 1.1"),
+        (HEAD + "start: 1.5 -0.5 0", "line 4", "start: has the probability 1.5"),
         (HEAD + "T: a identity\nfoo", "line 5", "expected the next statement after identity"),
         (HEAD + "T: a : 0 : 0 1 $", "line 4", "unexpected character '$'"),
         ("states: a a\n", "line 1", "states named twice"),

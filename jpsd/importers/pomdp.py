@@ -228,6 +228,13 @@ class _Parser:
             self.p.start[self.element(items[0], self.p.states, "state")] = 1.0
         else:
             self.p.start = self.numbers(items, n, kw, "start:")
+            bad = next((x for x in self.p.start if not -TOLERANCE <= x <= 1 + TOLERANCE), None)
+            if bad is not None:
+                raise InputError(
+                    self.source,
+                    f"line {kw.line}",
+                    f"start: has the probability {bad:g}; each must lie in [0, 1]",
+                )
             total = sum(self.p.start)
             if abs(total - 1.0) > TOLERANCE:
                 raise InputError(
@@ -390,6 +397,14 @@ class _Parser:
             p.start = [1.0 / len(p.states)] * len(p.states)
         for name, table, lines in (("T", p.T, p.t_line), ("O", p.O, p.o_line)):
             for (a, r), line in sorted(lines.items()):
+                bad = next((x for x in table[a][r] if not -TOLERANCE <= x <= 1 + TOLERANCE), None)
+                if bad is not None:  # a row of such numbers may still sum to 1
+                    raise InputError(
+                        self.source,
+                        f"line {line}",
+                        f"{name}: {p.actions[a]} : {p.states[r]} has the probability {bad:g}; "
+                        "each must lie in [0, 1]",
+                    )
                 total = sum(table[a][r])
                 if abs(total - 1.0) > TOLERANCE:
                     raise InputError(
