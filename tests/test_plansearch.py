@@ -250,3 +250,15 @@ def test_cli_past_the_belief_bound_exits_3_with_what_was_proved(tmp_path):
             assert not out["optimal"] and "belief bound" in out["proof"]
         else:
             assert out["complete"] is False and out["stats"]["undecided"]
+
+
+def test_a_map_in_pieces_is_said_in_one_line(tmp_path):
+    """Some starts cannot reach the goal: one line, not a walk through beliefs."""
+    wpath = tmp_path / "islands.json"
+    doc = grid.parse_map("C....\n.###.\n.#.#.\n.###.\n.....\n", "<m>", starts="all")
+    wpath.write_text(json.dumps(doc))
+    for cmd in ("optimize", "enumerate", "distinctions"):
+        p = subprocess.run([sys.executable, "-m", "jpsd", cmd, str(wpath)],
+                           capture_output=True, text=True)  # fmt: skip
+        assert p.returncode == 0, p.stderr
+        assert "1 of 16 start vertices are not connected to the goal (e.g. 'c2_2')" in p.stdout
