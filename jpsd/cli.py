@@ -157,6 +157,17 @@ at the top left. The robot moves N, E, S, W; into a wall it stays put
 the worst case decides (every slip may happen, again and again)."""
 
 
+def _add_semantics(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--semantics",
+        choices=["strong", "almost-sure"],
+        default="strong",
+        help="strong: every branch is an adversary's and plans are finite (SPEC section 4); "
+        "almost-sure: branches are chance, the goal must be reached with probability 1 "
+        "(SPEC section 11)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="jpsd",
@@ -178,9 +189,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--time-limit", type=float, metavar="S", default=None, help="stop undecided after S s"
     )
+    _add_semantics(p)
     _add_max_beliefs(p)
 
     p = sub.add_parser("enumerate", help="every upper cover (maximal sufficient sensor)")
+    _add_semantics(p)
     p.add_argument("world", help="world file (SPEC section 1, JSON or YAML)")
     _add_constraint_flags(p)
     _add_run_flags(p)
@@ -236,6 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_max_beliefs(p)
 
     p = sub.add_parser("optimize", help="the cheapest sufficient sensor, proved optimal")
+    _add_semantics(p)
     p.add_argument("world")
     p.add_argument("--minimize", choices=["readings", "distinctions"], default="readings")
     p.add_argument("--partition", action="store_true", help="every observation gives one reading")
@@ -412,15 +426,17 @@ def cmd_check(args: argparse.Namespace) -> int:
         from .oracle import certified_check
 
         # one plan (or one trap) searched for, and re-checked on its own beliefs
-        res, graph, verdict = certified_check(world, cover, deadline)
-        if verdict is None:  # stipulations: a finer sensor may reveal too much
+        res, graph, verdict = certified_check(world, cover, deadline, semantics=args.semantics)
+        if args.semantics == "almost-sure":
+            engine = f"almost-sure, SPEC section 11 (this sensor's {len(graph)} beliefs)"
+        elif verdict is None:  # stipulations: a finer sensor may reveal too much
             engine = f"lazy (this sensor's {len(graph)} beliefs)"
         else:
             engine = (
                 f"plan search: {verdict.beliefs} beliefs searched, the "
                 f"{'plan' if res.sufficient else 'trap'} re-checked on its own {len(graph)}"
             )
-        if not res.sufficient and not world.stipulations:
+        if not res.sufficient and not world.stipulations and args.semantics == "strong":
             from .distinguish import fatal_merges
 
             soon = time.monotonic() + FATAL_MERGE_SECONDS  # the verdict stands either way
@@ -434,6 +450,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         "observations": list(world.observations),
         "cover": to_labels(res.cover, world.observations),
         "sensor_map": sensor_map(res.cover, world.observations),
+        "semantics": args.semantics,
         "sufficient": res.sufficient,
         "plan": res.plan.to_json() if res.plan else None,
         "reason": res.reason or None,

@@ -105,8 +105,22 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     progress = Progress("covers", enabled=not args.quiet)
     if args.coarsest and not args.partition:
         raise InputError("", "--coarsest", "needs --partition (it orders partitions by refinement)")
+    semantics = getattr(args, "semantics", "strong")
+    if semantics != "strong" and not args.coarsest:
+        raise InputError(
+            "",
+            "--semantics",
+            "almost-sure has no upper covers (dropping a noisy reading is not monotone there, "
+            "SPEC section 11): use enumerate --partition --coarsest, optimize or check",
+        )
+    if semantics != "strong":
+        from .world import require_plain
+
+        require_plain(world, "--semantics almost-sure")
+        if args.engine == "local":
+            raise InputError("", "--engine", "--semantics almost-sure runs on the oracle engine")
     try:
-        finest = None if world.stipulations else _finest(world, args.time_limit)
+        finest = None if world.stipulations else _finest(world, args.time_limit, semantics)
         if args.coarsest and (args.all or args.constraint or cons != Constraints(partition=True)):
             raise InputError("", "--coarsest", "takes no other constraint and no --all")
         if args.coarsest:
@@ -240,17 +254,22 @@ def _left(args: argparse.Namespace) -> float | None:
     return max(0.01, args.time_limit - (time.monotonic() - getattr(args, "t0", time.monotonic())))
 
 
-def _finest(world, time_limit: float | None = None):
+def _finest(world, time_limit: float | None = None, semantics: str = "strong"):
     from .explore import finest_deadline, finest_first
 
-    return finest_first(world, deadline=finest_deadline(time_limit))
+    return finest_first(world, deadline=finest_deadline(time_limit), semantics=semantics)
 
 
 def _coarsest_run(world, args, finest, progress):
     """The coarsest partitions on the engine ``--engine`` names, or the one that fits."""
     from .explore import CoarsestPartitions, choose_engine
 
-    engine = choose_engine(world, args.engine, finest, task="coarsest")
+    semantics = getattr(args, "semantics", "strong")
+    engine = (
+        "oracle"
+        if semantics != "strong"
+        else choose_engine(world, args.engine, finest, task="coarsest")
+    )
     if engine == "oracle":
         return CoarsestPartitions(
             world,
@@ -259,6 +278,7 @@ def _coarsest_run(world, args, finest, progress):
             time_limit=_left(args),
             progress=progress,
             finest=finest,
+            semantics=semantics,
         )
     _refuse_wide(world, finest)
     return CoarsestPartitions(
@@ -724,6 +744,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             method=args.method,
             time_limit=args.time_limit,
             engine=args.engine,
+            semantics=args.semantics,
         )
     except ValueError as err:
         raise InputError(args.world, "--method", str(err)) from None

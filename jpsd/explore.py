@@ -282,12 +282,13 @@ class PartitionSearch:
         *,
         backend: str = "sat",
         dynamics: Dynamics | None = None,
+        semantics: str = "strong",
     ) -> None:
         from pysat.formula import IDPool
 
         self.world = world
         self.n = n = len(world.observations)
-        self.oracle = Oracle(world, dynamics)
+        self.oracle = Oracle(world, dynamics, semantics)
         self.deadline: float | None = None
         f = Formula(IDPool())
         self.same: dict[Pair, int] = {p: f.var(("same", *p)) for p in combinations(range(n), 2)}
@@ -380,7 +381,9 @@ class PartitionSearch:
     def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Verdict]:
         blocks = list(point)
         lost = set(verdict.lose)
-        plan = verdict.plan_masks or ()
+        # no plan certificate (almost-sure, or a plan through an assumed winner): no merge
+        # is free, every one is checked
+        plan = verdict.plan_masks
         failed: list[tuple[int, int]] = []  # block pairs whose merge fails (as masks)
 
         def known_bad(x: int, y: int) -> bool:
@@ -390,7 +393,10 @@ class PartitionSearch:
 
         while True:
             # merges the plan never notices: free
-            touch = {b: sum(1 << k for k, m in enumerate(plan) if m & b) for b in blocks}
+            touch = {
+                b: -1 if plan is None else sum(1 << k for k, m in enumerate(plan) if m & b)
+                for b in blocks
+            }
             merged = True
             while merged:
                 merged = False
@@ -423,7 +429,7 @@ class PartitionSearch:
                 if v.sufficient:
                     blocks, verdict = trial, v
                     lost |= v.lose
-                    plan = v.plan_masks or ()
+                    plan = v.plan_masks
                     accepted = True
                     break
                 failed.append((x, y))
@@ -518,7 +524,10 @@ def finest_deadline(time_limit: float | None) -> float | None:
 
 
 def finest_first(
-    world: World, dynamics: Dynamics | None = None, deadline: float | None = None
+    world: World,
+    dynamics: Dynamics | None = None,
+    deadline: float | None = None,
+    semantics: str = "strong",
 ) -> Finest | None:
     """Check the finest sensor by the plan search (milliseconds at any |Y|).
 
@@ -535,7 +544,7 @@ def finest_first(
 
     finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
     try:  # the estimate is over the certificate's beliefs: a lower bound, as before
-        res, g, _ = certified_check(world, finest, deadline, dynamics)
+        res, g, _ = certified_check(world, finest, deadline, dynamics, semantics=semantics)
     except (TimeLimit, GraphTooLarge):
         return None
     cut = g.dyn.initial & g.dyn.hopeless
@@ -687,9 +696,11 @@ class CoarsestPartitions:
         progress=None,
         finest: Finest | None = None,
         graph=None,
+        semantics: str = "strong",
     ) -> None:
         self.world = world
         self.engine = engine
+        self.semantics = semantics
         self.dyn = Dynamics(world)
         t0 = time.perf_counter()
         deadline = None if time_limit is None else time.monotonic() + time_limit
@@ -700,7 +711,9 @@ class CoarsestPartitions:
         self._complete, self._stop = False, ""
         try:
             if engine == "oracle":
-                setting: Any = PartitionSearch(world, backend=backend, dynamics=self.dyn)
+                setting: Any = PartitionSearch(
+                    world, backend=backend, dynamics=self.dyn, semantics=semantics
+                )
             else:
                 setting = LocalCoarsest(world, backend=backend, graph=graph, deadline=deadline)
                 self.graph = setting.graph
@@ -754,7 +767,9 @@ class CoarsestPartitions:
                     if not res.sufficient:
                         raise RuntimeError(f"{self.engine} engine bug: insufficient {cover}")
                 else:
-                    res, g, _ = certified_check(self.world, cover, dynamics=self.dyn, expect=True)
+                    res, g, _ = certified_check(
+                        self.world, cover, dynamics=self.dyn, expect=True, semantics=self.semantics
+                    )
                 self.covers.append(cover)
                 yield CoverResult(g, cover=cover, plan=res.plan, seconds=found.seconds)
         finally:
@@ -789,10 +804,12 @@ class CheapestPartition(PartitionSearch):
         weights: dict[frozenset, int] | None = None,
         method: str = "sat",
         dynamics: Dynamics | None = None,
+        semantics: str = "strong",
     ) -> None:
         if method not in ("sat", "cpsat"):
             raise ValueError(f"the oracle engine optimizes with sat or cpsat, not {method}")
-        super().__init__(world, backend="cpsat" if method == "cpsat" else "sat", dynamics=dynamics)
+        backend = "cpsat" if method == "cpsat" else "sat"
+        super().__init__(world, backend=backend, dynamics=dynamics, semantics=semantics)
         self.minimize, self.method = minimize, method
         names = world.observations
         f = self.formula

@@ -128,6 +128,7 @@ def optimize(
     time_limit: float | None = None,
     graph: BeliefGraph | None = None,
     engine: str = "auto",
+    semantics: str = "strong",
 ) -> OptimizeResult:
     """``jpsd.optimize``: the cheapest sufficient sensor and its proof of optimality.
 
@@ -136,7 +137,14 @@ def optimize(
     (an implicit-hitting-set loop over partitions, SPEC section 10),
     ``"local"`` (one encoding of every sensor's beliefs) or ``"auto"``, which
     takes the oracle when the all-sensors graph would be large.
+    ``semantics="almost-sure"`` (SPEC section 11) runs on the oracle engine only,
+    over partitions (refining a partition stays monotone there).
     """
+    if semantics != "strong":
+        require_plain(world, "--semantics almost-sure")
+        if engine == "local" or graph is not None:
+            raise ValueError("--semantics almost-sure runs on the oracle engine (partitions)")
+        engine = "oracle"
     if minimize not in MINIMIZE:
         raise ValueError(f"minimize must be one of {MINIMIZE}, not {minimize!r}")
     weighted = bool(weights) and any(c != 1 for c in weights.values())
@@ -144,7 +152,7 @@ def optimize(
     if not world.stipulations:
         from .explore import choose_engine, finest_deadline, finest_first
 
-        finest = finest_first(world, deadline=finest_deadline(time_limit))
+        finest = finest_first(world, deadline=finest_deadline(time_limit), semantics=semantics)
         if finest is not None and not finest.sufficient:
             last = finest.reason.splitlines()[-1] if finest.reason else ""
             return OptimizeResult(
@@ -176,6 +184,7 @@ def optimize(
                 time_limit,
                 t0,
                 finest,
+                semantics,
             )
     elif engine == "oracle":
         require_plain(world, "the oracle engine")
@@ -249,12 +258,16 @@ def optimize(
     )
 
 
-def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> OptimizeResult:
+def _by_oracle(
+    world, minimize, weights, method, time_limit, t0, finest, semantics="strong"
+) -> OptimizeResult:
     """The implicit-hitting-set loop of :class:`~jpsd.explore.CheapestPartition`."""
     from .explore import CheapestPartition, Exploration
     from .oracle import certified_check
 
-    setting = CheapestPartition(world, minimize=minimize, weights=weights, method=method)
+    setting = CheapestPartition(
+        world, minimize=minimize, weights=weights, method=method, semantics=semantics
+    )
     if time_limit is not None:  # what the finest sensor's check left
         time_limit = max(0.01, time_limit - (time.perf_counter() - t0))
     run = Exploration(setting, time_limit=time_limit)
@@ -276,7 +289,9 @@ def _by_oracle(world, minimize, weights, method, time_limit, t0, finest) -> Opti
         soon = time.monotonic() + 1.0
         until = soon if run.deadline is None else max(run.deadline, soon)
         try:
-            res = certified_check(world, best, until, setting.oracle.dyn, expect=True)[0]
+            res = certified_check(
+                world, best, until, setting.oracle.dyn, expect=True, semantics=semantics
+            )[0]
         except TimeLimit:
             unchecked = True  # the oracle's verdict stands; said in the proof
         else:

@@ -79,9 +79,15 @@ class Verdict:
 class Oracle:
     """Decide sensors one at a time on their own lazily built belief graphs."""
 
-    def __init__(self, world: World, dynamics: Dynamics | None = None) -> None:
+    def __init__(
+        self, world: World, dynamics: Dynamics | None = None, semantics: str = "strong"
+    ) -> None:
         require_plain(world, "the oracle engine")
+        if semantics not in ("strong", "almost-sure"):
+            raise ValueError(f"semantics is strong or almost-sure, not {semantics!r}")
         self.world = world
+        #: SPEC section 4 ("strong") or section 11 ("almost-sure")
+        self.semantics = semantics
         self.dyn = dynamics or Dynamics(world)
         self.n = len(world.observations)
         self.calls = 0
@@ -124,7 +130,13 @@ class Oracle:
         reachable from the root through undecided beliefs form a trap (each
         keeps a successor inside or has every successor lost), so they lose:
         the verdict is exact, as :meth:`decide_exhaustive`'s.
+
+        Under ``semantics="almost-sure"`` (SPEC section 11) the sensor's whole
+        lazy graph is built and decided by :mod:`jpsd.almostsure` (assumptions
+        are not used there: ignoring them is always sound).
         """
+        if self.semantics == "almost-sure":
+            return self._decide_almost_sure(sets)
         self.calls += 1
         dyn = self.dyn
         dyn.trim()
@@ -371,6 +383,34 @@ class Oracle:
         )
         self._last_via = {masks[i]: masks[j] for i, j in via.items() if masks[i] in self._last_trap}
         return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
+
+    def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
+        """Probability one on the sensor's own graph. The trap is every merged reading the
+        graph uses: a finer partition that keeps each of them together has the very same
+        graph, so it fails too (what the partition search's cores need)."""
+        from .almostsure import check_almost_sure
+        from .beliefs import BeliefGraph, GraphTooLarge
+
+        self.calls += 1
+        try:
+            graph = BeliefGraph(
+                world=self.world, cover=sets, dynamics=self.dyn, deadline=self.deadline
+            )
+        except GraphTooLarge as err:
+            self.undecided += 1
+            raise Undecided(f"one sensor's check: {err}") from None
+        res = check_almost_sure(graph, sets)
+        n_nodes = len(graph)
+        self.beliefs += n_nodes
+        self.most_beliefs = max(self.most_beliefs, n_nodes)
+        self.sizes.append(n_nodes)
+        masks = [b.mask for b in graph.beliefs]
+        win = {masks[i] for i in res.winning}
+        lose = set(masks) - win
+        if res.sufficient:
+            return Verdict(True, win, lose, None, None, n_nodes)
+        merged = {s for b in graph.beliefs if b.is_obs for s in b.readings if s.bit_count() > 1}
+        return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes)
 
     def summary(self) -> dict[str, int]:
         """What the calls so far cost: the numbers ``stats`` reports."""
@@ -646,6 +686,7 @@ def certified_check(
     deadline: float | None = None,
     dynamics: Dynamics | None = None,
     expect: bool | None = None,
+    semantics: str = "strong",
 ):
     """Decide one cover and re-check the answer without the search: the one way to do it.
 
@@ -666,6 +707,14 @@ def certified_check(
 
     cover = normalize(cover)
     verdict = None
+    if semantics == "almost-sure":  # SPEC section 11: the sensor's whole lazy graph
+        from .almostsure import check_almost_sure
+
+        graph = BeliefGraph(world, cover=cover, dynamics=dynamics, deadline=deadline)
+        res = check_almost_sure(graph, cover)
+        if expect is not None and res.sufficient != expect:
+            raise RuntimeError(f"engine bug: almost-sure verdict differs for {cover}")
+        return res, graph, None
     if world.stipulations:
         graph = BeliefGraph(world, cover=cover, dynamics=dynamics, deadline=deadline)
     else:
