@@ -8,16 +8,26 @@ losing belief; plans may loop ("retry until the reading changes").
 
 Invariants
 ----------
-- The decision is SPEC section 11's nested fixpoint on the cover's lazily built
-  belief graph (observation beliefs are chance nodes, action beliefs the
-  robot's): Z starts as the beliefs not lost; W is the least fixpoint of goal
-  beliefs, observation beliefs of Z whose every reading stays in Z and one
-  reaches W, and action beliefs of Z with a choice into W; Z := W until stable.
+- The decision is SPEC section 11's nested fixpoint, taken on pairs (true
+  vertex, belief) rather than on beliefs alone. On beliefs alone it is not
+  exact: a reading some vertex of a belief can give is not one the *true*
+  vertex can give, so a robot that waits "until the goal shows" may wait
+  forever (``tests/test_almostsure.py``, the wait-for-a world). Z starts as
+  the beliefs not lost; a belief's *allowed* actions are those whose successor
+  stays in Z, and an observation belief stays only if every reading does; W is
+  every pair from which a goal belief is reachable through allowed actions
+  and possible readings; Z keeps the beliefs all of whose pairs are in W;
+  repeat until stable (the randomised belief-support strategies of
+  Chatterjee et al., ICRA 2015: choose among the allowed actions at random).
 - Every strong plan is an almost-sure plan, so whatever suffices under SPEC
   section 4 suffices here (``tests/test_almostsure.py`` holds the two, and an
   independent end-component algorithm, to each other).
-- Solver-free, like :mod:`jpsd.checker`; the plan is a choice in every belief
-  of Z that keeps to Z and steps down W's layers (so every loop can be left).
+- Solver-free, like :mod:`jpsd.checker`. The witness plan picks one allowed
+  action per belief (the one that brings the most vertices nearest the goal)
+  and is kept only if the Markov chain it makes on pairs reaches the goal
+  from every pair; otherwise the cover still suffices, with the plan that
+  picks among the allowed actions at random (``plan`` is None, ``reason``
+  names the choices).
 
 Examples
 --------
@@ -46,94 +56,209 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Sequence
 
-from .beliefs import GOAL, LOSE, OPEN, BeliefGraph
-from .checker import CheckResult, Plan, required_successors
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
+from .checker import CheckResult, Plan
 from .covers import normalize
 
 SEMANTICS = ("strong", "almost-sure")
 
 
-def almost_sure_region(graph: BeliefGraph, cover: Sequence[int]) -> tuple[list[bool], list[int]]:
-    """(in Z, rank in the last round's W) per belief; rank -1 outside Z."""
-    n = len(graph)
-    req = required_successors(graph, cover)
-    succ: list[set[int]] = []
+def _pair_edges(graph: BeliefGraph, cover: Sequence[int]):
+    """Per belief id: for observation beliefs, per vertex the successor pairs; for action
+    beliefs, per choice index, per vertex the successor pairs (``(vertex, belief id)``)."""
+    by_label = graph.dyn.by_label
+    yindex = graph.yindex
+    obs_pairs: dict[int, dict[int, list[tuple[int, int]]]] = {}
+    act_pairs: dict[int, list[dict[int, list[tuple[int, int]]]]] = {}
     for b in graph.beliefs:
         if b.status != OPEN:
-            succ.append(set())
-        elif b.is_obs:
-            succ.append(req[b.id] or set())
+            continue
+        if b.is_obs:
+            per_v: dict[int, list[tuple[int, int]]] = {}
+            for v in bits(b.mask):
+                out = []
+                for lab, tmask in by_label[v].items():
+                    y = 1 << yindex[lab]
+                    for g in cover:
+                        if g & y:
+                            nxt = b.readings.get(g & b.ymask)
+                            if nxt is not None:
+                                out.extend((t, nxt) for t in bits(tmask))
+                per_v[v] = out
+            obs_pairs[b.id] = per_v
         else:
-            succ.append({t for _, t in b.actions})
-    inz = [b.status != LOSE for b in graph.beliefs]
+            choices = []
+            for acts, nxt in b.actions:
+                per_v = {}
+                for v in bits(b.mask):
+                    tmask = 0
+                    for a in acts:
+                        tmask |= by_label[v].get(a, 0)
+                    per_v[v] = [(t, nxt) for t in bits(tmask)]
+                choices.append(per_v)
+            act_pairs[b.id] = choices
+    return obs_pairs, act_pairs
+
+
+def almost_sure_region(graph: BeliefGraph, cover: Sequence[int]):
+    """(in Z per belief, allowed choices per action belief, rank per pair in W)."""
+    obs_pairs, act_pairs = _pair_edges(graph, cover)
+    beliefs = graph.beliefs
+    inz = [b.status != LOSE for b in beliefs]
     while True:
-        rank = [-1] * n
-        preds: list[list[int]] = [[] for _ in range(n)]
-        missing = [0] * n
-        queue: deque[int] = deque()
-        for b in graph.beliefs:
-            i = b.id
-            if not inz[i]:
+        allowed: dict[int, list[int]] = {}
+        changed = True
+        while changed:  # keep to Z: every reading stays, some action stays
+            changed = False
+            for b in beliefs:
+                if not inz[b.id] or b.status != OPEN:
+                    continue
+                if b.is_obs:
+                    if not all(inz[t] for t in b.readings.values()):
+                        inz[b.id] = False
+                        changed = True
+                else:
+                    ok = [k for k, (_, t) in enumerate(b.actions) if inz[t]]
+                    allowed[b.id] = ok
+                    if not ok:
+                        inz[b.id] = False
+                        changed = True
+        # W: pairs from which a goal belief is reachable (backwards over allowed edges)
+        into: dict[tuple[int, int], list[tuple[int, int]]] = {}
+        rank: dict[tuple[int, int], int] = {}
+        queue: deque[tuple[int, int]] = deque()
+        for b in beliefs:
+            if not inz[b.id]:
                 continue
             if b.status == GOAL:
-                rank[i] = 0
-                queue.append(i)
+                for v in bits(b.mask):
+                    rank[(v, b.id)] = 0
+                    queue.append((v, b.id))
             elif b.is_obs:
-                if all(inz[t] for t in succ[i]):  # every reading stays in Z
-                    missing[i] = 1  # one reading into W is enough
-                    for t in succ[i]:
-                        preds[t].append(i)
+                for v, out in obs_pairs[b.id].items():
+                    for q in out:
+                        into.setdefault(q, []).append((v, b.id))
             else:
-                for t in succ[i]:
-                    if inz[t]:
-                        preds[t].append(i)
+                for k in allowed[b.id]:
+                    for v, out in act_pairs[b.id][k].items():
+                        for q in out:
+                            into.setdefault(q, []).append((v, b.id))
         while queue:
-            t = queue.popleft()
-            for p in preds[t]:
-                if rank[p] >= 0:
-                    continue
-                rank[p] = rank[t] + 1
-                queue.append(p)
-        w = [r >= 0 for r in rank]
-        if w == inz:
-            return inz, rank
-        inz = w
+            q = queue.popleft()
+            for p in into.get(q, ()):
+                if p not in rank:
+                    rank[p] = rank[q] + 1
+                    queue.append(p)
+        new = [inz[b.id] and all((v, b.id) in rank for v in bits(b.mask)) for b in beliefs]
+        if new == inz:
+            return inz, allowed, rank, (obs_pairs, act_pairs)
+        inz = new
+
+
+def _chain_reaches(graph: BeliefGraph, start: list[tuple[int, int]], step) -> bool:
+    """The Markov chain ``step`` makes on pairs reaches a goal belief from every pair it
+    reaches (a finite chain: then with probability 1)."""
+    seen = set(start)
+    todo = list(start)
+    nxt: dict[tuple[int, int], list[tuple[int, int]]] = {}
+    while todo:
+        p = todo.pop()
+        if graph.beliefs[p[1]].status == LOSE:
+            return False
+        nxt[p] = step(p)
+        for q in nxt[p]:
+            if q not in seen:
+                seen.add(q)
+                todo.append(q)
+    good = {p for p in seen if graph.beliefs[p[1]].status == GOAL}
+    back: dict[tuple[int, int], list[tuple[int, int]]] = {}
+    for p, qs in nxt.items():
+        for q in qs:
+            back.setdefault(q, []).append(p)
+    todo = list(good)
+    while todo:
+        q = todo.pop()
+        for p in back.get(q, ()):
+            if p not in good:
+                good.add(p)
+                todo.append(p)
+    return good == seen
 
 
 def check_almost_sure(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
     """Does ``cover`` suffice with probability one? With a (looping) plan or a reason."""
     cover = normalize(cover)
-    inz, rank = almost_sure_region(graph, cover)
+    inz, allowed, rank, (obs_pairs, act_pairs) = almost_sure_region(graph, cover)
     winning = frozenset(i for i, z in enumerate(inz) if z)
     if not inz[graph.initial]:
-        return CheckResult(False, cover, reason=_explain(graph, cover, inz), winning=winning)
+        reason = _explain(graph, cover, inz, rank)
+        return CheckResult(False, cover, reason=reason, winning=winning)
+    far = float("inf")
+    choice: dict[int, int] = {}
+    for b_id, ks in allowed.items():
+        if not inz[b_id]:
+            continue
+        b = graph.beliefs[b_id]
+
+        def score(k: int, b=b) -> tuple:
+            per_v = act_pairs[b.id][k]
+            best = [min((rank.get(q, far) for q in per_v[v]), default=far) for v in bits(b.mask)]
+            return (sum(r < far for r in best) * -1, sum(r for r in best if r < far), k)
+
+        choice[b_id] = min(ks, key=score)
+
+    def step(p: tuple[int, int]) -> list[tuple[int, int]]:
+        v, b_id = p
+        b = graph.beliefs[b_id]
+        if b.status != OPEN:
+            return []
+        if b.is_obs:
+            return obs_pairs[b_id][v]
+        return act_pairs[b_id][choice[b_id]][v]
+
+    start = [(v, graph.initial) for v in bits(graph.beliefs[graph.initial].mask)]
+    if not _chain_reaches(graph, start, step):
+        names = []
+        for b_id, ks in sorted(allowed.items()):
+            # a belief with one vertex is an MDP state: the fixed choice there is fine
+            if inz[b_id] and len(ks) > 1 and graph.beliefs[b_id].mask.bit_count() > 1:
+                acts = " or ".join("+".join(graph.beliefs[b_id].actions[k][0]) for k in ks)
+                names.append(f"at {graph.label(b_id)}: {acts}")
+        return CheckResult(
+            True,
+            cover,
+            reason="suffices when the robot chooses at random among the allowed actions "
+            "(the fixed choice per belief that was tried can loop forever): "
+            + "; ".join(names[:6]),
+            winning=winning,
+        )
     plan = Plan(graph, cover, graph.initial)
     todo = [graph.initial]
     while todo:
-        b = todo.pop()
-        if b in plan.steps:
+        b_id = todo.pop()
+        if b_id in plan.steps:
             continue
-        node = graph.beliefs[b]
+        node = graph.beliefs[b_id]
         if node.status == GOAL:
-            plan.steps[b] = ("goal",)
+            plan.steps[b_id] = ("goal",)
         elif node.is_obs:
             groups: dict[int, list[int]] = {}
             for i, m in enumerate(cover, start=1):
                 if m & node.ymask:
                     groups.setdefault(m & node.ymask, []).append(i)
             branches = [(s, node.readings[s], tuple(idx)) for s, idx in groups.items()]
-            plan.steps[b] = ("observation", branches)
+            plan.steps[b_id] = ("observation", branches)
             todo.extend(t for _, t, _ in branches)
-        else:  # down W's layers: from every belief of the plan the goal stays reachable
-            _, k = min((rank[t], k) for k, (_, t) in enumerate(node.actions) if 0 <= rank[t])
-            acts, t = node.actions[k]
-            plan.steps[b] = ("action", acts, t)
+        else:
+            acts, t = node.actions[choice[b_id]]
+            plan.steps[b_id] = ("action", acts, t)
             todo.append(t)
     return CheckResult(True, cover, plan=plan, winning=winning)
 
 
-def _explain(graph: BeliefGraph, cover: Sequence[int], inz: list[bool]) -> str:
-    """A walk outside the almost-sure region, to a losing belief or a repeat."""
+def _explain(graph: BeliefGraph, cover: Sequence[int], inz: list[bool], rank) -> str:
+    """A walk outside the almost-sure region, to a losing belief, a repeat, or a vertex
+    from which the goal cannot be reached however the robot chooses."""
     lines = []
     b = graph.initial
     on_path: list[int] = []
@@ -155,6 +280,13 @@ def _explain(graph: BeliefGraph, cover: Sequence[int], inz: list[bool]) -> str:
                 for i, m in enumerate(cover, start=1)
                 if (m & node.ymask) in node.readings and not inz[node.readings[m & node.ymask]]
             ]
+            if not bad:
+                v = next(v for v in bits(node.mask) if (v, b) not in rank)
+                lines.append(
+                    f"at {graph.label(b)}, if the robot is really at {graph.vertex_names[v]!r}, "
+                    "no choice the readings allow ever reaches the goal (it may wait forever)"
+                )
+                break
             i, s = bad[0]
             t = node.readings[s]
             lines.append(

@@ -467,10 +467,17 @@ def cmd_check(args: argparse.Namespace) -> int:
     def text() -> list[str]:
         sets = " ".join("{" + ",".join(s) + "}" for s in doc["cover"])
         verdict = "suffices" if res.sufficient else "does NOT suffice"
+        if args.semantics == "almost-sure":
+            verdict += (
+                " (goal reached with probability 1)"
+                if res.sufficient
+                else (" (the goal is not reached with probability 1)")
+            )
         out = [f"{world.name}: cover {sets} {verdict} ({engine})"]
         if res.plan:
             return out + ["plan:"] + ["  " + line for line in res.plan.lines()]
-        out += ["why:"] + ["  " + line for line in res.reason.splitlines()]
+        head = "plan:" if res.sufficient else "why:"  # sufficient, no fixed plan: at random
+        out += [head] + ["  " + line for line in res.reason.splitlines()]
         if merges:
             out.append(
                 "fatal merges (undo one and the rest is no longer fatal on its own):"

@@ -125,6 +125,8 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
             raise InputError("", "--coarsest", "takes no other constraint and no --all")
         if args.coarsest:
             constraints["coarsest"] = True
+        if semantics != "strong":
+            constraints["semantics"] = semantics  # JSON says it; the text says "probability 1"
         if finest is not None and not finest.sufficient:
             run = _NoSensor(finest)  # nothing can suffice: said in well under a second
         elif args.coarsest:
@@ -755,6 +757,8 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         if r.cover is None:
             return [f"{world.name}: no sufficient sensor found ({r.proof})"]
         state = "optimal" if r.optimal else f"not proved optimal; lower bound {r.lower_bound}"
+        if r.semantics == "almost-sure":
+            state += "; the goal is reached with probability 1"
         out = [
             f"{world.name}: {what} = {r.cost} ({state})",
             "  sensor: " + "  ".join(set_words(m, ys) for m in r.cover),

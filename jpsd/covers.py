@@ -486,7 +486,8 @@ class CoverResult:
         if sets:
             d["sets"] = self.sets
         if plans:
-            d["plan"] = self.plan.to_json()
+            # None: it suffices with probability 1 only by choosing at random (almostsure.py)
+            d["plan"] = None if self.plan is None else self.plan.to_json()
         d["conflicts"] = to_labels(self.conflicts, ys)
         mx = self.maximal()
         if mx is not None:

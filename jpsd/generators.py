@@ -33,6 +33,7 @@ def grid_world(
     harmful_walls: bool = True,
     description: str = "",
     slip: bool = False,
+    fail: bool = False,
 ) -> dict[str, Any]:
     """A robot on a grid, unsure which start cell it is in.
 
@@ -43,7 +44,10 @@ def grid_world(
     Moving into a wall crashes (a dead end) when ``harmful_walls``, else the
     robot stays put. At a charger every move keeps the robot there, so a belief
     that holds the charger and another cell can continue. With ``slip`` a move that
-    succeeds may also slide one cell further, where that cell is free.
+    succeeds may also slide one cell further, where that cell is free; with
+    ``fail`` a move may also fail and leave the robot where it is. Either can
+    repeat forever in the worst case, so no strong plan survives it; under
+    ``--semantics almost-sure`` (SPEC section 11) they are chance.
     """
     h = len(rows)
     cells = {(x, y): ch for y, row in enumerate(rows) for x, ch in enumerate(row)}
@@ -91,6 +95,8 @@ def grid_world(
                 far = (tgt[0] + dx, tgt[1] + dy)
                 if slip and at(*far) != "#":
                     edges.append({"from": a, "to": names[far], "labels": [m]})
+                if fail:
+                    edges.append({"from": a, "to": v, "labels": [m]})
     if need_crash:
         obs_v.append("crash")
     return {
@@ -171,7 +177,9 @@ def _random_map(rng: random.Random, width: int, height: int, wall_density: float
     return cells, grid, rest
 
 
-def _painted(rng, grid, floor, n_colors, width, height, *, name, harmful_walls, description):
+def _painted(
+    rng, grid, floor, n_colors, width, height, *, name, harmful_walls, description, fail=False
+):
     """The world of a map: each floor cell one of ``n_colors`` colours (each used once at
     least, in ``floor`` order); ``description`` may name ``{rows}``."""
     colors = [f"k{i}" for i in range(n_colors)]
@@ -184,6 +192,7 @@ def _painted(rng, grid, floor, n_colors, width, height, *, name, harmful_walls, 
         actions="NESW",
         harmful_walls=harmful_walls,
         description=description.format(rows=rows),
+        fail=fail,
     )
     doc["observations"] = sorted({paint[c] for c in floor}, key=lambda s: int(s[1:]))
     return doc
@@ -234,6 +243,7 @@ def global_localisation(
     n_stairs: int = 2,
     wall_density: float = 0.0,
     harmful_walls: bool = False,
+    fail: bool = False,
 ) -> dict[str, Any]:
     """A robot that may start anywhere: every free cell that is not the charger or stairs.
 
@@ -243,6 +253,8 @@ def global_localisation(
     the map needs that many floor cells); walls are benign unless
     ``harmful_walls``. The all-sensors belief graph of such a world explodes
     (SPEC section 10) while any single sensor reaches a few hundred beliefs.
+    ``fail``: each move may also fail and leave the robot where it is (no strong
+    plan exists then; see :func:`grid_world`).
 
     >>> doc = global_localisation(8, seed=1, width=4, height=4)
     >>> len(doc["initial"]), len(doc["observations"])
@@ -263,7 +275,9 @@ def global_localisation(
         n_colors,
         width,
         height,
-        name=f"global-{width}x{height}-{n_colors}-{seed}",
+        name=f"global-{width}x{height}-{n_colors}-{seed}" + ("-fail" if fail else ""),
         harmful_walls=harmful_walls,
-        description="global localisation (every free cell a start), map {rows}",
+        description="global localisation (every free cell a start), map {rows}"
+        + ("; every move may fail" if fail else ""),
+        fail=fail,
     )

@@ -73,6 +73,7 @@ class OptimizeResult:
     note: str = ""
     trace: list[tuple[int, float]] = field(default_factory=list)  # (cost, seconds found)
     stats: dict[str, Any] = field(default_factory=dict)
+    semantics: str = "strong"  # SPEC section 4, or "almost-sure" (section 11)
 
     @property
     def sets(self) -> list[list[str]] | None:
@@ -83,6 +84,7 @@ class OptimizeResult:
         return {
             "instance": self.world.name,
             "minimize": self.minimize,
+            "semantics": self.semantics,
             "cost": self.cost,
             "optimal": self.optimal,
             "lower_bound": self.lower_bound,
@@ -167,6 +169,7 @@ def optimize(
                 round(time.perf_counter() - t0, 4),
                 f"no sensor suffices: even the finest sensor fails: {last}",
                 stats={"engine": "finest-sensor check", "beliefs": finest.beliefs},
+                semantics=semantics,
             )
         chosen = (
             "local" if graph is not None else choose_engine(world, engine, finest, task="optimize")
@@ -351,6 +354,7 @@ def _by_oracle(
         "",
         setting.trace,
         stats,
+        semantics=semantics,
     )
 
 

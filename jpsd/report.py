@@ -59,7 +59,10 @@ class TextReporter:
         ys = world.observations
         what = "every sufficient cover" if mode == "all" else "upper covers"
         if constraints.get("coarsest"):
-            what, constraints = "the coarsest sufficient partitions", {}
+            what = "the coarsest sufficient partitions"
+            if constraints.get("semantics") == "almost-sure":
+                what += " (goal reached with probability 1)"
+            constraints = {}
         graph = f", {plural(len(run.graph), 'belief')}" if run.graph is not None else ""
         how = run.engine if run.engine.endswith("check") else f"{run.engine} engine"
         if "local_sets" in run.stats:
@@ -105,7 +108,10 @@ class TextReporter:
                 )
         lines.append("    " + _props_line(p))
         if self.plans:
-            lines += ["    " + ln for ln in item.plan.lines(readings=self.readings)]
+            if item.plan is None:  # almost-sure, and only a randomised plan wins
+                lines.append("    plan: choose at random among the actions that keep the goal sure")
+            else:
+                lines += ["    " + ln for ln in item.plan.lines(readings=self.readings)]
         self.w("\n".join(lines) + "\n")
 
     def tail(self, run, n: int, mode: str, note: str = "") -> None:

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from jpsd.almostsure import check_almost_sure
 from jpsd.beliefs import GOAL, LOSE, OPEN, BeliefGraph
-from jpsd.checker import check, required_successors
+from jpsd.checker import check
 from jpsd.covers import set_partitions
 from jpsd.importers import grid
 from jpsd.world import world_from_dict
@@ -19,69 +19,87 @@ from jpsd.world import world_from_dict
 SETTINGS = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-def reference_region(graph: BeliefGraph, cover) -> set[int]:
-    """Almost-sure reachability the textbook way (de Alfaro): keep the beliefs that can
-    reach a goal inside the kept set, then prune chance nodes with an edge out and robot
-    nodes with no choice in, until nothing changes."""
-    req = required_successors(graph, cover)
-    succ = {}
-    for b in graph.beliefs:
-        if b.status == OPEN:
-            succ[b.id] = set(req[b.id]) if b.is_obs else {t for _, t in b.actions}
-    keep = {b.id for b in graph.beliefs if b.status != LOSE}
-    while True:
-        reach = {b.id for b in graph.beliefs if b.status == GOAL and b.id in keep}
-        grew = True
-        while grew:
-            grew = False
-            for i in keep - reach:
-                if succ.get(i, set()) & reach:
-                    reach.add(i)
-                    grew = True
-        new = set(reach)
-        pruned = True
-        while pruned:
-            pruned = False
-            for i in list(new):
-                b = graph.beliefs[i]
-                if b.status != OPEN:
-                    continue
-                out = succ[i]
-                if (b.is_obs and not out <= new) or (not b.is_obs and not out & new):
-                    new.discard(i)
-                    pruned = True
-        if new == keep:
-            return keep
-        keep = new
+def _pairs_step(graph: BeliefGraph, cover, pick):
+    """Successor pairs (true vertex, belief id) when action belief B takes a choice among
+    ``pick(B)`` (indices into its actions) at random."""
+    by_label, yindex = graph.dyn.by_label, graph.yindex
+
+    def step(p):
+        v, b = p
+        node = graph.beliefs[b]
+        if node.status != OPEN:
+            return []
+        out = []
+        if node.is_obs:
+            for lab, tmask in by_label[v].items():
+                for g in cover:
+                    if g >> yindex[lab] & 1:
+                        nb = node.readings[g & node.ymask]
+                        out += [(t, nb) for t in range(tmask.bit_length()) if tmask >> t & 1]
+            return out
+        for k in pick(b):
+            acts, nb = node.actions[k]
+            tmask = 0
+            for a in acts:
+                tmask |= by_label[v].get(a, 0)
+            out += [(t, nb) for t in range(tmask.bit_length()) if tmask >> t & 1]
+        return out
+
+    return step
 
 
-def plan_is_almost_sure(plan) -> bool:
-    """A plan is a finite Markov chain over its beliefs: it reaches the goal with
-    probability 1 iff it never meets a losing belief and every belief of it can reach a
-    goal belief inside it."""
-    g = plan.graph
-    nxt = {}
-    for b, step in plan.steps.items():
-        if g.beliefs[b].status == LOSE:
+def chain_wins(graph: BeliefGraph, cover, pick) -> bool:
+    """The finite Markov chain on pairs: every pair it reaches can reach a goal belief,
+    and none is lost (written apart from jpsd.almostsure on purpose)."""
+    step = _pairs_step(graph, cover, pick)
+    init = graph.beliefs[graph.initial].mask
+    start = [(v, graph.initial) for v in range(init.bit_length()) if init >> v & 1]
+    seen, todo, edges = set(start), list(start), {}
+    while todo:
+        p = todo.pop()
+        if graph.beliefs[p[1]].status == LOSE:
             return False
-        nxt[b] = [] if step[0] == "goal" else [step[2]] if step[0] == "action" else [
-            t for _, t, _ in step[1]]  # fmt: skip
-        if any(t not in plan.steps for t in nxt[b]):
-            return False
-    good = {b for b, s in plan.steps.items() if s[0] == "goal"}
+        edges[p] = step(p)
+        for q in edges[p]:
+            if q not in seen:
+                seen.add(q)
+                todo.append(q)
+    good = {p for p in seen if graph.beliefs[p[1]].status == GOAL}
     grew = True
     while grew:
         grew = False
-        for b, ts in nxt.items():
-            if b not in good and any(t in good for t in ts):
-                good.add(b)
+        for p, qs in edges.items():
+            if p not in good and any(q in good for q in qs):
+                good.add(p)
                 grew = True
-    return good == set(plan.steps)
+    return good == seen
 
 
-@SETTINGS
+def brute_force(graph: BeliefGraph, cover) -> bool | None:
+    """Some belief-support strategy that picks at random among a fixed set of actions per
+    belief wins with probability 1 (every such strategy tried; None if too many)."""
+    from itertools import combinations, product
+
+    acts = [b for b in graph.beliefs if not b.is_obs and b.status == OPEN]
+    options = []
+    for b in acts:
+        k = range(len(b.actions))
+        options.append([c for r in range(1, len(k) + 1) for c in combinations(k, r)])
+    total = 1
+    for o in options:
+        total *= len(o)
+    if total > 200:
+        return None
+    for pick in product(*options):
+        chosen = {b.id: c for b, c in zip(acts, pick, strict=True)}
+        if chain_wins(graph, cover, chosen.__getitem__):
+            return True
+    return False
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(random_worlds(labels=(2, 4)), st.data())
-def test_almost_sure_matches_the_textbook_algorithm(world, data):
+def test_almost_sure_matches_brute_force_over_randomised_strategies(world, data):
     n = len(world.observations)
     covers = list(set_partitions(n))
     fam = data.draw(st.sets(st.integers(1, (1 << n) - 1), min_size=1, max_size=4))
@@ -89,13 +107,19 @@ def test_almost_sure_matches_the_textbook_algorithm(world, data):
     for cover in covers:
         g = BeliefGraph(world, cover=cover)
         res = check_almost_sure(g, cover)
-        assert res.sufficient == (g.initial in reference_region(g, cover)), cover
-        assert set(res.winning) == reference_region(g, cover)
+        want = brute_force(g, cover)
+        if want is not None:
+            assert res.sufficient == want, cover
         if check(g, cover).sufficient:  # strong => almost-sure
             assert res.sufficient
-        if res.sufficient:
-            assert plan_is_almost_sure(res.plan)
-        else:
+        if res.sufficient and res.plan is not None:  # a fixed choice per belief
+            chosen = {}
+            for b, st_ in res.plan.steps.items():
+                if st_[0] == "action":
+                    chosen[b] = [next(k for k, (a, t) in enumerate(g.beliefs[b].actions)
+                                      if a == st_[1] and t == st_[2])]  # fmt: skip
+            assert chain_wins(g, cover, lambda b, chosen=chosen: chosen.get(b, []))
+        if not res.sufficient:
             assert res.reason.splitlines()[-1]
 
 
@@ -149,3 +173,75 @@ def test_coarsest_partitions_and_the_cheapest_by_brute_force(world):
         assert best.optimal and best.cost == min(len(p) for p in ok)
     else:
         assert best.cover is None
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "jpsd", *args], capture_output=True, text=True)
+
+
+def test_moves_that_may_fail_need_probability_one(tmp_path):
+    """global_localisation(fail=True): no strong plan at all (a move can fail forever),
+    said at once; with probability 1 the finest sensor suffices (24 colours, every cell a
+    start) and the cheapest partition is proved (12 colours)."""
+    from jpsd.generators import global_localisation
+
+    w24 = tmp_path / "fail24.json"
+    w24.write_text(json.dumps(global_localisation(24, seed=0, width=6, height=6, fail=True)))
+    strong = _cli("optimize", str(w24), "--format", "json")
+    assert strong.returncode == 0 and json.loads(strong.stdout)["cost"] is None
+    assert "no sensor suffices" in json.loads(strong.stdout)["proof"]
+    finest = tmp_path / "finest.json"
+    finest.write_text(json.dumps([[f"k{i}"] for i in range(24)]))
+    p = _cli("check", str(w24), "--cover", str(finest), "--semantics", "almost-sure")
+    assert p.returncode == 0 and "probability 1" in p.stdout.splitlines()[0], p.stderr
+    w12 = tmp_path / "fail12.json"
+    w12.write_text(json.dumps(global_localisation(12, seed=1, width=5, height=5, fail=True)))
+    p = _cli("optimize", str(w12), "--semantics", "almost-sure", "--format", "json")
+    out = json.loads(p.stdout)
+    assert p.returncode == 0 and out["optimal"] and out["semantics"] == "almost-sure"
+    text = _cli("optimize", str(w12), "--semantics", "almost-sure").stdout
+    assert "with probability 1" in text.splitlines()[0]
+
+
+def test_upper_covers_are_refused_in_one_line(tmp_path):
+    w = tmp_path / "slip.json"
+    w.write_text(json.dumps(grid.parse_map(SLIP, "<m>", starts="all", slip=True)))
+    p = _cli("enumerate", str(w), "--semantics", "almost-sure")
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+    assert "--partition --coarsest" in p.stderr and "SPEC section 11" in p.stderr
+    p = _cli("enumerate", str(w), "--partition", "--coarsest", "--semantics", "almost-sure",
+             "--format", "json")  # fmt: skip
+    out = json.loads(p.stdout)
+    assert p.returncode == 0 and out["complete"] and out["covers"]
+    assert out["constraints"]["semantics"] == "almost-sure"
+
+
+def test_dropping_a_noisy_set_can_break_sufficiency():
+    """SPEC section 11: {{a,b},{a}} lets the robot wait for the reading {a}, which
+    {{a,b},{b}} never gives. In s the robot may see a or b; in t only b; waiting in t may
+    end at the goal, going on from s reaches it, going on from t is fatal."""
+    world = world_from_dict({
+        "name": "wait-for-a",
+        "observation_vertices": ["s", "t", "G", "X"],
+        "action_vertices": ["as", "at", "aG"],
+        "edges": [
+            {"from": "s", "to": "as", "labels": ["a", "b"]},
+            {"from": "t", "to": "at", "labels": ["b"]},
+            {"from": "G", "to": "aG", "labels": ["g"]},
+            {"from": "aG", "to": "G", "labels": ["wait", "go"]},
+            {"from": "as", "to": "s", "labels": ["wait"]},
+            {"from": "as", "to": "G", "labels": ["go"]},
+            {"from": "at", "to": "t", "labels": ["wait"]},
+            {"from": "at", "to": "G", "labels": ["wait"]},
+            {"from": "at", "to": "X", "labels": ["go"]},
+        ],
+        "initial": ["s", "t"],
+        "goal": ["G", "aG"],
+    })  # fmt: skip
+    a, b, g = (1 << world.observations.index(y) for y in "abg")
+    wait_a, wait_b, noisy = (a | b, a, g), (a | b, b, g), (a | b, a, b, g)
+    for cover, want in ((wait_a, True), (wait_b, False), (noisy, True)):
+        cover = tuple(sorted(set(cover)))
+        graph = BeliefGraph(world, cover=cover)
+        assert check_almost_sure(graph, cover).sufficient is want, cover
+        assert not check(graph, cover).sufficient  # the worst case never gives {a}

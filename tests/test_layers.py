@@ -11,7 +11,7 @@ PKG = Path(__file__).resolve().parent.parent / "jpsd"
 ORDER = [
     "errors", "resources", "interrupts", "progress", "stipulations", "world", "beliefs", "words",
     "constraints",
-    "covers", "report", "checker", "local", "oracle", "encoding", "grow", "backends",
+    "covers", "report", "checker", "almostsure", "local", "oracle", "encoding", "grow", "backends",
     "explore", "engine", "optimizer", "distinguish", "design", "render", "htmlreport", "examples",
     "generators", "importers", "baseline", "batch", "commands", "cli",
 ]  # fmt: skip
