@@ -710,13 +710,13 @@ def certified_check(
     if semantics == "almost-sure":  # SPEC section 11: the sensor's whole lazy graph
         from .almostsure import check_almost_sure
 
-        graph = BeliefGraph(world, cover=cover, dynamics=dynamics, deadline=deadline)
+        graph = _whole_graph(world, cover, dynamics, deadline)
         res = check_almost_sure(graph, cover)
         if expect is not None and res.sufficient != expect:
             raise RuntimeError(f"engine bug: almost-sure verdict differs for {cover}")
         return res, graph, None
     if world.stipulations:
-        graph = BeliefGraph(world, cover=cover, dynamics=dynamics, deadline=deadline)
+        graph = _whole_graph(world, cover, dynamics, deadline)
     else:
         oracle = Oracle(world, dynamics)
         oracle.deadline = deadline
@@ -750,3 +750,14 @@ def certified_check(
             f"engine bug: a cover said to {'suffice' if expect else 'fail'} does not: {cover}"
         )
     return res, graph, verdict
+
+
+def _whole_graph(world: World, cover: Sequence[int], dynamics, deadline):
+    """The sensor's whole lazy graph; past --max-beliefs the check is undecided, never
+    "fails" nor refused."""
+    from .beliefs import BeliefGraph, GraphTooLarge
+
+    try:
+        return BeliefGraph(world, cover=cover, dynamics=dynamics, deadline=deadline)
+    except GraphTooLarge as err:
+        raise Undecided(f"one sensor's check: {err}") from None
