@@ -101,7 +101,8 @@ def _pair_edges(graph: BeliefGraph, cover: Sequence[int]):
 
 
 def almost_sure_region(graph: BeliefGraph, cover: Sequence[int]):
-    """(in Z per belief, allowed choices per action belief, rank per pair in W)."""
+    """(in Z per belief, allowed choices per action belief, rank per pair in W, the pair
+    edges, and whether Z is final)."""
     obs_pairs, act_pairs = _pair_edges(graph, cover)
     beliefs = graph.beliefs
     inz = [b.status != LOSE for b in beliefs]
@@ -150,8 +151,11 @@ def almost_sure_region(graph: BeliefGraph, cover: Sequence[int]):
                     rank[p] = rank[q] + 1
                     queue.append(p)
         new = [inz[b.id] and all((v, b.id) in rank for v in bits(b.mask)) for b in beliefs]
-        if new == inz:
-            return inz, allowed, rank, (obs_pairs, act_pairs)
+        if new == inz or not new[graph.initial]:
+            # Z only shrinks: once the initial belief is out, the verdict is known (Z is
+            # then not final, and says nothing of the other beliefs: ``converged`` False)
+            converged = new == inz
+            return new, allowed, rank, (obs_pairs, act_pairs), converged
         inz = new
 
 
@@ -188,8 +192,8 @@ def _chain_reaches(graph: BeliefGraph, start: list[tuple[int, int]], step) -> bo
 def check_almost_sure(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
     """Does ``cover`` suffice with probability one? With a (looping) plan or a reason."""
     cover = normalize(cover)
-    inz, allowed, rank, (obs_pairs, act_pairs) = almost_sure_region(graph, cover)
-    winning = frozenset(i for i, z in enumerate(inz) if z)
+    inz, allowed, rank, (obs_pairs, act_pairs), final = almost_sure_region(graph, cover)
+    winning = frozenset(i for i, z in enumerate(inz) if z) if final else frozenset()
     if not inz[graph.initial]:
         reason = _explain(graph, cover, inz, rank)
         return CheckResult(False, cover, reason=reason, winning=winning)

@@ -406,7 +406,8 @@ class Oracle:
         self.sizes.append(n_nodes)
         masks = [b.mask for b in graph.beliefs]
         win = {masks[i] for i in res.winning}
-        lose = set(masks) - win
+        # an early verdict (almostsure.py stops once the root is out) proves only the root
+        lose = set(masks) - win if win else {masks[graph.initial]}
         if res.sufficient:
             return Verdict(True, win, lose, None, None, n_nodes)
         merged = {s for b in graph.beliefs if b.is_obs for s in b.readings if s.bit_count() > 1}
