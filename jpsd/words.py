@@ -39,14 +39,16 @@ def conflict_words(conflicts: Sequence[int], ys: Sequence[str], most: int | None
     return text
 
 
-def human_count(n: int | None) -> str:
-    """An exact count, with a scientific form beside it past 15 digits."""
+def human_count(n: int | None, exact: bool = True) -> str:
+    """An exact count, with a scientific form beside it past 15 digits (``exact=False``:
+    the scientific form alone, for a table cell)."""
     if n is None:
         return "unknown"
     s = str(n)
     if len(s) <= 15:
         return s
-    return f"{s} (≈ {s[0]}.{s[1]}e{len(s) - 1})"
+    approx = f"≈ {s[0]}.{s[1]}e{len(s) - 1}"
+    return f"{s} ({approx})" if exact else approx
 
 
 def plural(n: int, word: str, many: str | None = None) -> str:

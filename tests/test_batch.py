@@ -334,3 +334,31 @@ def test_a_world_past_the_memory_bound_is_recorded_and_the_batch_goes_on(tmp_pat
     assert finished and r["door.json"]["status"] == "ok"
     assert r["global.json"]["status"] == "memory (killed)"
     assert "memory bound of 250 MiB" in r["global.json"]["error"]
+
+
+def test_summary_prints_counts_as_the_cli_does(tmp_path):
+    """A 232-digit count is '≈ 3.0e231' in summary.md (issue 33); summary.csv keeps digits."""
+    from jpsd.batch.files import write_summary
+
+    huge = 3 * 10**231
+    write_summary(tmp_path, [{"world": "w.json", "status": "ok", "count": huge},
+                             {"world": "v.json", "status": "ok", "count": 12}])  # fmt: skip
+    md = (tmp_path / "summary.md").read_text()
+    assert "≈ 3.0e231" in md and str(huge) not in md and "| 12 |" in md
+    assert str(huge) in (tmp_path / "summary.csv").read_text()
+
+
+def test_a_rerun_on_some_worlds_keeps_every_row(tmp_path):
+    """Rerunning on a subset into the same --out merges the summary (issue 33)."""
+    src = _folder(tmp_path)
+    out = tmp_path / "out"
+    run_batch([str(src)], out, SETTINGS, workers=2, progress=False)
+    before = (out / "summary.csv").read_text().splitlines()
+    one = tmp_path / "one"
+    one.mkdir()
+    (one / "door.json").write_text((src / "door.json").read_text())
+    run_batch([str(one)], out, SETTINGS, workers=1, progress=False)
+    after = (out / "summary.csv").read_text().splitlines()
+    assert len(after) == len(before) + 1  # the new door row beside every earlier one
+    for name in ("two-routes.json", "waiting.json", "door.json"):
+        assert sum(name in row for row in after) >= 1

@@ -31,6 +31,7 @@ from .files import (
     DEFAULT_TIME_LIMIT,
     LOCK_NAME,
     base_of,
+    earlier_results,
     find_worlds,
     looks_like_world,
     prepare_out,
@@ -254,7 +255,10 @@ def _run(worlds, out, settings, custom, runner, *, force, progress, names=None):
             note.append(f"STOPPED: {stopped}; worlds in flight were not recorded.")
         elif not finished:
             note.append("INTERRUPTED: worlds in flight were not recorded.")
-        write_summary(out, list(results.values()), " ".join(note))
+        # every world's row, this run's and the earlier runs' into the same --out (issue 33)
+        rows = {str(r.get("world")): r for r in earlier_results(out)}
+        rows.update({str(r.get("world")): r for r in results.values()})
+        write_summary(out, list(rows.values()), " ".join(note))
     if stopped is not None:
         stopped.results = list(results.values())
         raise stopped

@@ -151,6 +151,19 @@ def _row(res: dict[str, Any]) -> list[Any]:
     ]
 
 
+def earlier_results(out: Path) -> list[dict[str, Any]]:
+    """The result files already in ``out`` (a rerun on some worlds keeps the others' rows)."""
+    found = []
+    for path in sorted(out.glob("*.json")):
+        try:
+            doc = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(doc, dict) and "key" in doc and "world" in doc:
+            found.append(doc)
+    return found
+
+
 def write_summary(out: Path, results: list[dict[str, Any]], note: str = "") -> None:
     rows = [_row(r) for r in sorted(results, key=lambda r: str(r.get("world")))]
     with open(out / ".summary.csv.tmp", "w", newline="") as f:
@@ -162,8 +175,13 @@ def write_summary(out: Path, results: list[dict[str, Any]], note: str = "") -> N
         "| " + " | ".join(c.replace("|", "\\|") for c in COLUMNS) + " |",
         "|" + "---|" * len(COLUMNS),
     ]
+    from ..words import human_count
+
+    count_col = COLUMNS.index("count")
     for r, res in zip(rows, sorted(results, key=lambda r: str(r.get("world"))), strict=True):
         cells = [str(c) for c in r]
+        if isinstance(res.get("count"), int):  # as the CLI prints it; summary.csv keeps digits
+            cells[count_col] = human_count(res["count"], exact=False)
         if res.get("error"):
             cells[1] += f": {res['error']}"
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
