@@ -9,8 +9,8 @@ checkout (``PYTHONPATH=DIR``), e.g. a ``git worktree`` of the commit before the
 plan search, for the before/after table.
 
     python scripts/bench_plansearch.py --out docs/bench_plansearch.md
-    git worktree add /tmp/before e446593
-    python scripts/bench_plansearch.py --before /tmp/before --sizes 10 16 --out before.md
+    git worktree add ../jpsd-before e446593
+    python scripts/bench_plansearch.py --before ../jpsd-before --sizes 10 16 --out before.md
 
 Columns: ``beliefs/check`` is the median and the largest number of beliefs
 one sensor's check built (the command's own stats); ``answer`` is what the
