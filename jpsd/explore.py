@@ -912,6 +912,25 @@ class CheapestPartition(PartitionSearch):
             return super().grow(point, verdict)
         return point, verdict  # the cheapest candidate that suffices is the optimum
 
+    def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[Pair, ...]:
+        """The trap's own core, not shrunk further.
+
+        A deletion shrink costs one check per merge of the core, and most of
+        those checks find a plan (the merge is needed), which is the costly kind;
+        one more hitting-set round costs one check. The trap names only the merged
+        readings its losing beliefs use, so its core is small already. Measured
+        (``scripts/bench_plansearch.py``, 32x32 maps, harmful walls): 35 s -> 25 s
+        random, 25 s -> 17 s maze, the same optimum. ``distinctions`` and the
+        coarsest-partition search still shrink: their words are the minimal cores;
+        so does almost-sure, whose "trap" is every merged reading the graph uses.
+        """
+        if verdict.trap is None or self.oracle.semantics == "almost-sure":
+            return super().shrink(point, verdict)
+        core = tuple(forest_of(verdict.trap))
+        if core and core not in self.cores:
+            self.cores.append(core)
+        return core
+
     def block_point(self, point: tuple[int, ...]) -> bool:
         # an undecided seed is skipped unproved: from here on the bound proves nothing
         if self.sound_lower is None:
