@@ -577,13 +577,17 @@ def all_sensors_fits(world: World, finest: Finest | None, cap: int = ALL_SENSORS
 
 
 def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str) -> str:
-    """``oracle`` or ``local`` (the all-sensors engine) for a partition ``task``.
+    """``oracle`` or ``local`` (the all-sensors engine) for a ``task``: the one place.
 
-    ``engine`` is the user's ``--engine``. Under ``auto``: the coarsest
-    partitions always take the oracle engine (measured faster on every world
-    tried, small ones included: docs/benchmarks.md); ``optimize`` takes it
-    when the all-sensors graph would pass :data:`ALL_SENSORS_BELIEFS`. The
-    oracle engine needs a world without stipulations.
+    ``engine`` is the user's ``--engine``. Under ``auto``, by what is measured
+    to work (docs/benchmarks.md): the questions about partitions (the coarsest
+    partitions, ``optimize``) always take the oracle engine, which was faster
+    on every world tried, small ones included (the reference corpus: 0.41 s
+    against 0.59 s in all; a |Y| = 32 grid: 0.48 s against 3.1 s; a 16x16 map
+    with harmful walls: 2.5 s against 28 s). ``distinctions`` answers over
+    every cover on the local engine, so it takes the oracle engine (partitions)
+    only when the all-sensors graph would pass :data:`ALL_SENSORS_BELIEFS`.
+    A world with stipulations has no monotonicity, so it stays local.
     """
     from .errors import InputError
 
@@ -595,7 +599,7 @@ def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str
         return engine
     if world.stipulations:
         return "local"
-    if task == "coarsest":
+    if task in ("coarsest", "optimize"):
         return "oracle"
     return "local" if all_sensors_fits(world, finest) else "oracle"
 

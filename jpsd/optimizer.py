@@ -138,7 +138,8 @@ def optimize(
     fails, nothing suffices, and that is the answer. ``engine``: ``"oracle"``
     (an implicit-hitting-set loop over partitions, SPEC section 10),
     ``"local"`` (one encoding of every sensor's beliefs) or ``"auto"``, which
-    takes the oracle when the all-sensors graph would be large.
+    takes the oracle for partitions and the local engine for covers with
+    ``overlap`` and for ``method="rc2"``.
     ``semantics="almost-sure"`` (SPEC section 11) runs on the oracle engine only,
     over partitions (refining a partition stays monotone there).
     """
@@ -171,9 +172,10 @@ def optimize(
                 stats={"engine": "finest-sensor check", "beliefs": finest.beliefs},
                 semantics=semantics,
             )
-        chosen = (
-            "local" if graph is not None else choose_engine(world, engine, finest, task="optimize")
-        )
+        if graph is not None or (engine == "auto" and (method == "rc2" or overlap)):
+            chosen = "local"  # covers with overlap, or MaxSAT: questions of the local engine
+        else:
+            chosen = choose_engine(world, engine, finest, task="optimize")
         if chosen == "oracle":
             if method == "rc2":
                 raise ValueError(
