@@ -321,6 +321,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="one result file per world, summary.md and summary.csv; a rerun resumes",
     )
+    p.add_argument(
+        "--run",
+        choices=["enumerate", "optimize", "coarsest", "distinctions"],
+        default="enumerate",
+        help="what each world computes, as the command of that name does (default: enumerate, "
+        "with the count; coarsest: enumerate --partition --coarsest)",
+    )
     _add_constraint_flags(p)
     _add_backend(p, solver=False)
     p.add_argument(
@@ -599,11 +606,13 @@ def main(argv: Sequence[str] | None = None, early: list[int] | None = None) -> i
         signal.signal(signal.SIGINT, signal.default_int_handler)
     except ValueError:
         pass
-    if early:
+    try:  # a Ctrl-C from here on is answered like any other, with no window left open
+        if early:
+            return _interrupted(args, started=False)
+        from . import beliefs
+        from .local import LocalTooLarge
+    except KeyboardInterrupt:
         return _interrupted(args, started=False)
-    from . import beliefs
-    from .local import LocalTooLarge
-
     if getattr(args, "max_beliefs", None) is not None:
         if args.max_beliefs < 1:
             print(

@@ -15,6 +15,7 @@ from .constraints import load_custom
 from .covers import LISTED_Y
 from .encoding import Constraints, Encoding
 from .errors import InputError
+from .tasks import NoSensor
 
 
 def constraints_of(args: argparse.Namespace) -> Constraints:
@@ -128,7 +129,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         if semantics != "strong":
             constraints["semantics"] = semantics  # JSON says it; the text says "probability 1"
         if finest is not None and not finest.sufficient:
-            run = _NoSensor(finest)  # nothing can suffice: said in well under a second
+            run = NoSensor(finest)  # nothing can suffice: said in well under a second
         elif args.coarsest:
             run = _coarsest_run(world, args, finest, progress)
         else:
@@ -218,7 +219,7 @@ def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
     from .errors import TimeLimit
     from .oracle import certified_check
 
-    if isinstance(run, _NoSensor):
+    if isinstance(run, NoSensor):
         res = run.finest
     else:
         finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
@@ -257,39 +258,25 @@ def _left(args: argparse.Namespace) -> float | None:
 
 
 def _finest(world, time_limit: float | None = None, semantics: str = "strong"):
-    from .explore import finest_deadline, finest_first
+    from .tasks import finest
 
-    return finest_first(world, deadline=finest_deadline(time_limit), semantics=semantics)
+    return finest(world, time_limit, semantics)
 
 
 def _coarsest_run(world, args, finest, progress):
     """The coarsest partitions on the engine ``--engine`` names, or the one that fits."""
-    from .explore import CoarsestPartitions, choose_engine
+    from .tasks import coarsest_run
 
-    semantics = getattr(args, "semantics", "strong")
-    engine = (
-        "oracle"
-        if semantics != "strong"
-        else choose_engine(world, args.engine, finest, task="coarsest")
-    )
-    if engine == "oracle":
-        return CoarsestPartitions(
-            world,
-            backend=args.backend,
-            limit=args.limit,
-            time_limit=_left(args),
-            progress=progress,
-            finest=finest,
-            semantics=semantics,
-        )
-    _refuse_wide(world, finest)
-    return CoarsestPartitions(
+    return coarsest_run(
         world,
-        engine="local",
+        engine=args.engine,
         backend=args.backend,
         limit=args.limit,
         time_limit=_left(args),
         progress=progress,
+        finest=finest,
+        semantics=getattr(args, "semantics", "strong"),
+        refuse_wide=_refuse_wide,
     )
 
 
@@ -319,27 +306,6 @@ def _refuse_wide(world, finest) -> None:
             f"2^{MAX_VISIBLE}; the oracle engine runs at this size (jpsd check, "
             "jpsd enumerate --partition --coarsest, jpsd optimize)"
         )
-
-
-class _NoSensor:
-    """The finest sensor fails (no stipulations): no sensor suffices, and that is complete."""
-
-    engine = "finest-sensor check"
-
-    def __init__(self, finest) -> None:
-        self.complete = True
-        self.stop_reason = ""
-        self.graph = None
-        self.finest = finest
-        self.stats: dict = {
-            "engine": self.engine,
-            "beliefs": finest.beliefs,
-            "solver_calls": 0,
-            "seconds": 0,
-        }
-
-    def __iter__(self):
-        return iter(())
 
 
 def cmd_count(args: argparse.Namespace) -> int:
@@ -528,7 +494,18 @@ def cmd_batch(args: argparse.Namespace) -> int:
         report=args.report,
         custom=args.constraint,
         max_memory=parse_size(args.max_memory),
+        run=args.run,
     )
+    plain = not args.constraint and cons in (Constraints(), Constraints(partition=True))
+    if args.run == "coarsest" and not plain:
+        raise InputError("", "--run", "coarsest takes no other constraint (it is --partition)")
+    if args.run == "distinctions" and not plain:
+        raise InputError("", "--run", "distinctions takes no constraint, as jpsd distinctions")
+    shaped = cons.contiguous or cons.width or cons.outputs
+    if args.run == "optimize" and (args.constraint or shaped):
+        raise InputError("", "--run", "optimize takes --partition or --overlap K only")
+    if args.run != "enumerate" and (args.compare or args.render):
+        raise InputError("", "--run", "--compare and --render go with --run enumerate")
     out = Path(args.out)
     stopped = None
     try:

@@ -232,6 +232,45 @@ def blocks_of_pairs(n: int, pairs: Sequence[Pair]) -> tuple[int, ...]:
     return normalize(out.values())
 
 
+def subforest(forest: Sequence[Pair], sets: Sequence[int]) -> list[Pair]:
+    """The pairs of ``forest`` on the paths that join each set's observations.
+
+    Every set must lie inside one tree of ``forest`` (a trap of the partition
+    the forest makes names readings of it, so its sets do). The result is a
+    subset of ``forest`` whose closure keeps each set together.
+
+    >>> subforest([(0, 1), (1, 2), (3, 4)], [0b101])
+    [(0, 1), (1, 2)]
+    """
+    adj: dict[int, list[tuple[int, Pair]]] = {}
+    for p in forest:
+        a, b = p
+        adj.setdefault(a, []).append((b, p))
+        adj.setdefault(b, []).append((a, p))
+    keep: set[Pair] = set()
+    for s in sets:
+        ys = list(bits(s))
+        if len(ys) < 2:
+            continue
+        src = ys[0]
+        via: dict[int, tuple[int, Pair] | None] = {src: None}  # a BFS tree from src
+        todo = [src]
+        while todo:
+            u = todo.pop()
+            for w, p in adj.get(u, ()):
+                if w not in via:
+                    via[w] = (u, p)
+                    todo.append(w)
+        for y in ys[1:]:
+            if y not in via:
+                raise ValueError(f"observation {y} is not joined to {src} by the forest")
+            while via[y] is not None:
+                u, p = via[y]  # type: ignore[misc]
+                keep.add(p)
+                y = u
+    return [p for p in forest if p in keep]
+
+
 def forest_of(sets: Sequence[int]) -> list[Pair]:
     """Pairs that join each set's observations into one block, with no redundant pair."""
     parent: dict[int, int] = {}
@@ -440,29 +479,34 @@ class PartitionSearch:
     def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[Pair, ...]:
         """A minimal set of pair merges whose closure fails (empty: the finest fails).
 
-        Each trial drops one merge; a trial that still fails hands over its own
-        trap, whose closure is strictly finer, so the core only shrinks.
+        Deletion, each merge tried once: a trial that still fails hands over its
+        own trap, and the core becomes the merges *of the trial* that join the
+        trap's readings (:func:`subforest`), so the core only shrinks and stays a
+        subset of what was tried. That keeps every merge found needed needed:
+        with fewer other merges the partition is finer, and finer still suffices.
         """
         if verdict.trap is None:  # check() assumes nothing, so this is a safeguard
             verdict = self.oracle.decide(point)
         won = set(verdict.win)  # won under a coarsening of every later trial
         core = forest_of(verdict.trap or ())
-        i = 0
-        while i < len(core):
+        needed: set[Pair] = set()
+        while True:
+            cand = next((p for p in core if p not in needed), None)
+            if cand is None:
+                break
             self._tick()
-            rest = core[:i] + core[i + 1 :]
+            rest = [p for p in core if p != cand]
             try:
                 v = self.oracle.decide(blocks_of_pairs(self.n, rest), assume_win=won)
             except Undecided:  # kept: the core still fails, its minimality is unproved
                 self._undecided("shrinking")
-                i += 1
+                needed.add(cand)
                 continue
             if v.sufficient:
-                i += 1  # core[i] is needed, given the rest
+                needed.add(cand)  # core[i] is needed, given the rest
                 continue
             won |= v.win
-            core = forest_of(v.trap) if v.trap is not None else rest
-            i = 0
+            core = subforest(rest, v.trap) if v.trap is not None else rest
         out = tuple(core)
         if out and out not in self.cores:
             self.cores.append(out)
@@ -916,19 +960,27 @@ class CheapestPartition(PartitionSearch):
             return super().grow(point, verdict)
         return point, verdict  # the cheapest candidate that suffices is the optimum
 
-    def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[Pair, ...]:
-        """The trap's own core, not shrunk further.
+    #: checks that build more beliefs than this on average are "dear": cores go unshrunk
+    DEAR_BELIEFS = 250
 
-        A deletion shrink costs one check per merge of the core, and most of
-        those checks find a plan (the merge is needed), which is the costly kind;
-        one more hitting-set round costs one check. The trap names only the merged
-        readings its losing beliefs use, so its core is small already. Measured
-        (``scripts/bench_plansearch.py``, 32x32 maps, harmful walls): 35 s -> 25 s
-        random, 25 s -> 17 s maze, the same optimum. ``distinctions`` and the
-        coarsest-partition search still shrink: their words are the minimal cores;
-        so does almost-sure, whose "trap" is every merged reading the graph uses.
+    def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[Pair, ...]:
+        """A minimal core where checks are cheap; the trap's own core where they are dear.
+
+        A deletion shrink costs about one check per merge of the core; leaving the
+        core as the trap names it (only the merged readings its losing beliefs use)
+        costs more hitting-set rounds instead, each one map-solver call (about a
+        millisecond) and one check (some 40 microseconds a belief). So the choice is
+        by what the run's checks have cost so far, in beliefs (counted, not timed, so
+        a run is the same run every time): past :data:`DEAR_BELIEFS` beliefs a check, the
+        rounds are cheaper. Measured (``optimize``, docs/benchmarks.md): 32x32 maps
+        with harmful walls, about 2 000 beliefs a check: unshrunk, random 31.8 s ->
+        17.9 s, maze 14.5 s -> 9.6 s; a 24-colour global-localisation world, about 50
+        beliefs a check: shrunk, 0.7 s against 27.6 s (11 498 weak cores unshrunk).
+        Almost-sure always shrinks: its "trap" is every merged reading the graph uses.
         """
-        if verdict.trap is None or self.oracle.semantics == "almost-sure":
+        o = self.oracle
+        dear = o.calls and o.beliefs > self.DEAR_BELIEFS * o.calls
+        if not dear or verdict.trap is None or self.oracle.semantics == "almost-sure":
             return super().shrink(point, verdict)
         core = tuple(forest_of(verdict.trap))
         if core and core not in self.cores:

@@ -12,8 +12,8 @@ ORDER = [
     "errors", "resources", "interrupts", "progress", "stipulations", "world", "beliefs", "words",
     "constraints",
     "covers", "report", "checker", "almostsure", "local", "oracle", "encoding", "grow", "backends",
-    "explore", "engine", "optimizer", "distinguish", "design", "render", "htmlreport", "examples",
-    "generators", "importers", "baseline", "batch", "commands", "cli",
+    "explore", "engine", "optimizer", "distinguish", "design", "tasks", "render", "htmlreport",
+    "examples", "generators", "importers", "baseline", "batch", "commands", "cli",
 ]  # fmt: skip
 
 

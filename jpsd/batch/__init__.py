@@ -75,8 +75,12 @@ def make_settings(
     report: bool = False,
     custom: list[str] | tuple[str, ...] = (),
     max_memory: int | None = None,
+    run: str = "enumerate",
 ) -> dict[str, Any]:
     """The settings every world of a batch runs with (plain data: they go into the key).
+
+    ``run``: the task each world computes (:data:`jpsd.tasks.RUNS`); recorded only when
+    it is not ``enumerate``, so results written before there was a choice stay current.
 
     ``max_memory``: bytes one world's process may hold; past it the world is stopped and
     recorded as ``memory (killed)``, and the batch goes on.
@@ -101,6 +105,7 @@ def make_settings(
         "report": report,
         "custom": [str(Path(c).resolve()) for c in custom],
         **({"max_memory": max_memory} if max_memory else {}),
+        **({"run": run} if run != "enumerate" else {}),
     }
 
 

@@ -132,6 +132,7 @@ COLUMNS = [
     "beliefs",
     "upper covers",
     "count",
+    "answer",
     "seconds",
     "complete",
 ]
@@ -146,9 +147,18 @@ def _row(res: dict[str, Any]) -> list[Any]:
         res.get("beliefs", ""),
         res.get("upper_covers", ""),
         "" if res.get("count") is None else res["count"],
+        res.get("answer") or _enumerate_answer(res),
         res.get("seconds", ""),
         res.get("complete", False),
     ]
+
+
+def _enumerate_answer(res: dict[str, Any]) -> str:
+    n = res.get("upper_covers")
+    if n is None:
+        return ""
+    words = f"{n} upper {'cover' if n == 1 else 'covers'}"
+    return words if res.get("complete") else words + ", so far"
 
 
 def earlier_results(out: Path) -> list[dict[str, Any]]:

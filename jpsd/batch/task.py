@@ -136,6 +136,8 @@ def run_world(task: Task) -> tuple[Result, Files]:
         return {**base, "status": "bad input", "error": str(err), "complete": False}, files
     cons = Constraints(**settings["constraints"])
     limit = settings.get("time_limit")
+    if settings.get("run", "enumerate") != "enumerate":
+        return _run_task(task, world, cons, base, t0), files
     try:
         graph = BeliefGraph(world, deadline=None if limit is None else time.monotonic() + limit)
     except TimeLimit:
@@ -217,6 +219,41 @@ def run_world(task: Task) -> tuple[Result, Files]:
         out["report"] = f"{stem}.html"
     out["seconds"] = round(time.perf_counter() - t0, 4)
     return out, files
+
+
+def _run_task(task: Task, world, cons, base: Result, t0: float) -> Result:
+    """``--run optimize|coarsest|distinctions``: the command's own task (:mod:`jpsd.tasks`)."""
+    from ..errors import InputError
+    from ..tasks import run_task
+
+    settings = task.settings
+    try:
+        got = run_task(
+            settings["run"],
+            world,
+            partition=cons.partition,
+            overlap=cons.overlap,
+            backend=settings["backend"],
+            time_limit=settings.get("time_limit"),
+        )
+    except (InputError, ValueError) as err:  # e.g. the oracle engine and stipulations
+        return {**base, "status": "bad input", "error": str(err), "complete": False}
+    out: Result = {
+        **base,
+        "status": "ok" if got.complete else "time-out",
+        "instance": world.name,
+        "states": len(world.vertices),
+        "observations": list(world.observations),
+        "run": settings["run"],
+        "answer": got.answer,
+        "result": got.doc,
+        "complete": got.complete,
+        "stats": got.stats,
+    }
+    if settings["run"] == "coarsest":
+        out["coarsest_partitions"] = len(got.doc.get("covers", []))
+    out["seconds"] = round(time.perf_counter() - t0, 4)
+    return out
 
 
 def run_guarded(task: Task) -> tuple[Result, Files]:
