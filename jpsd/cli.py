@@ -199,7 +199,16 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_flags(p)
     p.add_argument("--all", action="store_true", help="every sufficient cover, not only upper")
     p.add_argument("--limit", type=int, metavar="N", default=None, help="stop after N covers")
-    p.add_argument("--plans", action="store_true", help="print witness plans in text mode")
+    p.add_argument(
+        "--plans",
+        action="store_true",
+        help='each cover\'s witness plan (text, and a "plan" per cover in JSON)',
+    )
+    p.add_argument(
+        "--sensor-maps",
+        action="store_true",
+        help="JSON: each cover's sensor map (observation -> readings), where |Y| <= 16",
+    )
     p.add_argument(
         "--coarsest",
         action="store_true",

@@ -97,7 +97,12 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     if args.constraint:
         constraints["custom"] = list(args.constraint)
     if args.format == "json":
-        rep = JsonReporter(out.write, sets=True if args.sets else None)
+        rep = JsonReporter(
+            out.write,
+            sets=True if args.sets else None,
+            plans=args.plans,
+            sensor_maps=args.sensor_maps,
+        )
     else:
         rep = TextReporter(out.write, plans=args.plans, readings=args.readings)
     interrupted = False

@@ -471,12 +471,15 @@ class CoverResult:
         observations: Sequence[str] | None = None,
         plans: bool = True,
         sets: bool | None = None,
+        sensor_maps: bool | None = None,
     ) -> dict[str, Any]:
         """The JSON cover of SPEC section 8, with ``conflicts`` and ``maximal``.
 
-        ``sets`` (and the sensor map) default to |Y| <= :data:`LISTED_Y`, as in every contract
-        before the local engine, and to covers held as at most 64 explicit sets
-        (the oracle engine's partitions) at any |Y|.
+        ``sets`` default to |Y| <= :data:`LISTED_Y`, as in every contract before
+        the local engine, and to covers held as at most 64 explicit sets (the
+        oracle engine's partitions) at any |Y|. ``sensor_maps`` defaults to
+        ``sets``; the command line asks for it and for the plan only on
+        ``--sensor-maps`` / ``--plans`` (SPEC section 8).
         """
         ys = list(observations or self.observations)
         if sets is None:  # a cover held as a few explicit sets (a partition) is always listed
@@ -492,7 +495,7 @@ class CoverResult:
         mx = self.maximal()
         if mx is not None:
             d["maximal"] = to_labels(mx, ys)
-        if sets:
+        if sets if sensor_maps is None else sensor_maps:
             d["sensor_map"] = sensor_map(self.cover, ys)
         d["properties"] = self.properties
         return d

@@ -32,6 +32,7 @@ Examples
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -149,6 +150,35 @@ class LocalCover:
             if not any(k & h == k for k in by_top[j]):
                 yield h
                 stack.append((h, j + 1))
+
+    def sets_json(self, names: Sequence[str]) -> str:
+        """The JSON text of every member as a label list, in output order, in one walk.
+
+        The same walk as :meth:`members`, carrying each member's text so far,
+        so no member is turned back into labels (what ``--format json`` cost most
+        per cover: docs/benchmarks.md).
+        """
+        n = self.n
+        quoted = [json.dumps(y) for y in names]
+        by_top: list[list[int]] = [[] for _ in range(n)]
+        for k in self.conflicts:
+            by_top[k.bit_length() - 1].append(k)
+        out: list[str] = []
+        append = out.append
+
+        def walk(g: int, start: int, text: str) -> None:  # depth <= n: at most |Y| frames
+            for j in range(start, n):
+                h = g | 1 << j
+                for k in by_top[j]:
+                    if k & h == k:
+                        break
+                else:
+                    t = text + ", " + quoted[j] if text else quoted[j]
+                    append("[" + t + "]")
+                    walk(h, j + 1, t)
+
+        walk(0, 0, "")
+        return "[" + ", ".join(out) + "]"
 
     def expand(self, limit: int | None = None) -> tuple[int, ...] | None:
         """Every member, sorted as covers are; None if there are more than ``limit``.

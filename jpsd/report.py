@@ -140,9 +140,20 @@ class TextReporter:
 class JsonReporter:
     """One JSON object (SPEC section 8), streamed: covers are written as found."""
 
-    def __init__(self, write: Callable[[str], None], *, sets: bool | None) -> None:
+    def __init__(
+        self,
+        write: Callable[[str], None],
+        *,
+        sets: bool | None,
+        plans: bool = False,
+        sensor_maps: bool = False,
+    ) -> None:
         self.w = write
         self.sets = sets
+        # SPEC section 8: plans and sensor maps only when asked for (they were 3/4 of
+        # the bytes: docs/benchmarks.md)
+        self.plans = plans
+        self.sensor_maps = sensor_maps
         self.n = 0
         self._notes: list[str] = []
 
@@ -162,8 +173,18 @@ class JsonReporter:
     def cover(self, i: int, item) -> None:
         ys = item.observations
         big = self.sets and len(ys) > LISTED_Y
-        d = item.to_json(ys, sets=False if big else self.sets)
+        # a local cover's sets are written straight from its conflicts, in one walk
+        walk = not big and item.local is not None and (self.sets or len(ys) <= LISTED_Y)
+        d = item.to_json(
+            ys,
+            plans=self.plans,
+            sets=False if big or walk else self.sets,
+            sensor_maps=self.sensor_maps and not big,
+        )
         sep = "\n" if i == 1 else ",\n"
+        if walk:
+            self.w(sep + '{"sets": ' + item.local.sets_json(ys) + ", " + json.dumps(d)[1:])
+            return
         if not big:
             self.w(sep + json.dumps(d))
             return

@@ -128,8 +128,27 @@ def test_enumerate_cli_json_matches_spec_shape():
     out = json.loads(p.stdout)
     assert out["mode"] == "upper" and out["complete"] is True and out["constraints"] == {}
     assert out["covers"][0]["sets"] == [["a"], ["b"]]
-    assert out["covers"][0]["sensor_map"] == {"a": [1], "b": [2]}
+    # SPEC section 8: the plan and the sensor map only when asked for
+    assert "sensor_map" not in out["covers"][0] and "plan" not in out["covers"][0]
     assert "beliefs" in out["stats"] and "seconds" in out["stats"]
+    p = _cli("enumerate", str(REF / "door.json"), "--format", "json", "--sensor-maps", "--plans")
+    out = json.loads(p.stdout)
+    assert out["covers"][0]["sensor_map"] == {"a": [1], "b": [2]}
+    assert out["covers"][0]["plan"]["initial"]
+
+
+def test_json_sets_written_from_the_conflicts_equal_the_expanded_cover():
+    seen = 0
+    for path, _ in reference_worlds():
+        world = load_world(path)
+        if world.stipulations or len(world.observations) > 12:
+            continue
+        for item in Enumeration(world, limit=20):
+            if item.local is not None:
+                ys = world.observations
+                assert json.loads(item.local.sets_json(ys)) == item.sets
+                seen += 1
+    assert seen > 20
 
 
 def test_enumerate_cli_limit_is_partial_json():

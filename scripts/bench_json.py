@@ -1,0 +1,94 @@
+"""Answers at the engine's speed (issue 31): ``enumerate --format json`` against text, per world.
+
+Each world is generated (seeded), then ``jpsd enumerate WORLD`` runs through the
+command line in a fresh process, once with ``--format json`` and once in text,
+with ``--time-limit``. Columns: upper covers found, seconds, bytes written and
+bytes per cover, covers per second. ``--before DIR`` runs another checkout
+(``PYTHONPATH=DIR``, e.g. a ``git worktree`` of an older commit) beside this one.
+
+    python scripts/bench_json.py --out docs/bench_json.md
+    git worktree add ../jpsd-before HEAD~3
+    python scripts/bench_json.py --before ../jpsd-before
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: (name, |Y|, seed, width, height, starts): grid-localisation worlds of the loop's families
+WORLDS = [
+    ("grid11-7x6", 11, 0, 7, 6, 4),
+    ("grid11-6x5", 11, 2, 6, 5, 3),
+    ("grid12-7x6", 12, 1, 7, 6, 4),
+]
+
+
+#: runs jpsd from another checkout even where this one is installed in editable mode (its
+#: import hook would otherwise win over PYTHONPATH)
+_FROM = (
+    "import sys; sys.meta_path[:] = [f for f in sys.meta_path "
+    "if 'editable' not in repr(f).lower()]; sys.path.insert(0, {dir!r}); "
+    "sys.argv = ['jpsd', *sys.argv[1:]]; from jpsd._entry import main; main()"
+)
+
+
+def run(cmd: list[str], code: str | None) -> tuple[float, bytes, int]:
+    env = dict(os.environ)
+    if code:
+        cmd = [cmd[0], "-c", _FROM.format(dir=str(Path(code).resolve())), *cmd[3:]]
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, env=env)
+    return time.perf_counter() - t0, p.stdout, p.returncode
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--time-limit", type=float, default=60.0)
+    ap.add_argument("--before", metavar="DIR", help="also run another checkout (PYTHONPATH)")
+    ap.add_argument("--out", type=Path, help="write the Markdown table here too")
+    args = ap.parse_args()
+    sys.path.insert(0, str(ROOT))
+    from jpsd.generators import grid_localisation
+
+    tmp = Path(tempfile.mkdtemp(prefix="bench_json_"))
+    rows = []
+    for name, k, seed, w, h, starts in WORLDS:
+        path = tmp / f"{name}.json"
+        doc = grid_localisation(k, seed=seed, width=w, height=h, n_starts=starts)
+        path.write_text(json.dumps(doc))
+        for label, code in [("this", None)] + ([("before", args.before)] if args.before else []):
+            base = [sys.executable, "-m", "jpsd", "enumerate", str(path), "--quiet"]
+            base += ["--time-limit", str(args.time_limit)]
+            js, out, rc = run([*base, "--format", "json"], code)
+            n = len(json.loads(out)["covers"]) if out else 0
+            tx, tout, _ = run(base, code)
+            per = len(out) // max(n, 1)
+            rows.append(
+                f"| {name} | {label} | {n} | {js:.2f} | {len(out) / 1e6:.2f} MB | {per} B "
+                f"| {n / js:.0f} | {tx:.2f} | {len(tout) / 1e6:.2f} MB |"
+            )
+            print(rows[-1], flush=True)
+    head = [
+        f"`python scripts/bench_json.py {' '.join(sys.argv[1:])}` (time limit "
+        f"{args.time_limit:g} s; fresh process per run)",
+        "",
+        "| world | code | upper covers | JSON s | JSON bytes | per cover | covers/s (JSON) "
+        "| text s | text bytes |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    text = "\n".join(head + rows) + "\n"
+    if args.out:
+        args.out.write_text(text)
+
+
+if __name__ == "__main__":
+    main()
