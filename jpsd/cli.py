@@ -65,7 +65,7 @@ def _add_max_beliefs(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _add_run_flags(p: argparse.ArgumentParser) -> None:
+def _add_run_flags(p: argparse.ArgumentParser, jsonl: bool = False) -> None:
     _add_backend(p)
     p.add_argument(
         "--time-limit",
@@ -74,7 +74,16 @@ def _add_run_flags(p: argparse.ArgumentParser) -> None:
         default=None,
         help="stop after S seconds; output is marked incomplete",
     )
-    p.add_argument("--format", choices=["text", "json"], default="text")
+    if jsonl:
+        p.add_argument(
+            "--format",
+            choices=["text", "json", "jsonl"],
+            default="text",
+            help="jsonl: one line for the head, one per cover as it is found, one for the "
+            "summary; each line is JSON on its own",
+        )
+    else:
+        p.add_argument("--format", choices=["text", "json"], default="text")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     _add_max_beliefs(p)
 
@@ -196,7 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_semantics(p)
     p.add_argument("world", help="world file (SPEC section 1, JSON or YAML)")
     _add_constraint_flags(p)
-    _add_run_flags(p)
+    _add_run_flags(p, jsonl=True)
     p.add_argument("--all", action="store_true", help="every sufficient cover, not only upper")
     p.add_argument("--limit", type=int, metavar="N", default=None, help="stop after N covers")
     p.add_argument(
@@ -557,9 +566,12 @@ def _interrupted(args: argparse.Namespace, started: bool) -> int:
         print(_MEMORY_LINE.format(args.command), file=sys.stderr)
     else:
         print("jpsd: interrupted", file=sys.stderr)
-    if getattr(args, "format", "text") == "json" and not started:
+    fmt = getattr(args, "format", "text")
+    if fmt in ("json", "jsonl") and not started:
         doc: dict[str, Any] = {"complete": False, "stopped_by": reason}
-        if args.command == "enumerate":
+        if fmt == "jsonl":  # a reader of lines still gets its summary line
+            doc = {"type": "summary", "covers": 0, **doc}
+        elif args.command == "enumerate":
             doc = {"instance": getattr(args, "world", None), "covers": [], **doc}
         elif args.command == "count":
             doc = {"instance": getattr(args, "world", None), "count": None, **doc}

@@ -80,7 +80,7 @@ def _fmt_sets(sets) -> str:
 
 def cmd_enumerate(args: argparse.Namespace) -> int:
     from .engine import Enumeration
-    from .report import JsonReporter, TextReporter
+    from .report import JsonlReporter, JsonReporter, TextReporter
     from .world import load_world
 
     args.t0 = time.monotonic()
@@ -96,7 +96,14 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     constraints = cons.as_dict()
     if args.constraint:
         constraints["custom"] = list(args.constraint)
-    if args.format == "json":
+    if args.format == "jsonl":
+        rep = JsonlReporter(
+            out.write,
+            sets=True if args.sets else None,
+            plans=args.plans,
+            sensor_maps=args.sensor_maps,
+        )
+    elif args.format == "json":
         rep = JsonReporter(
             out.write,
             sets=True if args.sets else None,

@@ -211,6 +211,51 @@ class JsonReporter:
         self.w("], " + json.dumps(tail)[1:] + "\n")
 
 
+class JsonlReporter(JsonReporter):
+    """JSON Lines: the head, each cover as it is found, the summary; one object a line.
+
+    Every line is valid JSON on its own, so a reader may stop after any cover,
+    and Ctrl-C (answered between writes) leaves only whole lines. Lines carry
+    ``"type"``: ``"head"``, ``"cover"`` (with its 1-based ``"index"``) or
+    ``"summary"``; together they hold what ``--format json`` holds.
+    """
+
+    def head(self, world, run, mode: str, constraints: dict[str, Any]) -> None:
+        head = {
+            "type": "head",
+            "instance": world.name,
+            "observations": list(world.observations),
+            "mode": mode,
+            "constraints": constraints,
+        }
+        self.w(json.dumps(head) + "\n")
+
+    def cover(self, i: int, item) -> None:
+        ys = item.observations
+        walk = item.local is not None and (self.sets or len(ys) <= LISTED_Y)
+        d = item.to_json(
+            ys,
+            plans=self.plans,
+            sets=False if walk else self.sets,
+            sensor_maps=self.sensor_maps,
+        )
+        pre = '{"type": "cover", "index": ' + str(i)
+        if walk:
+            pre += ', "sets": ' + item.local.sets_json(ys)
+        rest = json.dumps(d)[1:]
+        self.w(pre + (", " + rest if rest != "}" else "}") + "\n")
+
+    def tail(self, run, n: int, mode: str, note: str = "") -> None:
+        tail: dict[str, Any] = {"type": "summary", "covers": n, "complete": run.complete}
+        tail["stats"] = run.stats
+        if not run.complete:
+            tail["stopped_by"] = run.stop_reason
+        notes = self._notes + ([note] if note else [])
+        if notes:
+            tail["note"] = "; ".join(notes)
+        self.w(json.dumps(tail) + "\n")
+
+
 def emit(fmt: str, doc: dict[str, Any], text: Callable[[], Sequence[str]]) -> None:
     """The one place a one-shot command's answer is written: JSON, or the text lines.
 
