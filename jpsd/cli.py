@@ -244,6 +244,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "distinctions", help="what every sufficient sensor must tell apart, what it may merge"
     )
+    _add_semantics(p)
+
     p.add_argument("world")
     _add_backend(p, solver=False)
     p.add_argument("--time-limit", type=float, metavar="S", default=None)
@@ -346,6 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="what each world computes, as the command of that name does (default: enumerate, "
         "with the count; coarsest: enumerate --partition --coarsest)",
     )
+    _add_semantics(p)
     _add_constraint_flags(p)
     _add_backend(p, solver=False)
     p.add_argument(

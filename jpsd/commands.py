@@ -507,7 +507,15 @@ def cmd_batch(args: argparse.Namespace) -> int:
         custom=args.constraint,
         max_memory=parse_size(args.max_memory),
         run=args.run,
+        semantics=args.semantics,
     )
+    if args.semantics != "strong" and args.run == "enumerate":
+        raise InputError(
+            "",
+            "--semantics",
+            "almost-sure has no upper covers (SPEC section 11): use it with --run optimize, "
+            "coarsest or distinctions",
+        )
     plain = not args.constraint and cons in (Constraints(), Constraints(partition=True))
     if args.run == "coarsest" and not plain:
         raise InputError("", "--run", "coarsest takes no other constraint (it is --partition)")
@@ -620,13 +628,18 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
     require_plain(world, "jpsd distinctions")
     if args.why < 0:
         raise InputError("", "--why", f"must be 0 or more, got {args.why}")
-    d = distinctions(
-        world,
-        backend=args.backend,
-        time_limit=args.time_limit,
-        why_limit=args.why,
-        engine=args.engine,
-    )
+    try:
+        d = distinctions(
+            world,
+            backend=args.backend,
+            time_limit=args.time_limit,
+            why_limit=args.why,
+            engine=args.engine,
+            semantics=args.semantics,
+        )
+    except ValueError as err:
+        raise InputError("", "--engine", str(err)) from None
+    surely = " (with probability 1)" if d.semantics == "almost-sure" else ""
     on_partitions = d.stats.get("engine", "").startswith("oracle")
     ys = world.observations
 
@@ -651,7 +664,8 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
                 "proved yet (--engine oracle needs no such graph)"
             ]
         which = "Essential distinctions (pairs)" if on_partitions else "Essential distinctions"
-        out.append(f"{which}: every sufficient sensor must make each of these.")
+        who = "partition" if d.semantics == "almost-sure" else "sensor"
+        out.append(f"{which}: every sufficient {who}{surely} must make each of these.")
         out += [f"  {one_conflict(k, ys)}" for k in d.essential] or [
             "  none: no single merge is fatal on its own"
         ]

@@ -37,7 +37,7 @@ from .backends import Status, make_backend
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, GraphTooLarge, bits
 from .checker import check, explain, suffices, winning_region
 from .encoding import LocalEncoding
-from .errors import TimeLimit
+from .errors import TimeLimit, Undecided
 from .local import LocalSets, order
 from .world import World, require_plain
 
@@ -52,6 +52,8 @@ class Distinctions:
     stats: dict[str, Any] = field(default_factory=dict)
     #: one reading for everything suffices: no distinction is needed, every merge is free
     one_reading: bool = False
+    #: SPEC section 4 ("strong") or 11 ("almost-sure": over partitions only)
+    semantics: str = "strong"
 
     def to_json(self, world: World) -> dict[str, Any]:
         ys = world.observations
@@ -66,6 +68,7 @@ class Distinctions:
             "why": {"|".join(lab(k)): trail for k, trail in self.why.items()},
             "complete": self.complete,
             **({"hopeless": self.hopeless} if self.hopeless else {}),
+            **({"semantics": self.semantics} if self.semantics != "strong" else {}),
             "stats": self.stats,
         }
 
@@ -220,6 +223,7 @@ def distinctions(
     why_limit: int = 3,
     graph: BeliefGraph | None = None,
     engine: str = "auto",
+    semantics: str = "strong",
 ) -> Distinctions:
     """Essential distinctions, free merges, and why the first upper covers' conflicts bite.
 
@@ -231,10 +235,12 @@ def distinctions(
     t0 = time.perf_counter()
     deadline = None if time_limit is None else time.monotonic() + time_limit
     require_plain(world, "jpsd distinctions")
+    if semantics != "strong" and (engine == "local" or graph is not None):
+        raise ValueError("--semantics almost-sure runs on the oracle engine (partitions)")
     if graph is None:
         from .explore import choose_engine, finest_deadline, finest_first
 
-        finest = finest_first(world, deadline=finest_deadline(time_limit))
+        finest = finest_first(world, deadline=finest_deadline(time_limit), semantics=semantics)
         if finest is not None and not finest.sufficient:  # nothing suffices: said at once
             stats = {
                 "engine": "finest-sensor check",
@@ -242,11 +248,18 @@ def distinctions(
                 "local_sets": 0,
                 "seconds": round(time.perf_counter() - t0, 4),
             }
-            return Distinctions([], [], {}, True, finest.reason, stats)
-        if choose_engine(world, engine, finest, task="distinctions") == "oracle":
-            d = partition_distinctions(world, deadline=deadline, why_limit=why_limit, t0=t0)
+            return Distinctions([], [], {}, True, finest.reason, stats, semantics=semantics)
+        chosen = (
+            "oracle"
+            if semantics != "strong"
+            else choose_engine(world, engine, finest, task="distinctions")
+        )
+        if chosen == "oracle":
+            d = partition_distinctions(
+                world, deadline=deadline, why_limit=why_limit, t0=t0, semantics=semantics
+            )
             full = (1 << len(world.observations)) - 1
-            d.one_reading = bool(full) and _one_reading(world, full, deadline)  # in words
+            d.one_reading = bool(full) and _one_reading(world, full, deadline, semantics)
             return d
     try:
         graph = graph or BeliefGraph(world, deadline=deadline)
@@ -363,17 +376,19 @@ def _maximal(sets) -> list[int]:
 FREE_BUDGET = 30.0
 
 
-def _one_reading(world: World, full: int, deadline: float | None = None) -> bool:
+def _one_reading(
+    world: World, full: int, deadline: float | None = None, semantics: str = "strong"
+) -> bool:
     """Does the sensor with one reading for everything suffice? (lazily; a blind robot's
     beliefs can be many, so at most a second, and past the caller's deadline it is not said)"""
     from .oracle import Oracle
 
-    oracle = Oracle(world)
+    oracle = Oracle(world, semantics=semantics)
     soon = time.monotonic() + 1.0
     oracle.deadline = soon if deadline is None else min(soon, deadline)
     try:
         return oracle.decide([full]).sufficient
-    except TimeLimit:  # MemoryLimit included: unknown, so not said
+    except (TimeLimit, Undecided):  # MemoryLimit included: unknown, so not said
         return False
 
 
@@ -383,8 +398,13 @@ def partition_distinctions(
     deadline: float | None = None,
     why_limit: int = 3,
     t0: float | None = None,
+    semantics: str = "strong",
 ) -> Distinctions:
     """Distinctions on the oracle engine (SPEC section 10), at any size.
+
+    Under ``semantics="almost-sure"`` (SPEC section 11) refining a partition
+    stays monotone, so an essential pair is one every sufficient *partition*
+    tells apart (noisy covers are not monotone there, so nothing is said of them).
 
     essential
         The pairs {a, b} whose merge alone (every other observation its own
@@ -408,7 +428,7 @@ def partition_distinctions(
 
     t0 = time.perf_counter() if t0 is None else t0
     n = len(world.observations)
-    oracle = Oracle(world)
+    oracle = Oracle(world, semantics=semantics)
     oracle.deadline = deadline  # one sensor's check stops inside, too
     finest = [1 << i for i in range(n)]
     essential: list[int] = []
@@ -416,17 +436,19 @@ def partition_distinctions(
     stopped = ""
     try:
         v = oracle.decide(finest)
-        plan = v.plan_masks or ()
+        plan = v.plan_masks  # None (almost-sure, or no certificate): every pair is tried
         for a in range(n):
             for b in range(a + 1, n):
                 pair = 1 << a | 1 << b
-                if not any(m & pair == pair for m in plan):
+                if plan is not None and not any(m & pair == pair for m in plan):
                     continue  # the finest plan never sees a with b: merging them keeps it
                 merged = [pair, *(m for m in finest if not m & pair)]
                 if not oracle.decide(merged, assume_lose=v.lose).sufficient:
                     essential.append(pair)
     except TimeLimit as err:  # MemoryLimit too: the pairs found so far stand, the rest unknown
         complete, stopped = False, err.reason
+    except Undecided:  # one check passed --max-beliefs: the rest is unknown
+        complete, stopped = False, "belief bound"
     except KeyboardInterrupt:
         from .interrupts import memory_hit
 
@@ -437,15 +459,17 @@ def partition_distinctions(
     for pair in essential[:why_limit]:
         merged = tuple([pair, *(m for m in finest if not m & pair)])
         try:
-            res = certified_check(world, merged, deadline, oracle.dyn, expect=False)[0]
-        except (TimeLimit, GraphTooLarge):
+            res = certified_check(
+                world, merged, deadline, oracle.dyn, expect=False, semantics=semantics
+            )[0]
+        except (TimeLimit, GraphTooLarge, Undecided):
             break
         why[pair] = res.reason.splitlines()
     free: list[int] = []
     partitions = calls = 0
     if complete:
         left = FREE_BUDGET if deadline is None else max(deadline - time.monotonic(), 0.01)
-        run = CoarsestPartitions(world, time_limit=left)
+        run = CoarsestPartitions(world, time_limit=left, semantics=semantics)
         together: set[tuple[int, int]] | None = None
         for item in run:
             partitions += 1
@@ -469,4 +493,6 @@ def partition_distinctions(
     }
     if stopped:
         stats["stopped_by"] = stopped
-    return Distinctions(list(order(essential)), list(order(free)), why, complete, "", stats)
+    return Distinctions(
+        list(order(essential)), list(order(free)), why, complete, "", stats, semantics=semantics
+    )

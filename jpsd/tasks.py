@@ -207,12 +207,15 @@ def distinctions_task(
     backend: str = "sat",
     time_limit: float | None = None,
     engine: str = "auto",
+    semantics: str = "strong",
     **_: Any,
 ) -> Outcome:
     """``jpsd distinctions``: what every sufficient sensor must tell apart, in words."""
     from .distinguish import distinctions
 
-    d = distinctions(world, backend=backend, time_limit=time_limit, engine=engine)
+    d = distinctions(
+        world, backend=backend, time_limit=time_limit, engine=engine, semantics=semantics
+    )
     if d.hopeless:
         answer = "no sensor suffices"
     elif d.one_reading:

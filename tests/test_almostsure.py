@@ -245,3 +245,54 @@ def test_dropping_a_noisy_set_can_break_sufficiency():
         graph = BeliefGraph(world, cover=cover)
         assert check_almost_sure(graph, cover).sufficient is want, cover
         assert not check(graph, cover).sufficient  # the worst case never gives {a}
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_worlds(labels=(2, 4)))
+def test_distinctions_under_almost_sure_by_brute_force(world):
+    """An essential pair's merge alone fails with probability 1 (the randomised-strategy
+    brute force agrees where it decides); strong essential pairs include these."""
+    from jpsd.distinguish import distinctions
+
+    n = len(world.observations)
+    d = distinctions(world, semantics="almost-sure", time_limit=20)
+    finest = [1 << i for i in range(n)]
+    if not check_almost_sure(BeliefGraph(world, cover=finest), finest).sufficient:
+        assert d.hopeless and not d.essential
+        return
+    assert d.complete and d.semantics == "almost-sure"
+    want = []
+    for a in range(n):
+        for b in range(a + 1, n):
+            pair = 1 << a | 1 << b
+            merged = [pair, *(m for m in finest if not m & pair)]
+            g = BeliefGraph(world, cover=merged)
+            ok = check_almost_sure(g, merged).sufficient
+            assert brute_force(g, merged) in (None, ok)
+            if not ok:
+                want.append(pair)
+    assert sorted(d.essential) == sorted(want)
+    strong = distinctions(world, engine="oracle", time_limit=20)
+    if not strong.hopeless:
+        assert set(d.essential) <= set(strong.essential)
+
+
+def test_batch_runs_optimize_under_almost_sure(tmp_path):
+    from jpsd.batch import make_settings, run_batch
+    from jpsd.generators import global_localisation
+    from jpsd.optimizer import optimize
+    from jpsd.world import load_world
+
+    src = tmp_path / "w"
+    src.mkdir()
+    (src / "fail.json").write_text(json.dumps(global_localisation(8, seed=0, fail=True)))
+    settings = make_settings(time_limit=60, run="optimize", semantics="almost-sure")
+    results, _ = run_batch([str(src)], tmp_path / "out", settings, workers=1, progress=False)
+    (r,) = results
+    want = optimize(load_world(src / "fail.json"), semantics="almost-sure", time_limit=60)
+    strong = optimize(load_world(src / "fail.json"), time_limit=60)
+    assert strong.cover is None  # a move may fail forever: no strong plan
+    assert r["status"] == "ok" and r["result"]["cost"] == want.cost and want.optimal
+    assert r["result"]["semantics"] == "almost-sure"
+    p = _cli("batch", str(src), "--out", str(tmp_path / "o2"), "--semantics", "almost-sure")
+    assert p.returncode == 2 and "--semantics" in p.stderr

@@ -235,6 +235,7 @@ def _run_task(task: Task, world, cons, base: Result, t0: float) -> Result:
             overlap=cons.overlap,
             backend=settings["backend"],
             time_limit=settings.get("time_limit"),
+            semantics=settings.get("semantics", "strong"),
         )
     except (InputError, ValueError) as err:  # e.g. the oracle engine and stipulations
         return {**base, "status": "bad input", "error": str(err), "complete": False}
