@@ -621,9 +621,12 @@ def main(argv: Sequence[str] | None = None, early: list[int] | None = None) -> i
     interrupts.install()
     try:
         with interrupts.deferred():  # Ctrl-C inside a compiled import would be an ImportError
-            from . import commands
+            if args.command == "check":  # the quickest answer: no other command's imports
+                handlers: dict[str, Any] = {"check": cmd_check}
+            else:
+                from . import commands
 
-            handlers = {"check": cmd_check, **commands.HANDLERS}
+                handlers = {"check": cmd_check, **commands.HANDLERS}
     except KeyboardInterrupt:
         return _interrupted(args, started=False)
     try:  # from here on Ctrl-C raises KeyboardInterrupt, whatever ran before
@@ -656,7 +659,8 @@ def main(argv: Sequence[str] | None = None, early: list[int] | None = None) -> i
         print(f"jpsd: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        return _interrupted(args, started=commands.OUTPUT_STARTED)
+        cmds = sys.modules.get(f"{__package__}.commands")
+        return _interrupted(args, started=bool(cmds and cmds.OUTPUT_STARTED))
     except (beliefs.GraphTooLarge, LocalTooLarge) as err:
         hint = ""
         if "oracle" not in str(err) and args.command in ("enumerate", "count", "report"):
