@@ -100,9 +100,10 @@ def _pair_edges(graph: BeliefGraph, cover: Sequence[int]):
     return obs_pairs, act_pairs
 
 
-def almost_sure_region(graph: BeliefGraph, cover: Sequence[int]):
+def almost_sure_region(graph: BeliefGraph, cover: Sequence[int], converge: bool = False):
     """(in Z per belief, allowed choices per action belief, rank per pair in W, the pair
-    edges, and whether Z is final)."""
+    edges, and whether Z is final). ``converge``: go on to the final Z even once the
+    initial belief is out (the winning region then names what a failure rests on)."""
     obs_pairs, act_pairs = _pair_edges(graph, cover)
     beliefs = graph.beliefs
     inz = [b.status != LOSE for b in beliefs]
@@ -151,7 +152,7 @@ def almost_sure_region(graph: BeliefGraph, cover: Sequence[int]):
                     rank[p] = rank[q] + 1
                     queue.append(p)
         new = [inz[b.id] and all((v, b.id) in rank for v in bits(b.mask)) for b in beliefs]
-        if new == inz or not new[graph.initial]:
+        if new == inz or (not new[graph.initial] and not converge):
             # Z only shrinks: once the initial belief is out, the verdict is known (Z is
             # then not final, and says nothing of the other beliefs: ``converged`` False)
             converged = new == inz
@@ -189,10 +190,15 @@ def _chain_reaches(graph: BeliefGraph, start: list[tuple[int, int]], step) -> bo
     return good == seen
 
 
-def check_almost_sure(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:
-    """Does ``cover`` suffice with probability one? With a (looping) plan or a reason."""
+def check_almost_sure(
+    graph: BeliefGraph, cover: Sequence[int], converge: bool = False
+) -> CheckResult:
+    """Does ``cover`` suffice with probability one? With a (looping) plan or a reason.
+
+    ``converge``: a failure's ``winning`` is the whole winning region (else it may be
+    empty: the fixpoint stops once the initial belief is out)."""
     cover = normalize(cover)
-    inz, allowed, rank, (obs_pairs, act_pairs), final = almost_sure_region(graph, cover)
+    inz, allowed, rank, (obs_pairs, act_pairs), final = almost_sure_region(graph, cover, converge)
     winning = frozenset(i for i, z in enumerate(inz) if z) if final else frozenset()
     if not inz[graph.initial]:
         reason = _explain(graph, cover, inz, rank)

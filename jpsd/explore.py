@@ -507,6 +507,9 @@ class PartitionSearch:
                 continue
             won |= v.win
             core = subforest(rest, v.trap) if v.trap is not None else rest
+        return self._keep_core(core)
+
+    def _keep_core(self, core: Sequence[Pair]) -> tuple[Pair, ...]:
         out = tuple(core)
         if out and out not in self.cores:
             self.cores.append(out)

@@ -399,7 +399,7 @@ class Oracle:
         except GraphTooLarge as err:
             self.undecided += 1
             raise Undecided(f"one sensor's check: {err}") from None
-        res = check_almost_sure(graph, sets)
+        res = check_almost_sure(graph, sets, converge=True)
         n_nodes = len(graph)
         self.beliefs += n_nodes
         self.most_beliefs = max(self.most_beliefs, n_nodes)
@@ -410,7 +410,24 @@ class Oracle:
         lose = set(masks) - win if win else {masks[graph.initial]}
         if res.sufficient:
             return Verdict(True, win, lose, None, None, n_nodes)
-        merged = {s for b in graph.beliefs if b.is_obs for s in b.readings if s.bit_count() > 1}
+        # the merged readings the root's losing part uses: every belief reachable from the
+        # root through beliefs not known to win. A partition R finer than this one that keeps
+        # each of them together reads those beliefs exactly as this one does, and the winning
+        # beliefs they lead to still win under R (refinement is monotone), so R fails; so
+        # does every coarsening of R, i.e. every partition keeping them together. With no
+        # winning region known (the fixpoint stopped early) that is every belief reached.
+        known = res.winning
+        seen = {graph.initial}
+        todo = [graph.initial]
+        merged: set[int] = set()
+        while todo:
+            b = graph.beliefs[todo.pop()]
+            if b.is_obs:
+                merged.update(s for s in b.readings if s.bit_count() > 1)
+            for t in b.successors():
+                if t not in seen and t not in known:
+                    seen.add(t)
+                    todo.append(t)
         return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes)
 
     def summary(self) -> dict[str, int]:
