@@ -396,6 +396,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--cover", metavar="COVER.json", help="the cover for --what plan|sensor")
     p.add_argument("--upper", type=int, metavar="N", help="use the N-th upper cover instead")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="for finding the sensor to draw (default: 30 s for the cheapest sensor)",
+    )
     _add_constraint_flags(p)
 
     p = sub.add_parser("report", help="one self-contained HTML page: pictures, covers, cheapest")

@@ -583,33 +583,76 @@ def cmd_render(args: argparse.Namespace) -> int:
     from .covers import parse_cover
     from .engine import Enumeration
     from .render import render_to_file
+    from .report import set_words
     from .world import load_world, read_document
 
     world = load_world(args.world)
-    graph = BeliefGraph(world)
+    graph = None  # the all-sensors graph, built only for what needs it
     cover = None
+    note = ""
+    if args.time_limit is not None and args.time_limit <= 0:
+        raise InputError("", "--time-limit", f"must be positive, got {args.time_limit}")
     if args.cover and args.upper:
         raise InputError("", "--cover", "give --cover or --upper, not both")
+    plain = not world.stipulations and constraints_of(args) == Constraints() and not args.constraint
     if args.cover:
         cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
+    elif args.what in ("plan", "sensor") and not args.upper and plain:
+        # the plan a person can read: the cheapest sufficient sensor's (oracle engine),
+        # and at once "nothing suffices" when even the finest sensor fails
+        from .optimizer import optimize
+
+        r = optimize(world, time_limit=args.time_limit or RENDER_SECONDS)
+        if r.cover is None:
+            cover = tuple(1 << i for i in range(len(world.observations)))
+            note = "no sensor suffices: this is why even the finest sensor fails"
+        else:
+            cover = r.cover
+            how = "" if r.optimal else ", not proved the cheapest"
+            words = "  ".join(set_words(m, world.observations) for m in cover)
+            note = (
+                f"the cheapest sufficient sensor ({r.cost} readings{how}): {words}; "
+                "--upper N draws an upper cover instead"
+            )
     elif args.what in ("plan", "sensor", "conflicts"):
         n = args.upper or 1
         if n < 1:
             raise InputError("", "--upper", f"must be at least 1, got {n}")
+        graph = BeliefGraph(world)
         run = Enumeration(
-            world, constraints_of(args), graph=graph, limit=n, custom=load_custom(args.constraint)
+            world,
+            constraints_of(args),
+            graph=graph,
+            limit=n,
+            custom=load_custom(args.constraint),
+            time_limit=args.time_limit,
         )
         # past LISTED_Y the local part stands for the cover (same plan, same verdict)
         big = len(world.observations) > LISTED_Y
         found = [r.local.local if big and r.local is not None else r.cover for r in run]
         if len(found) >= n:
             cover = found[n - 1]
-        elif args.upper:
+        elif args.upper and run.complete:
             raise InputError(args.world, "--upper", f"there are only {len(found)} upper covers")
+        elif args.upper:
+            print(
+                f"jpsd render: stopped: {run.stop_reason} before upper cover {n}; nothing written",
+                file=sys.stderr,
+            )
+            return 3
         else:  # no sufficient sensor at all: draw why the finest one fails
             cover = tuple(1 << i for i in range(len(world.observations)))
+    if graph is None and args.what in ("plan", "conflicts"):
+        # a plan lives on its own sensor's beliefs: no all-sensors graph needed
+        graph = BeliefGraph(world, cover=cover) if args.what == "plan" else BeliefGraph(world)
     print(render_to_file(world, args.what, args.output, cover=cover, graph=graph))
+    if note:
+        print(f"  {note}")
     return 0
+
+
+#: seconds ``render --what plan`` gives the search for the cheapest sensor without --time-limit
+RENDER_SECONDS = 30.0
 
 
 def _memory_words() -> str:
@@ -807,14 +850,18 @@ def cmd_report(args: argparse.Namespace) -> int:
     except OSError as err:
         raise InputError(str(out), "--output", f"cannot write: {err.strerror or err}") from None
     n = len(data["covers"])
+    budget = data.get("budget") or {}
     split = "; time used: " + ", ".join(
-        f"{k} {v['used']:g} of {v['allowed']:g} s" for k, v in data["budget"].items()
+        f"{k} {v['used']:g} of {v['allowed']:g} s" for k, v in budget.items()
     )
-    print(
-        f"wrote {out} ({n} upper {'cover' if n == 1 else 'covers'}, {len(page) // 1024} KiB"
-        + (split if data["budget"] else "")
-        + ")"
-    )
+    what = f"{n} upper {'cover' if n == 1 else 'covers'}"
+    if data.get("hopeless"):
+        what = "no sensor suffices: even the finest sensor fails"
+    elif data.get("all_sensors"):
+        what = "the cheapest sensor only: the all-sensors belief graph is too large"
+    print(f"wrote {out} ({what}, {len(page) // 1024} KiB" + (split if budget else "") + ")")
+    if data.get("all_sensors"):
+        return 0 if data.get("cheapest", {}).get("optimal") else 3
     return 0 if data["complete"] else 3
 
 

@@ -98,8 +98,36 @@ def build_report(
     cons = constraints or Constraints()
     plain = cons == Constraints() and not custom
     budget = Budget(time_limit, catalogue is not None)
-    graph = BeliefGraph(world, deadline=budget.deadline)
     ys = world.observations
+    if not world.stipulations:  # the quick answers first: nothing can suffice
+        from .tasks import finest
+
+        fin = finest(world, time_limit)
+        if fin is not None and not fin.sufficient:
+            return _short_page(
+                world,
+                "No sensor suffices: even the finest sensor (every observation its own "
+                "reading) fails.",
+                fin.reason,
+                {"instance": world.name, "observations": list(ys), "complete": True,
+                 "covers": [], "hopeless": fin.reason, "budget": {}},
+            )  # fmt: skip
+        from . import beliefs
+
+        if plain and fin is not None and fin.estimate > beliefs.MAX_BELIEFS:  # known at once
+            why = (
+                f"the finest sensor's beliefs alone make it at least {fin.estimate} beliefs, "
+                f"past --max-beliefs {beliefs.MAX_BELIEFS}"
+            )
+            return _oracle_page(world, why, budget)
+    from .beliefs import GraphTooLarge
+
+    try:
+        graph = BeliefGraph(world, deadline=budget.deadline)
+    except GraphTooLarge as err:
+        if world.stipulations or not plain:
+            raise
+        return _oracle_page(world, str(err), budget)
     run = Enumeration(
         world, cons, graph=graph, limit=limit, time_limit=budget.left("covers"), custom=list(custom)
     )
@@ -196,6 +224,71 @@ def build_report(
         "<body>" + "\n".join(parts) + "</body></html>\n"
     )
     return page, data
+
+
+def _page(world: World, parts: list[str]) -> str:
+    return (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+        f"<title>jpsd report: {html.escape(world.name)}</title><style>{_STYLE}</style></head>"
+        "<body>" + "\n".join(parts) + "</body></html>\n"
+    )
+
+
+def _head(world: World) -> list[str]:
+    from . import render
+
+    parts = [f"<h1>{html.escape(world.name)}: which sensors suffice</h1>"]
+    if world.description:
+        parts.append(f"<p>{html.escape(world.description)}</p>")
+    pic = render.inline_svg(lambda: render.build(world, "world"))
+    parts.append("<h2>The world</h2>" + pic if pic else '<p class="note">Graphviz is not '
+                 "installed: no pictures.</p>")  # fmt: skip
+    return parts
+
+
+def _short_page(world: World, headline: str, why: str, data: dict[str, Any]):
+    """The page when the answer is one sentence (nothing suffices), and why."""
+    parts = _head(world)
+    parts.append(f"<p><b>{html.escape(headline)}</b></p><pre>{html.escape(why)}</pre>")
+    return _page(world, parts), data
+
+
+def _oracle_page(world: World, why: str, budget: Budget):
+    """The page where the all-sensors graph is too large for upper covers: what the oracle
+    engine answers instead (the cheapest sensor with its proof and plan), and why."""
+    from .optimizer import optimize
+    from .oracle import certified_check
+    from .report import set_words
+
+    ys = world.observations
+    parts = _head(world)
+    parts.append(
+        f'<p class="note">Upper covers, distinctions and their pictures need the all-sensors '
+        f"belief graph, and it is too large here ({html.escape(why)}). What the oracle engine "
+        "answers (one sensor's own beliefs at a time) follows.</p>"
+    )
+    data: dict[str, Any] = {"instance": world.name, "observations": list(ys),
+                            "complete": False, "covers": [], "all_sensors": why}  # fmt: skip
+    best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
+    if best.cover is not None:
+        data["cheapest"] = {"cost": best.cost, "optimal": best.optimal, "sets": best.sets}
+        parts.append(
+            "<h2>The cheapest sufficient sensor</h2>"
+            f"<p>{best.cost} readings ({'proved optimal' if best.optimal else 'not proved'}"
+            f": {html.escape(best.proof)}): "
+            + html.escape("  ".join(set_words(m, ys) for m in best.cover))
+            + "</p>"
+        )
+        res = certified_check(world, best.cover, expect=True)[0]
+        lines = "\n".join(res.plan.lines()) if res.plan is not None else ""
+        parts.append(
+            "<h2>A witness plan</h2><details><summary>the plan of the cheapest sensor</summary>"
+            f"<pre>{html.escape(lines)}</pre></details>"
+        )
+    else:
+        parts.append(f"<p>{html.escape(best.proof)}</p>")
+    data["budget"] = budget.report()
+    return _page(world, parts), data
 
 
 #: the subset lattice of a catalogue is drawn up to this many parts (2^5 = 32 nodes)

@@ -169,6 +169,7 @@ def plan_dot(graph: BeliefGraph, cover: Sequence[int]) -> graphviz.Digraph:
         return g
     plan = res.plan
     g = _digraph(world.name, f"{world.name}: plan for cover {sets}")
+    g.jpsd_nodes = len(plan.steps)  # type: ignore[attr-defined]  # for picture()'s size bound
     for b, step in plan.steps.items():
         node = graph[b]
         attrs: dict[str, str] = {"shape": "ellipse" if node.is_obs else "box"}
@@ -339,13 +340,15 @@ def build(
         if g.engine != "neato":  # a grid carries its legend in the caption
             _legend(g, beliefs=False)
         return g
-    graph = graph or BeliefGraph(world)
     if what == "beliefs":
-        g = beliefs_dot(graph)
+        g = beliefs_dot(graph or BeliefGraph(world))
         _legend(g, beliefs=True)
         return g
     if cover is None:
         raise InputError(world.source, "--cover", f"--what {what} needs a cover")
+    if what == "sensor":
+        return sensor_dot(world, cover)
+    graph = graph or BeliefGraph(world)
     if what == "plan":
         g = plan_dot(graph, cover)
         _legend(g, beliefs=True)
@@ -353,6 +356,10 @@ def build(
     if what == "conflicts":
         return conflicts_dot(graph, cover)
     return sensor_dot(world, cover)
+
+
+#: plans with more beliefs than this are written as DOT source, not laid out
+READABLE_NODES = 300
 
 
 def picture(
@@ -371,6 +378,16 @@ def picture(
     g = build(world, what, cover=cover, graph=graph)
     if fmt == "dot":
         return "dot", g.source.encode(), ""
+    nodes = getattr(g, "jpsd_nodes", 0)
+    if nodes > READABLE_NODES:  # Graphviz takes minutes there, and nobody reads the result
+        return (
+            "dot",
+            g.source.encode(),
+            (
+                f"the plan has {nodes} beliefs, past the {READABLE_NODES} a picture shows "
+                "readably, so Graphviz is not run"
+            ),
+        )
     if not dot_available():
         return "dot", g.source.encode(), "Graphviz 'dot' not found"
     try:

@@ -138,6 +138,32 @@ def run_world(task: Task) -> tuple[Result, Files]:
     limit = settings.get("time_limit")
     if settings.get("run", "enumerate") != "enumerate":
         return _run_task(task, world, cons, base, t0), files
+    quick = _nothing_suffices(world, limit)
+    if quick:  # the finest sensor fails: no cover suffices, and that is the whole answer
+        if settings.get("render"):  # the world, and no plan: there is none
+            from ..render import picture, picture_message
+
+            target = Path(f"{Path(settings['name']).stem}.world.svg")
+            got, data, why = picture(world, "world", "svg")
+            written = target.with_suffix(f".{got}")
+            files[written.name] = data.decode()
+            base["pictures"] = {"world": picture_message(target, written, why)}
+        return {
+            **base,
+            "status": "ok",
+            "instance": world.name,
+            "states": len(world.vertices),
+            "observations": list(world.observations),
+            "upper_covers": 0,
+            "covers": [],
+            "count": 0,
+            "count_method": "the finest sensor fails, so no cover suffices (SPEC section 10)",
+            "answer": "no sensor suffices",
+            "note": quick,
+            "complete": True,
+            "stats": {"engine": "finest-sensor check"},
+            "seconds": round(time.perf_counter() - t0, 4),
+        }, files
     try:
         graph = BeliefGraph(world, deadline=None if limit is None else time.monotonic() + limit)
     except TimeLimit:
@@ -219,6 +245,17 @@ def run_world(task: Task) -> tuple[Result, Files]:
         out["report"] = f"{stem}.html"
     out["seconds"] = round(time.perf_counter() - t0, 4)
     return out, files
+
+
+def _nothing_suffices(world, limit: float | None) -> str:
+    """Why no sensor can suffice ("" if one may): the finest sensor's lazy check, first."""
+    from ..tasks import finest
+
+    fin = finest(world, limit)
+    if fin is None or fin.sufficient:
+        return ""
+    last = fin.reason.splitlines()[-1] if fin.reason else ""
+    return f"no sensor suffices: even the finest sensor fails: {last}"
 
 
 def _run_task(task: Task, world, cons, base: Result, t0: float) -> Result:

@@ -1,0 +1,68 @@
+"""The quick answers in every front end (issue 33): from a user's commands, files out."""
+
+import json
+import subprocess
+import sys
+
+from helpers import REF
+
+from jpsd.generators import global_localisation
+
+
+def _cli(*args, timeout=120):
+    return subprocess.run(
+        [sys.executable, "-m", "jpsd", *args], capture_output=True, text=True, timeout=timeout
+    )
+
+
+def _hopeless(tmp_path):
+    """12 colours, moves that may fail: no strong plan whatever the sensor."""
+    p = tmp_path / "fail12.json"
+    p.write_text(json.dumps(global_localisation(12, seed=0, width=5, height=5, fail=True)))
+    return p
+
+
+def test_render_plan_draws_the_cheapest_sensor_and_says_which(tmp_path):
+    out = tmp_path / "p.dot"
+    p = _cli("render", str(REF / "door.json"), "-o", str(out), "--what", "plan")
+    assert p.returncode == 0, p.stderr
+    assert "the cheapest sufficient sensor (2 readings): {a}  {b}" in p.stdout
+    assert "plan for cover {a} {b}" in out.read_text()
+
+
+def test_render_plan_where_nothing_suffices_says_so_at_once(tmp_path):
+    out = tmp_path / "p.dot"
+    p = _cli("render", str(_hopeless(tmp_path)), "-o", str(out), "--what", "plan", timeout=30)
+    assert p.returncode == 0, p.stderr
+    assert "no sensor suffices" in p.stdout and "does NOT suffice" in out.read_text()
+
+
+def test_a_plan_too_large_to_read_is_written_as_dot_source(tmp_path, monkeypatch):
+    from jpsd import render
+    from jpsd.world import load_world
+
+    monkeypatch.setattr(render, "READABLE_NODES", 2)
+    w = load_world(REF / "door.json")
+    got, data, why = render.picture(w, "plan", "svg", cover=(1, 2))
+    assert got == "dot" and "past the 2 a picture shows readably" in why
+    assert b"digraph" in data
+
+
+def test_report_where_nothing_suffices_is_one_page_at_once(tmp_path):
+    out = tmp_path / "r.html"
+    p = _cli("report", str(_hopeless(tmp_path)), "-o", str(out), "--time-limit", "20")
+    assert p.returncode == 0, p.stderr
+    assert "no sensor suffices" in p.stdout
+    assert "No sensor suffices: even the finest sensor" in out.read_text()
+
+
+def test_batch_enumerate_where_nothing_suffices_answers_at_once(tmp_path):
+    src = tmp_path / "w"
+    src.mkdir()
+    _hopeless(src)
+    p = _cli("batch", str(src), "--out", str(tmp_path / "o"), "--quiet", timeout=60)
+    assert p.returncode == 0, p.stderr
+    (res,) = [json.loads(f.read_text()) for f in (tmp_path / "o").glob("*.json")]
+    assert res["complete"] and res["count"] == 0 and res["upper_covers"] == 0
+    assert res["answer"] == "no sensor suffices" and "finest sensor fails" in res["note"]
+    assert "no sensor suffices" in (tmp_path / "o" / "summary.md").read_text()
