@@ -96,15 +96,8 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     constraints = cons.as_dict()
     if args.constraint:
         constraints["custom"] = list(args.constraint)
-    if args.format == "jsonl":
-        rep = JsonlReporter(
-            out.write,
-            sets=True if args.sets else None,
-            plans=args.plans,
-            sensor_maps=args.sensor_maps,
-        )
-    elif args.format == "json":
-        rep = JsonReporter(
+    if args.format in ("json", "jsonl"):
+        rep = (JsonlReporter if args.format == "jsonl" else JsonReporter)(
             out.write,
             sets=True if args.sets else None,
             plans=args.plans,

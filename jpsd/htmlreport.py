@@ -198,14 +198,7 @@ def build_report(
 
         best = optimize(world, graph=graph, time_limit=budget.left("cheapest"))
         if best.cover is not None:
-            data["cheapest"] = {"cost": best.cost, "optimal": best.optimal, "sets": best.sets}
-            parts.append(
-                "<h2>The cheapest sufficient sensor</h2>"
-                f"<p>{best.cost} readings ({'proved optimal' if best.optimal else 'not proved'}"
-                f": {html.escape(best.proof)}): "
-                + html.escape("  ".join(set_words(m, ys) for m in best.cover))
-                + "</p>"
-            )
+            parts.append(_cheapest_section(best, ys, data))
     if catalogue:
         parts.append(_parts_section(world, catalogue, budget.left("parts"), data))
     if covers:
@@ -253,12 +246,25 @@ def _short_page(world: World, headline: str, why: str, data: dict[str, Any]):
     return _page(world, parts), data
 
 
+def _cheapest_section(best, ys, data: dict[str, Any]) -> str:
+    """The cheapest sufficient sensor, its proof, in words (and into ``data``)."""
+    from .report import set_words
+
+    data["cheapest"] = {"cost": best.cost, "optimal": best.optimal, "sets": best.sets}
+    return (
+        "<h2>The cheapest sufficient sensor</h2>"
+        f"<p>{best.cost} readings ({'proved optimal' if best.optimal else 'not proved'}"
+        f": {html.escape(best.proof)}): "
+        + html.escape("  ".join(set_words(m, ys) for m in best.cover))
+        + "</p>"
+    )
+
+
 def _oracle_page(world: World, why: str, budget: Budget):
     """The page where the all-sensors graph is too large for upper covers: what the oracle
     engine answers instead (the cheapest sensor with its proof and plan), and why."""
     from .optimizer import optimize
     from .oracle import certified_check
-    from .report import set_words
 
     ys = world.observations
     parts = _head(world)
@@ -271,14 +277,7 @@ def _oracle_page(world: World, why: str, budget: Budget):
                             "complete": False, "covers": [], "all_sensors": why}  # fmt: skip
     best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
     if best.cover is not None:
-        data["cheapest"] = {"cost": best.cost, "optimal": best.optimal, "sets": best.sets}
-        parts.append(
-            "<h2>The cheapest sufficient sensor</h2>"
-            f"<p>{best.cost} readings ({'proved optimal' if best.optimal else 'not proved'}"
-            f": {html.escape(best.proof)}): "
-            + html.escape("  ".join(set_words(m, ys) for m in best.cover))
-            + "</p>"
-        )
+        parts.append(_cheapest_section(best, ys, data))
         res = certified_check(world, best.cover, expect=True)[0]
         lines = "\n".join(res.plan.lines()) if res.plan is not None else ""
         parts.append(
