@@ -1,14 +1,14 @@
-"""Answers at the engine's speed (issue 31): ``enumerate --format json`` against text, per world.
+"""Answers at the engine's speed (issue 31): ``enumerate`` in json, jsonl and text, per world.
 
 Each world is generated (seeded), then ``jpsd enumerate WORLD`` runs through the
-command line in a fresh process, once with ``--format json`` and once in text,
-with ``--time-limit``. Columns: upper covers found, seconds, bytes written and
-bytes per cover, covers per second. ``--before DIR`` runs another checkout
+command line in a fresh process with ``--format json``, ``--format jsonl`` and in
+text, with ``--time-limit``. Columns: upper covers found, seconds, bytes written
+and bytes per cover, covers per second. ``--before DIR`` runs another checkout
 (``PYTHONPATH=DIR``, e.g. a ``git worktree`` of an older commit) beside this one.
 
-    python scripts/bench_json.py --out docs/bench_json.md
+    python scripts/bench_cli.py --out docs/bench_cli.md
     git worktree add ../jpsd-before HEAD~3
-    python scripts/bench_json.py --before ../jpsd-before
+    python scripts/bench_cli.py --before ../jpsd-before
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def main() -> None:
     sys.path.insert(0, str(ROOT))
     from jpsd.generators import grid_localisation
 
-    tmp = Path(tempfile.mkdtemp(prefix="bench_json_"))
+    tmp = Path(tempfile.mkdtemp(prefix="bench_cli_"))
     rows = []
     for name, k, seed, w, h, starts in WORLDS:
         path = tmp / f"{name}.json"
@@ -71,19 +71,23 @@ def main() -> None:
             js, out, rc = run([*base, "--format", "json"], code)
             n = len(json.loads(out)["covers"]) if out else 0
             tx, tout, _ = run(base, code)
+            jl, lout, _ = run([*base, "--format", "jsonl"], code)
+            lines = lout.splitlines()
+            ok = all(json.loads(x) is not None for x in lines)  # every line JSON on its own
             per = len(out) // max(n, 1)
             rows.append(
                 f"| {name} | {label} | {n} | {js:.2f} | {len(out) / 1e6:.2f} MB | {per} B "
-                f"| {n / js:.0f} | {tx:.2f} | {len(tout) / 1e6:.2f} MB |"
+                f"| {n / js:.0f} | {jl:.2f}{'' if ok else ' (bad line)'} "
+                f"| {tx:.2f} | {len(tout) / 1e6:.2f} MB |"
             )
             print(rows[-1], flush=True)
     head = [
-        f"`python scripts/bench_json.py {' '.join(sys.argv[1:])}` (time limit "
+        f"`python scripts/bench_cli.py {' '.join(sys.argv[1:])}` (time limit "
         f"{args.time_limit:g} s; fresh process per run)",
         "",
         "| world | code | upper covers | JSON s | JSON bytes | per cover | covers/s (JSON) "
-        "| text s | text bytes |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| JSONL s | text s | text bytes |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     text = "\n".join(head + rows) + "\n"
     if args.out:
