@@ -23,4 +23,16 @@ def main() -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
     except ValueError:
         pass
+    if rc == 130:
+        # interrupted, and the answer is written: leave without the interpreter's shutdown,
+        # where a Ctrl-C that arrived during a compiled library's import could still end
+        # the process by SIGINT (exit -2, seen about once in 30 runs) instead of 130
+        import os
+
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(rc)
     sys.exit(rc)
