@@ -233,11 +233,9 @@ def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
         except (TimeLimit, GraphTooLarge):
             return "no cover was found"
     if not res.sufficient and not world.stipulations:
-        last = res.reason.splitlines()[-1] if res.reason else ""
-        return (
-            "no sensor suffices: even the finest sensor (every observation its own reading) "
-            f"fails: {last}"
-        )
+        from .tasks import nothing_suffices
+
+        return nothing_suffices(res)
     if cons == Constraints() and not custom:
         return "no cover suffices (with stipulations a finer sensor may reveal too much)"
     how = "the finest sensor suffices" if res.sufficient else "some sensor may suffice"

@@ -94,25 +94,29 @@ def coarsest_run(
     chosen = (
         "oracle" if semantics != "strong" else choose_engine(world, engine, finest, task="coarsest")
     )
-    if chosen == "oracle":
-        return CoarsestPartitions(
-            world,
-            backend=backend,
-            limit=limit,
-            time_limit=time_limit,
-            progress=progress,
-            finest=finest,
-            semantics=semantics,
-        )
-    if refuse_wide is not None:
+    if chosen != "oracle" and refuse_wide is not None:
         refuse_wide(world, finest)
     return CoarsestPartitions(
         world,
-        engine="local",
+        engine=chosen,
         backend=backend,
         limit=limit,
         time_limit=time_limit,
         progress=progress,
+        finest=finest if chosen == "oracle" else None,
+        semantics=semantics,
+    )
+
+
+def nothing_suffices(fin) -> str:
+    """The one sentence for a failed finest-sensor check ("" when it suffices or is None);
+    ``fin`` is anything with ``sufficient`` and ``reason`` (a Finest, a CheckResult)."""
+    if fin is None or fin.sufficient:
+        return ""
+    last = fin.reason.splitlines()[-1] if fin.reason else ""
+    return (
+        "no sensor suffices: even the finest sensor fails (every observation its own "
+        f"reading): {last}"
     )
 
 
@@ -184,14 +188,7 @@ def coarsest_task(
     for item in run:
         n += 1
         rep.cover(n, item)
-    note = ""
-    if isinstance(run, NoSensor):
-        last = fin.reason.splitlines()[-1] if fin.reason else ""
-        note = (
-            "no sensor suffices: even the finest sensor (every observation its own reading) "
-            f"fails: {last}"
-        )
-    rep.tail(run, n, "upper", note)
+    rep.tail(run, n, "upper", nothing_suffices(fin) if isinstance(run, NoSensor) else "")
     doc = json.loads(buf.getvalue())
     what = f"{n} coarsest {'partition' if n == 1 else 'partitions'}"
     if isinstance(run, NoSensor):

@@ -249,13 +249,9 @@ def run_world(task: Task) -> tuple[Result, Files]:
 
 def _nothing_suffices(world, limit: float | None) -> str:
     """Why no sensor can suffice ("" if one may): the finest sensor's lazy check, first."""
-    from ..tasks import finest
+    from ..tasks import finest, nothing_suffices
 
-    fin = finest(world, limit)
-    if fin is None or fin.sufficient:
-        return ""
-    last = fin.reason.splitlines()[-1] if fin.reason else ""
-    return f"no sensor suffices: even the finest sensor fails: {last}"
+    return nothing_suffices(finest(world, limit))
 
 
 def _run_task(task: Task, world, cons, base: Result, t0: float) -> Result:
