@@ -4,6 +4,7 @@ strong checker (strong => almost-sure) and a Markov-chain check of every plan.""
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 from helpers import jpsd_cli, random_worlds
 from hypothesis import given, settings
@@ -359,3 +360,68 @@ def test_the_report_under_almost_sure(tmp_path):
     w.write_text(json.dumps(doc))
     p = jpsd_cli("report", w, "-o", tmp_path / "r.html", "--semantics", "almost-sure")
     assert p.returncode == 0 and "with probability 1" in p.stdout
+
+
+def test_report_puts_both_semantics_side_by_side(tmp_path):
+    """``--semantics both``: each column is what the commands answer on their own, the
+    almost-sure essentials are among the strong ones (strong => almost-sure), and
+    ``only_worst_case`` is their difference. A slipping robot has no strong plan, so the
+    page goes on under almost-sure."""
+    from jpsd.report.html import build_report
+    from jpsd.search.distinguish import partition_distinctions
+    from jpsd.search.optimizer import optimize
+    from jpsd.world.model import load_world
+
+    retry = Path(__file__).parent.parent / "instances" / "probability" / "retry-or-know.json"
+    for world in (world_from_dict(grid.parse_map(SLIP, "<m>", starts="all", slip=True)),
+                  load_world(retry)):  # fmt: skip
+        ys = world.observations
+        page, data = build_report(world, time_limit=120, semantics="both")
+        both = data["both"]
+        assert "Worst case beside probability 1" in page
+        for sem in ("strong", "almost-sure"):
+            fin = check(BeliefGraph(world, cover=tuple(1 << i for i in range(len(ys)))),
+                        tuple(1 << i for i in range(len(ys))))  # fmt: skip
+            if sem == "strong":
+                assert both[sem]["finest"] == fin.sufficient
+            if not both[sem]["finest"]:
+                continue
+            d = partition_distinctions(world, semantics=sem)
+            want = sorted(sorted(ys[i] for i in range(len(ys)) if m >> i & 1) for m in d.essential)
+            assert sorted(map(sorted, both[sem]["essential"])) == want
+            assert both[sem]["cheapest"] == optimize(world, semantics=sem, partition=True).cost
+        if both["strong"]["finest"]:
+            sure = {tuple(sorted(p)) for p in both["almost-sure"]["essential"]}
+            strong = {tuple(sorted(p)) for p in both["strong"]["essential"]}
+            assert sure <= strong
+            assert {tuple(sorted(p)) for p in both["only_worst_case"]} == strong - sure
+            assert data["semantics"] == "strong"
+            assert both["only_worst_case"] == [["a", "b"]]  # the one world that has some
+        else:
+            assert data["semantics"] == "almost-sure" and both["almost-sure"]["finest"]
+    w = tmp_path / "slip.json"
+    w.write_text(json.dumps(grid.parse_map(SLIP, "<m>", starts="all", slip=True)))
+    p = jpsd_cli("report", w, "-o", tmp_path / "r.html", "--semantics", "both")
+    assert p.returncode == 0 and "with probability 1" in p.stdout, p.stderr
+    p = jpsd_cli("check", w, "--cover", "finest", "--semantics", "both")
+    assert p.returncode == 2  # only report takes both
+
+
+def test_named_covers_finest_and_blind(tmp_path):
+    """``--cover finest`` and ``--cover blind`` answer as the files they stand for."""
+    from jpsd.world.generators import global_localisation
+
+    w = tmp_path / "w.json"
+    doc = global_localisation(6, seed=3, width=4, height=3, fail=True)
+    w.write_text(json.dumps(doc))
+    ys = doc["observations"]
+    files = {"finest": [[y] for y in ys], "blind": [list(ys)]}
+    for name, sets in files.items():
+        f = tmp_path / f"{name}.json"
+        f.write_text(json.dumps(sets))
+        for sem in ("strong", "almost-sure"):
+            by_name = jpsd_cli("check", w, "--cover", name, "--semantics", sem, "--format", "json")
+            by_file = jpsd_cli("check", w, "--cover", f, "--semantics", sem, "--format", "json")
+            assert by_name.returncode == by_file.returncode in (0, 1)
+            a, b = json.loads(by_name.stdout), json.loads(by_file.stdout)
+            assert a["sufficient"] == b["sufficient"] and a["cover"] == b["cover"]

@@ -13,7 +13,7 @@ from ..encode.encoding import Constraints
 from ..errors import InputError
 from ..sensing.covers import LISTED_Y
 from ..world.constraints import load_custom
-from .common import RENDER_SECONDS, _memory_words, constraints_of, load
+from .common import RENDER_SECONDS, _memory_words, constraints_of, load, read_cover
 from .enumerate import cmd_compare, cmd_count, cmd_encode, cmd_enumerate
 
 
@@ -119,8 +119,6 @@ def cmd_render(args: argparse.Namespace) -> int:
     from ..report.reporters import set_words
     from ..search.engine import Enumeration
     from ..sensing.beliefs import BeliefGraph
-    from ..sensing.covers import parse_cover
-    from ..world.model import read_document
 
     world = load(args)
     graph = None  # the all-sensors graph, built only for what needs it
@@ -132,7 +130,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise InputError("", "--cover", "give --cover or --upper, not both")
     plain = not world.stipulations and constraints_of(args) == Constraints() and not args.constraint
     if args.cover:
-        cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
+        cover = read_cover(args.cover, world)
     elif args.what in ("plan", "sensor") and not args.upper and plain:
         # the plan a person can read: the cheapest sufficient sensor's (oracle engine),
         # and at once "nothing suffices" when even the finest sensor fails

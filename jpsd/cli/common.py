@@ -69,6 +69,24 @@ class _DeferredInterrupt:
             raise KeyboardInterrupt
 
 
+#: the covers ``--cover`` takes by name instead of a file
+NAMED_COVERS = ("finest", "blind")
+
+
+def read_cover(value: str, world):
+    """``--cover``: a cover or sensor-map file, or ``finest`` (every observation its own
+    reading) or ``blind`` (one reading for all)."""
+    from ..sensing.covers import parse_cover
+    from ..world.model import read_document
+
+    ys = world.observations
+    if value == "finest" and not os.path.exists(value):
+        return parse_cover([[y] for y in ys], ys, source="finest")
+    if value == "blind" and not os.path.exists(value):
+        return parse_cover([list(ys)], ys, source="blind")
+    return parse_cover(read_document(value), ys, source=value)
+
+
 def _fmt_sets(sets) -> str:
     return " ".join("{" + ",".join(s) + "}" for s in sets)
 

@@ -27,12 +27,13 @@ def _emit(obj: Any) -> None:
 
 def cmd_check(args: argparse.Namespace) -> int:
     from ..runtime.run import Deadline
-    from ..sensing.covers import parse_cover, sensor_map, to_labels
-    from ..world.model import load_world, read_document, semantics_for
+    from ..sensing.covers import sensor_map, to_labels
+    from ..world.model import load_world, semantics_for
+    from .common import read_cover
 
     world = load_world(args.world)
     args.semantics = semantics_for(world, args.semantics)
-    cover = parse_cover(read_document(args.cover), world.observations, source=args.cover)
+    cover = read_cover(args.cover, world)
     deadline = Deadline.within(args.time_limit)
     merges = []
     try:

@@ -204,15 +204,18 @@ at the top left. The robot moves N, E, S, W; into a wall it stays put
 the worst case decides (every slip may happen, again and again)."""
 
 
-def _add_semantics(p: argparse.ArgumentParser) -> None:
+def _add_semantics(p: argparse.ArgumentParser, both: bool = False) -> None:
     p.add_argument(
         "--semantics",
-        choices=["strong", "almost-sure"],
+        choices=["strong", "almost-sure", *(["both"] if both else [])],
         default=None,
         help="strong: every branch is an adversary's and plans are finite (SPEC section 4); "
         "almost-sure: branches are chance, the goal must be reached with probability 1 "
-        "(SPEC section 11); default: the world's own 'semantics' field, else strong",
-    )
+        "(SPEC section 11); "
+        + ("both: the two side by side, then the page of the first that has an answer; "
+           if both else "")
+        + "default: the world's own 'semantics' field, else strong",
+    )  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -231,7 +234,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("check", help="does this cover (or sensor map) suffice? with its plan")
     p.add_argument("world")
-    p.add_argument("--cover", required=True, metavar="COVER.json")
+    p.add_argument(
+        "--cover",
+        required=True,
+        metavar="COVER.json",
+        help="a cover or sensor-map file, or 'finest' (each observation its own reading) "
+        "or 'blind' (one reading for all)",
+    )
     p.add_argument("--format", choices=["text", "json"], default="text")
     p.add_argument(
         "--time-limit", type=float, metavar="S", default=None, help="stop undecided after S s"
@@ -433,7 +442,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--what", choices=["world", "beliefs", "plan", "sensor", "conflicts"], default="world"
     )
-    p.add_argument("--cover", metavar="COVER.json", help="the cover for --what plan|sensor")
+    p.add_argument(
+        "--cover",
+        metavar="COVER.json",
+        help="the cover for --what plan|sensor (a file, or 'finest' or 'blind')",
+    )
     p.add_argument("--upper", type=int, metavar="N", help="use the N-th upper cover instead")
     p.add_argument(
         "--time-limit",
@@ -456,7 +469,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--time-limit", type=float, metavar="S", default=None)
     _add_constraint_flags(p)
-    _add_semantics(p)
+    _add_semantics(p, both=True)
 
     _add_import(sub)
 

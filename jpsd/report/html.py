@@ -90,7 +90,9 @@ def build_report(
     section: the minimal sufficient sets, the cheapest highlighted, and up to
     five parts the lattice of every subset, coloured by sufficiency.
     ``semantics="almost-sure"`` (SPEC section 11) writes the page of partitions and
-    parts instead: upper covers do not describe the answer there.
+    parts instead: upper covers do not describe the answer there. ``semantics="both"``
+    opens the page with the two side by side (:func:`side_by_side`), then goes on as
+    under strong, or as under almost-sure where no sensor suffices in the worst case.
     """
     from ..search.engine import Enumeration
     from ..world.constraints import Constraints
@@ -101,6 +103,8 @@ def build_report(
     plain = cons == Constraints() and not custom
     budget = Budget(time_limit, catalogue is not None)
     ys = world.observations
+    if semantics == "both":
+        return _both_page(world, budget, limit, pictures, time_limit, catalogue, plan, cons, custom)
     if semantics == "almost-sure":
         from ..world.model import require_plain
 
@@ -303,6 +307,102 @@ def _oracle_page(world: World, why: str, budget: Budget):
 
 #: the subset lattice of a catalogue is drawn up to this many parts (2^5 = 32 nodes)
 LATTICE_PARTS = 5
+
+
+def side_by_side(world: World, deadline: Deadline) -> dict[str, Any]:
+    """Strong beside almost-sure on partitions, each on the oracle engine: does the finest
+    sensor suffice, the fewest readings (proved or not), and what every sufficient
+    partition tells apart. Strong implies almost-sure, so the almost-sure essentials are
+    among the strong ones; ``only_worst_case`` lists the rest: the distinctions only the
+    worst case needs (a robot that may retry can do without them)."""
+    from ..search.distinguish import partition_distinctions
+    from ..search.finest import finest
+    from ..search.optimizer import optimize
+    from ..world.model import require_plain
+
+    require_plain(world, "report --semantics both")
+    ys = world.observations
+    out: dict[str, Any] = {}
+    for k, sem in enumerate(SEMANTICS_BOTH):
+        share = deadline.share(1 / (len(SEMANTICS_BOTH) - k), at_least=0.01)
+        fin = finest(world, share.left(at_least=0.01), sem)
+        # None: the finest sensor's check passed its share of the time (unknown)
+        row: dict[str, Any] = {"finest": None if fin is None else fin.sufficient}
+        if row["finest"]:
+            d = partition_distinctions(world, deadline=share.share(0.5), why_limit=0, semantics=sem)
+            row["essential"] = [[ys[i] for i in range(len(ys)) if m >> i & 1] for m in d.essential]
+            row["essential_complete"] = d.complete
+            best = optimize(world, engine="oracle", time_limit=share.left(at_least=0.01),
+                            semantics=sem)  # fmt: skip
+            row["cheapest"] = best.cost
+            row["optimal"] = best.optimal
+        elif fin is not None:
+            row["why"] = fin.reason
+        out[sem] = row
+    strong, sure = out["strong"], out["almost-sure"]
+    if strong["finest"] and sure["finest"]:
+        kept = {tuple(p) for p in sure["essential"]}
+        out["only_worst_case"] = [p for p in strong["essential"] if tuple(p) not in kept]
+    return out
+
+
+#: the two semantics ``report --semantics both`` puts side by side
+SEMANTICS_BOTH = ("strong", "almost-sure")
+
+
+def _side_by_side_section(both: dict[str, Any]) -> str:
+    def cell(row: dict[str, Any], key: str) -> str:
+        if row["finest"] is None:
+            return "unknown (time limit)" if key == "finest" else ""
+        if not row["finest"]:
+            return "no sensor suffices" if key == "finest" else ""
+        if key == "finest":
+            return "suffices"
+        if key == "cheapest":
+            return f"{row['cheapest']} ({'proved' if row['optimal'] else 'not proved'})"
+        pairs = ", ".join(" / ".join(p) for p in row["essential"]) or "none"
+        return pairs + ("" if row["essential_complete"] else " (incomplete)")
+
+    rows = "".join(
+        f"<tr><th>{title}</th>"
+        + "".join(f"<td>{html.escape(cell(both[s], key))}</td>" for s in SEMANTICS_BOTH)
+        + "</tr>"
+        for title, key in (
+            ("the finest sensor", "finest"),
+            ("fewest readings", "cheapest"),
+            ("must tell apart", "essential"),
+        )
+    )
+    only = both.get("only_worst_case")
+    if only is None:
+        words = "One of the two has no sufficient sensor, or no answer in time: see its row."
+    elif only:
+        words = "Only the worst case needs: " + ", ".join(" / ".join(p) for p in only) + "."
+    else:
+        words = "Both need the same distinctions."
+    return (
+        '<h2>Worst case beside probability 1</h2><table id="semantics"><tr><th></th>'
+        "<th>strong (SPEC section 4)</th><th>almost-sure (SPEC section 11)</th></tr>"
+        + rows
+        + f"</table><p>{html.escape(words)}</p>"
+    )
+
+
+def _both_page(world, budget, limit, pictures, time_limit, catalogue, plan, cons, custom):
+    """``report --semantics both``: the side-by-side table first, then the page of the
+    semantics under which something suffices (strong first)."""
+    both = side_by_side(world, budget.deadline.share(0.3))
+    main = "almost-sure" if both["strong"]["finest"] is False else "strong"
+    left = budget.deadline.left()
+    page, data = build_report(
+        world, limit=limit, pictures=pictures, time_limit=left, constraints=cons,
+        custom=custom, plan=plan, catalogue=catalogue, semantics=main,
+    )  # fmt: skip
+    data["both"] = both
+    data["semantics"] = main
+    at = page.index("<h2>The world</h2>") if "<h2>The world</h2>" in page else page.index("</h1>")
+    page = page[:at] + _side_by_side_section(both) + page[at:]
+    return page, data
 
 
 def _almost_sure_page(world: World, budget: Budget, limit: int, catalogue):

@@ -22,6 +22,10 @@ Invariants
 - Every strong plan is an almost-sure plan, so whatever suffices under SPEC
   section 4 suffices here (``tests/test_almostsure.py`` holds the two, and an
   independent end-component algorithm, to each other).
+- No pair graph is built: a pair's moves are masks (:class:`_Steps`), W is a
+  backward search through the world's inverse edges that follows only the
+  vertices each belief gained in the last round, and Z shrinks by worklist. A
+  check costs a few passes over the sensor's beliefs, with bit operations.
 - Solver-free, like :mod:`jpsd.sensing.checker`. The witness plan picks one allowed
   action per belief (the one that brings the most vertices nearest the goal)
   and is kept only if the Markov chain it makes on pairs reaches the goal
@@ -54,7 +58,6 @@ it arrived (``g``) or not (``y``):
 from __future__ import annotations
 
 import time
-from collections import deque
 from collections.abc import Sequence
 
 from ..errors import TimeLimit
@@ -65,46 +68,47 @@ from .covers import normalize
 SEMANTICS = ("strong", "almost-sure")
 
 
-def _pair_edges(graph: BeliefGraph, cover: Sequence[int]):
-    """Per belief id: for observation beliefs, per vertex the successor pairs; for action
-    beliefs, per choice index, per vertex the successor pairs (``(vertex, belief id)``)."""
-    by_label = graph.dyn.by_label
-    yindex = graph.yindex
-    cover = tuple(cover)
-    sets_at: list[list[int]] = [[] for _ in range(len(graph.world.observations))]
-    for i, g in enumerate(cover):  # per observation, the sets that show it
-        for y in bits(g):
-            sets_at[y].append(i)
-    obs_pairs: dict[int, dict[int, list[tuple[int, int]]]] = {}
-    act_pairs: dict[int, list[dict[int, list[tuple[int, int]]]]] = {}
-    for b in graph.beliefs:
-        if not b.id & 0x3FF:
-            _tick(graph)
-        if b.status != OPEN:
-            continue
-        if b.is_obs:
-            per_v: dict[int, list[tuple[int, int]]] = {}
-            for v in bits(b.mask):
-                out = []
-                for lab, tmask in by_label[v].items():
-                    for i in sets_at[yindex[lab]]:
-                        nxt = b.readings.get(cover[i] & b.ymask)
-                        if nxt is not None:
-                            out.extend((t, nxt) for t in bits(tmask))
-                per_v[v] = out
-            obs_pairs[b.id] = per_v
-        else:
-            choices = []
-            for acts, nxt in b.actions:
-                per_v = {}
-                for v in bits(b.mask):
-                    tmask = 0
-                    for a in acts:
-                        tmask |= by_label[v].get(a, 0)
-                    per_v[v] = [(t, nxt) for t in bits(tmask)]
-                choices.append(per_v)
-            act_pairs[b.id] = choices
-    return obs_pairs, act_pairs
+class _Steps:
+    """One cover's pair steps, computed on belief masks: never a pair graph.
+
+    A pair (true vertex v, belief B) moves to pairs (t, B') for t in a *mask*: an
+    observation vertex v emitting y moves, under each set g that shows y, to the
+    vertices ``tmask(v, y)`` of ``B' = readings[g ∩ Y(B)]``; an action vertex under
+    choice ``(acts, B')`` to the union of its ``acts`` edges in B'. So "can some
+    successor of v reach the goal" is an AND of two masks, not a walk over pairs.
+    """
+
+    def __init__(self, graph: BeliefGraph, cover: Sequence[int]) -> None:
+        dyn = graph.dyn
+        self.by_label = dyn.by_label
+        self.per_y = dyn._per_vertex_y
+        sets_at: list[list[int]] = [[] for _ in range(len(graph.world.observations))]
+        for g in cover:
+            for y in bits(g):
+                sets_at[y].append(g)
+        self.sets_at = sets_at
+        self._act: dict[tuple[int, tuple[str, ...]], int] = {}
+
+    def obs(self, b, v: int):
+        """(target mask, successor belief id) for pair (v, observation belief ``b``)."""
+        readings, ymask = b.readings, b.ymask
+        for y, tm in self.per_y[v]:
+            for g in self.sets_at[y]:
+                t = readings.get(g & ymask)
+                if t is not None:
+                    yield tm, t
+
+    def act(self, v: int, acts: tuple[str, ...]) -> int:
+        """The vertices action vertex ``v`` can reach under the labels ``acts``."""
+        key = (v, acts)
+        got = self._act.get(key)
+        if got is None:
+            row = self.by_label[v]
+            got = 0
+            for a in acts:
+                got |= row.get(a, 0)
+            self._act[key] = got
+        return got
 
 
 def _tick(graph: BeliefGraph) -> None:
@@ -115,96 +119,265 @@ def _tick(graph: BeliefGraph) -> None:
         raise TimeLimit("the almost-sure fixpoint")
 
 
+def _predecessors(graph: BeliefGraph) -> list[list[int]]:
+    """Per belief id, the open beliefs with a reading or a choice into it (with repeats:
+    one entry per choice, so an action belief can count the choices it loses)."""
+    pred: list[list[int]] = [[] for _ in graph.beliefs]
+    for b in graph.beliefs:
+        if b.status != OPEN:
+            continue
+        if b.is_obs:
+            for t in set(b.readings.values()):
+                pred[t].append(b.id)
+        else:
+            for _, t in b.actions:
+                pred[t].append(b.id)
+    return pred
+
+
+def _inverse(graph: BeliefGraph) -> tuple[list[list[tuple[int, int]]], dict[str, int]]:
+    """The world's edges backwards, per target vertex u: (label id, the vertices with a
+    ``label`` edge into u). Observations keep their Y index as label id; actions come
+    after them. One table per world (kept on its ``Dynamics``)."""
+    dyn = graph.dyn
+    got = getattr(dyn, "_almost_sure_inverse", None)
+    if got is None:
+        n_y = len(graph.world.observations)
+        act_id: dict[str, int] = {}
+        inv: list[dict[int, int]] = [{} for _ in dyn.by_label]
+        for v, row in enumerate(dyn.by_label):
+            is_obs = dyn.obs_mask >> v & 1
+            for lab, tmask in row.items():
+                lid = graph.yindex[lab] if is_obs else act_id.setdefault(lab, n_y + len(act_id))
+                for u in bits(tmask):
+                    inv[u][lid] = inv[u].get(lid, 0) | 1 << v
+        got = ([list(d.items()) for d in inv], act_id)
+        dyn._almost_sure_inverse = got
+    return got
+
+
+def _into(graph: BeliefGraph, choice: dict[int, int] | None = None):
+    """Per belief t, (predecessor a, label ids by which a's vertices can step into t): an
+    observation belief's readings into t, an action belief's choices into t (or only
+    ``choice[a]``)."""
+    _, act_id = _inverse(graph)
+    into: list[list[tuple[int, int]]] = [[] for _ in graph.beliefs]
+    for b in graph.beliefs:
+        if b.status != OPEN:
+            continue
+        by_t: dict[int, int] = {}
+        if b.is_obs:
+            for sread, t in b.readings.items():
+                by_t[t] = by_t.get(t, 0) | sread
+        else:
+            if choice is None:
+                picked = b.actions
+            elif b.id in choice:  # the chain moves only inside Z, where each has one
+                picked = [b.actions[choice[b.id]]]
+            else:
+                continue
+            for acts, t in picked:
+                for lab in acts:
+                    by_t[t] = by_t.get(t, 0) | 1 << act_id[lab]
+        for t, lids in by_t.items():
+            into[t].append((b.id, lids))
+    return into
+
+
+def _reach(graph, inz: list[bool], into):
+    """Per belief, the vertices v whose pair (v, B) reaches a goal belief through beliefs
+    of Z (observation beliefs by any reading, action beliefs by the steps ``into`` lists),
+    and per belief ``(round, new mask)`` layers: the round a vertex joins in is its
+    pair's distance to the goal.
+
+    Backwards and incremental: only the vertices a belief gained last round are
+    followed, through the world's inverse edges, as masks."""
+    inv, _ = _inverse(graph)
+    beliefs = graph.beliefs
+    won = [0] * len(beliefs)
+    layers: list[list[tuple[int, int]]] = [[] for _ in beliefs]
+    frontier = []
+    for b in beliefs:
+        if inz[b.id] and b.status == GOAL:
+            won[b.id] = b.mask
+            layers[b.id].append((0, b.mask))
+            frontier.append((b.id, b.mask))
+    r = 0
+    masks = [b.mask for b in beliefs]
+    while frontier:
+        _tick(graph)
+        r += 1
+        gain: dict[int, int] = {}
+        for t, new in frontier:
+            src: dict[int, int] = {}  # label id -> vertices stepping into ``new`` by it
+            have = 0  # the label ids of ``src``, as a mask
+            while new:
+                low = new & -new
+                new ^= low
+                for lid, vs in inv[low.bit_length() - 1]:
+                    src[lid] = src.get(lid, 0) | vs
+                    have |= 1 << lid
+            for a, lids in into[t]:
+                common = lids & have
+                if not common or not inz[a]:
+                    continue
+                m = 0
+                while common:
+                    low = common & -common
+                    common ^= low
+                    m |= src[low.bit_length() - 1]
+                m &= masks[a] & ~won[a]
+                if m:
+                    gain[a] = gain.get(a, 0) | m
+        frontier = []
+        for a, m in gain.items():
+            won[a] |= m
+            layers[a].append((r, m))
+            frontier.append((a, m))
+    return won, layers
+
+
 def almost_sure_region(graph: BeliefGraph, cover: Sequence[int], converge: bool = False):
-    """(in Z per belief, allowed choices per action belief, rank per pair in W, the pair
-    edges, and whether Z is final). ``converge``: go on to the final Z even once the
-    initial belief is out (the winning region then names what a failure rests on)."""
-    obs_pairs, act_pairs = _pair_edges(graph, cover)
+    """(in Z per belief, the goal-reaching vertices and their layers per belief, the
+    steps, and whether Z is final). ``converge``: go on to the final Z even once the
+    initial belief is out (the winning region then names what a failure rests on).
+
+    A belief leaving Z tells only its predecessors (an observation belief leaves
+    with any reading, an action belief once its last choice into Z is gone); W is
+    recomputed per round on masks. Rounds end when W keeps every vertex of Z.
+    """
+    steps = _Steps(graph, cover)
     beliefs = graph.beliefs
     inz = [b.status != LOSE for b in beliefs]
-    while True:
-        allowed: dict[int, list[int]] = {}
-        changed = True
-        while changed:  # keep to Z: every reading stays, some action stays
-            _tick(graph)
-            changed = False
-            for b in beliefs:
-                if not inz[b.id] or b.status != OPEN:
+    pred = _predecessors(graph)
+    into = _into(graph)
+    left = [len(b.actions) if b.status == OPEN and not b.is_obs else 0 for b in beliefs]
+
+    def shrink(out: list[int]) -> None:
+        """Take ``out`` (already marked outside Z) and everything that must follow."""
+        while out:
+            t = out.pop()
+            for a in pred[t]:
+                if not inz[a]:
                     continue
-                if b.is_obs:
-                    if not all(inz[t] for t in b.readings.values()):
-                        inz[b.id] = False
-                        changed = True
+                if beliefs[a].is_obs:
+                    inz[a] = False
+                    out.append(a)
                 else:
-                    ok = [k for k, (_, t) in enumerate(b.actions) if inz[t]]
-                    allowed[b.id] = ok
-                    if not ok:
-                        inz[b.id] = False
-                        changed = True
-        # W: pairs from which a goal belief is reachable (backwards over allowed edges)
-        into: dict[tuple[int, int], list[tuple[int, int]]] = {}
-        rank: dict[tuple[int, int], int] = {}
-        queue: deque[tuple[int, int]] = deque()
-        for b in beliefs:
-            if not inz[b.id]:
-                continue
-            if b.status == GOAL:
-                for v in bits(b.mask):
-                    rank[(v, b.id)] = 0
-                    queue.append((v, b.id))
-            elif b.is_obs:
-                for v, out in obs_pairs[b.id].items():
-                    for q in out:
-                        into.setdefault(q, []).append((v, b.id))
-            else:
-                for k in allowed[b.id]:
-                    for v, out in act_pairs[b.id][k].items():
-                        for q in out:
-                            into.setdefault(q, []).append((v, b.id))
-        _tick(graph)
-        while queue:
-            q = queue.popleft()
-            for p in into.get(q, ()):
-                if p not in rank:
-                    rank[p] = rank[q] + 1
-                    queue.append(p)
-        new = [inz[b.id] and all((v, b.id) in rank for v in bits(b.mask)) for b in beliefs]
-        if new == inz or (not new[graph.initial] and not converge):
+                    left[a] -= 1
+                    if not left[a]:
+                        inz[a] = False
+                        out.append(a)
+
+    for b in beliefs:
+        if b.status == OPEN and not b.is_obs and not b.actions:
+            inz[b.id] = False
+    shrink([b.id for b in beliefs if not inz[b.id]])
+    while True:
+        won, layers = _reach(graph, inz, into)
+        out = [b.id for b in beliefs if inz[b.id] and won[b.id] != b.mask]
+        for a in out:
+            inz[a] = False
+        if not out or (not converge and graph.initial in out):
             # Z only shrinks: once the initial belief is out, the verdict is known (Z is
             # then not final, and says nothing of the other beliefs: ``converged`` False)
-            converged = new == inz
-            return new, allowed, rank, (obs_pairs, act_pairs), converged
-        inz = new
+            return inz, (won, layers), steps, not out
+        shrink(out)
 
 
-def _chain_reaches(graph: BeliefGraph, start: list[tuple[int, int]], step) -> bool:
-    """The Markov chain ``step`` makes on pairs reaches a goal belief from every pair it
-    reaches (a finite chain: then with probability 1)."""
-    seen = set(start)
-    todo = list(start)
-    nxt: dict[tuple[int, int], list[tuple[int, int]]] = {}
+def doomed_readings(graph: BeliefGraph, cover: Sequence[int]) -> set[int] | None:
+    """The merged readings a hopeless start uses, or None when every start vertex has some
+    path to a goal belief.
+
+    A start vertex v whose pair (v, initial) reaches no goal belief by any moves and
+    readings fails the cover whatever the plan (v is a start of positive probability).
+    The readings of v's possible futures (pairs reached from (v, initial)) are what that
+    rests on: a finer partition keeping each of them inside one block reads every one
+    of those beliefs exactly as this cover does (its block of a shown y lies inside
+    ours and holds the reading), so v is as doomed there. Usually far fewer than every
+    merged reading of the graph: the cores of the partition search stay small.
+    """
+    cover = normalize(cover)
+    won, _ = _reach(graph, [True] * len(graph.beliefs), _into(graph))
+    root = graph.beliefs[graph.initial]
+    lost = root.mask & ~won[graph.initial]
+    if not lost:
+        return None
+    steps = _Steps(graph, cover)
+    beliefs = graph.beliefs
+    start = lost & -lost
+    seen = [0] * len(beliefs)
+    seen[graph.initial] = start
+    todo = [(graph.initial, start)]
+    merged: set[int] = set()
     while todo:
-        p = todo.pop()
-        if graph.beliefs[p[1]].status == LOSE:
+        a, new = todo.pop()
+        b = beliefs[a]
+        if b.status != OPEN:
+            continue
+        out: dict[int, int] = {}
+        if b.is_obs:
+            for v in bits(new):
+                for y, tm in steps.per_y[v]:
+                    for g in steps.sets_at[y]:
+                        sread = g & b.ymask
+                        if sread & (sread - 1):
+                            merged.add(sread)
+                        t = b.readings[sread]
+                        out[t] = out.get(t, 0) | tm
+        else:
+            for acts, t in b.actions:
+                for v in bits(new):
+                    out[t] = out.get(t, 0) | steps.act(v, acts)
+        for t, m in out.items():
+            m &= ~seen[t]
+            if m:
+                seen[t] |= m
+                todo.append((t, m))
+    return merged
+
+
+def _first_round(layers: list[tuple[int, int]], tmask: int) -> int:
+    """The nearest goal distance among the pairs of ``tmask`` (-1: none reaches it)."""
+    for r, m in layers:
+        if m & tmask:
+            return r
+    return -1
+
+
+def _chain_reaches(graph, steps: _Steps, inz, choice: dict[int, int]) -> bool:
+    """The Markov chain the fixed ``choice`` makes on pairs reaches a goal belief from every
+    pair it reaches from the initial belief (a finite chain: then with probability 1).
+    Forward on masks from the initial belief; inside Z no losing belief is reachable."""
+    won, _ = _reach(graph, inz, _into(graph, choice))
+    beliefs = graph.beliefs
+    seen = [0] * len(beliefs)
+    start = graph.initial
+    seen[start] = beliefs[start].mask
+    todo = [(start, seen[start])]
+    while todo:
+        a, new = todo.pop()
+        if new & ~won[a]:
             return False
-        nxt[p] = step(p)
-        for q in nxt[p]:
-            if q not in seen:
-                seen.add(q)
-                todo.append(q)
-    good = {p for p in seen if graph.beliefs[p[1]].status == GOAL}
-    back: dict[tuple[int, int], list[tuple[int, int]]] = {}
-    for p, qs in nxt.items():
-        for q in qs:
-            back.setdefault(q, []).append(p)
-    todo = list(good)
-    while todo:
-        q = todo.pop()
-        for p in back.get(q, ()):
-            if p not in good:
-                good.add(p)
-                todo.append(p)
-    return good == seen
+        b = beliefs[a]
+        if b.status != OPEN:
+            continue
+        out: dict[int, int] = {}
+        if b.is_obs:
+            for v in bits(new):
+                for tm, t in steps.obs(b, v):
+                    out[t] = out.get(t, 0) | tm
+        else:
+            acts, t = b.actions[choice[a]]
+            out[t] = 0
+            for v in bits(new):
+                out[t] |= steps.act(v, acts)
+        for t, m in out.items():
+            m &= ~seen[t]
+            if m:
+                seen[t] |= m
+                todo.append((t, m))
+    return True
 
 
 def check_almost_sure(
@@ -215,40 +388,32 @@ def check_almost_sure(
     ``converge``: a failure's ``winning`` is the whole winning region (else it may be
     empty: the fixpoint stops once the initial belief is out)."""
     cover = normalize(cover)
-    inz, allowed, rank, (obs_pairs, act_pairs), final = almost_sure_region(graph, cover, converge)
+    inz, (won, layers), steps, final = almost_sure_region(graph, cover, converge)
     winning = frozenset(i for i, z in enumerate(inz) if z) if final else frozenset()
     if not inz[graph.initial]:
-        reason = _explain(graph, cover, inz, rank)
+        reason = _explain(graph, cover, inz, won)
         return CheckResult(False, cover, reason=reason, winning=winning)
-    far = float("inf")
+    far = 1 << 62
+    allowed: dict[int, list[int]] = {}
     choice: dict[int, int] = {}
-    for b_id, ks in allowed.items():
-        if not inz[b_id]:
+    for b in graph.beliefs:
+        if not inz[b.id] or b.status != OPEN or b.is_obs:
             continue
-        b = graph.beliefs[b_id]
+        ks = [k for k, (_, t) in enumerate(b.actions) if inz[t]]
+        allowed[b.id] = ks
 
-        def score(k: int, b=b) -> tuple:
-            per_v = act_pairs[b.id][k]
-            best = [min((rank.get(q, far) for q in per_v[v]), default=far) for v in bits(b.mask)]
-            return (sum(r < far for r in best) * -1, sum(r for r in best if r < far), k)
+        def score(k: int, b=b) -> tuple[int, int, int]:
+            acts, t = b.actions[k]
+            best = [_first_round(layers[t], steps.act(v, acts)) for v in bits(b.mask)]
+            return (-sum(r >= 0 for r in best), sum(r if r >= 0 else far for r in best), k)
 
-        choice[b_id] = min(ks, key=score)
+        choice[b.id] = min(ks, key=score)
 
-    def step(p: tuple[int, int]) -> list[tuple[int, int]]:
-        v, b_id = p
-        b = graph.beliefs[b_id]
-        if b.status != OPEN:
-            return []
-        if b.is_obs:
-            return obs_pairs[b_id][v]
-        return act_pairs[b_id][choice[b_id]][v]
-
-    start = [(v, graph.initial) for v in bits(graph.beliefs[graph.initial].mask)]
-    if not _chain_reaches(graph, start, step):
+    if not _chain_reaches(graph, steps, inz, choice):
         names = []
         for b_id, ks in sorted(allowed.items()):
             # a belief with one vertex is an MDP state: the fixed choice there is fine
-            if inz[b_id] and len(ks) > 1 and graph.beliefs[b_id].mask.bit_count() > 1:
+            if len(ks) > 1 and graph.beliefs[b_id].mask.bit_count() > 1:
                 acts = " or ".join("+".join(graph.beliefs[b_id].actions[k][0]) for k in ks)
                 names.append(f"at {graph.label(b_id)}: {acts}")
         return CheckResult(
@@ -283,7 +448,7 @@ def check_almost_sure(
     return CheckResult(True, cover, plan=plan, winning=winning)
 
 
-def _explain(graph: BeliefGraph, cover: Sequence[int], inz: list[bool], rank) -> str:
+def _explain(graph: BeliefGraph, cover: Sequence[int], inz: list[bool], won: list[int]) -> str:
     """A walk outside the almost-sure region, to a losing belief, a repeat, or a vertex
     from which the goal cannot be reached however the robot chooses."""
     lines = []
@@ -308,7 +473,7 @@ def _explain(graph: BeliefGraph, cover: Sequence[int], inz: list[bool], rank) ->
                 if (m & node.ymask) in node.readings and not inz[node.readings[m & node.ymask]]
             ]
             if not bad:
-                v = next(v for v in bits(node.mask) if (v, b) not in rank)
+                v = next(v for v in bits(node.mask) if not won[b] >> v & 1)
                 lines.append(
                     f"at {graph.label(b)}, if the robot is really at {graph.vertex_names[v]!r}, "
                     "no choice the readings allow ever reaches the goal (it may wait forever)"

@@ -136,11 +136,11 @@ class Oracle:
         are not used there: ignoring them is always sound).
         """
         check_memory("one sensor's check")
+        dyn = self.dyn
+        dyn.trim()
         if self.semantics == "almost-sure":
             return self._decide_almost_sure(sets)
         self.calls += 1
-        dyn = self.dyn
-        dyn.trim()
         assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
         assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
         partition = sum(m.bit_count() for m in sets) == self.n
@@ -386,10 +386,10 @@ class Oracle:
         return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
 
     def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
-        """Probability one on the sensor's own graph. The trap is every merged reading the
-        graph uses: a finer partition that keeps each of them together has the very same
-        graph, so it fails too (what the partition search's cores need)."""
-        from .almostsure import check_almost_sure
+        """Probability one on the sensor's own graph, stopped as soon as the root is out.
+        The trap is the merged readings a failure rests on: a finer partition that keeps
+        each of them together fails too (what the partition search's cores need)."""
+        from .almostsure import check_almost_sure, doomed_readings
         from .beliefs import BeliefGraph, GraphTooLarge
 
         self.calls += 1
@@ -400,7 +400,7 @@ class Oracle:
         except GraphTooLarge as err:
             self.undecided += 1
             raise Undecided(f"one sensor's check: {err}") from None
-        res = check_almost_sure(graph, sets, converge=True)
+        res = check_almost_sure(graph, sets, converge=False)
         n_nodes = len(graph)
         self.beliefs += n_nodes
         self.most_beliefs = max(self.most_beliefs, n_nodes)
@@ -411,24 +411,28 @@ class Oracle:
         lose = set(masks) - win if win else {masks[graph.initial]}
         if res.sufficient:
             return Verdict(True, win, lose, None, None, n_nodes)
-        # the merged readings the root's losing part uses: every belief reachable from the
-        # root through beliefs not known to win. A partition R finer than this one that keeps
-        # each of them together reads those beliefs exactly as this one does, and the winning
-        # beliefs they lead to still win under R (refinement is monotone), so R fails; so
-        # does every coarsening of R, i.e. every partition keeping them together. With no
-        # winning region known (the fixpoint stopped early) that is every belief reached.
-        known = res.winning
-        seen = {graph.initial}
-        todo = [graph.initial]
-        merged: set[int] = set()
-        while todo:
-            b = graph.beliefs[todo.pop()]
-            if b.is_obs:
-                merged.update(s for s in b.readings if s.bit_count() > 1)
-            for t in b.successors():
-                if t not in seen and t not in known:
-                    seen.add(t)
-                    todo.append(t)
+        # the merged readings the root's losing part uses: first, where a start vertex can
+        # never reach the goal, its futures' readings alone (almostsure.doomed_readings).
+        # Else every belief reachable from the root through beliefs not known to win. A
+        # partition R finer than this one that keeps each of them together reads those
+        # beliefs exactly as this one does, and the winning beliefs they lead to still win
+        # under R (refinement is monotone), so R fails; so does every coarsening of R,
+        # i.e. every partition keeping them together. With no winning region known (the
+        # fixpoint stopped early) that is every belief reached.
+        merged = doomed_readings(graph, sets)
+        if merged is None:
+            known = res.winning
+            seen = {graph.initial}
+            todo = [graph.initial]
+            merged = set()
+            while todo:
+                b = graph.beliefs[todo.pop()]
+                if b.is_obs:
+                    merged.update(s for s in b.readings if s.bit_count() > 1)
+                for t in b.successors():
+                    if t not in seen and t not in known:
+                        seen.add(t)
+                        todo.append(t)
         return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes)
 
     def summary(self) -> dict[str, int]:
