@@ -327,7 +327,18 @@ def test_an_all_sensors_graph_far_past_the_memory_bound_is_refused_up_front(tmp_
     world.write_text(_json.dumps(doc))
     t = _time.monotonic()
     r = subprocess.run([sys.executable, "-m", "jpsd", "enumerate", str(world), "--max-memory",
-                        "100M"], capture_output=True, text=True, timeout=120)  # fmt: skip
+                        "100M", "--engine", "local"], capture_output=True, text=True,
+                       timeout=120)  # fmt: skip
     assert r.returncode == 2 and _time.monotonic() - t < 10
     assert "far past the memory bound of 100 MiB" in r.stderr and "oracle" in r.stderr
     assert r.stderr.count("\n") == 1
+    # under auto the upper covers come from the oracle engine instead (issue 32): tell
+    # the odd observations from the even ones, in well under the bound
+    r = subprocess.run([sys.executable, "-m", "jpsd", "enumerate", str(world), "--max-memory",
+                        "100M", "--format", "json"], capture_output=True, text=True,
+                       timeout=120)  # fmt: skip
+    out = _json.loads(r.stdout)
+    assert r.returncode == 0 and out["complete"] and len(out["covers"]) == 1
+    assert sorted(map(sorted, out["covers"][0]["maximal"])) == sorted(
+        [sorted(f"y{i}" for i in range(p, n, 2)) for p in (0, 1)]
+    )

@@ -231,9 +231,16 @@ def test_y32_the_all_sensors_engine_is_refused_up_front(g32):
     assert "oracle engine" in p.stderr and len(p.stderr.splitlines()) == 1
 
 
-def test_y32_oracle_engine_needs_coarsest(g32):
-    p = jpsd_cli("enumerate", str(g32), "--engine", "oracle")
+def test_y32_oracle_engine_lists_plain_upper_covers(g32):
+    """Upper covers on the oracle engine (issue 32) take no constraint; they hold the
+    time limit, and say which engine ran."""
+    p = jpsd_cli("enumerate", str(g32), "--engine", "oracle", "--outputs", "3")
     assert p.returncode == 2 and "--partition --coarsest" in p.stderr
+    p = jpsd_cli("enumerate", str(g32), "--engine", "oracle", "--time-limit", "3",
+                 "--format", "json")  # fmt: skip
+    out = json.loads(p.stdout)
+    assert p.returncode in (0, 3) and "upper covers" in out["stats"]["engine"]
+    assert out["complete"] or out["stopped_by"] == "time limit"
 
 
 def test_y32_optimize_runs_on_the_oracle_engine(g32):

@@ -74,14 +74,17 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
             run = NoSensor(finest)  # nothing can suffice: said in well under a second
         elif args.coarsest:
             run = _coarsest_run(world, args, finest, progress)
+        elif _lazy_upper(world, args, cons, custom, mode, finest):
+            from ..search.lazycovers import LazyEnumeration
+
+            run = LazyEnumeration(
+                world,
+                backend=args.backend,
+                limit=args.limit,
+                time_limit=_left(args),
+                progress=progress,
+            )
         else:
-            if args.engine == "oracle":
-                raise InputError(
-                    "",
-                    "--engine",
-                    "the oracle engine lists partitions: add --partition --coarsest, "
-                    "or use jpsd optimize",
-                )
             _refuse_wide(world, finest)
             run = Enumeration(
                 world,
@@ -195,6 +198,35 @@ def _coarsest_run(world, args, finest, progress):
     )
 
 
+def _lazy_upper(world, args, cons: Constraints, custom, mode: str, finest) -> bool:
+    """Upper covers on the oracle engine (lazy local sets, no all-sensors graph)? Asked
+    for by ``--engine oracle``; under ``auto`` where that graph would not fit. Plain
+    upper covers only: no constraint, no --all, no stipulation."""
+    from ..search.finest import all_sensors_fits
+    from ..sensing.covers import LISTED_Y
+
+    plain = cons == Constraints() and not custom and mode == "upper" and not world.stipulations
+    if args.engine == "oracle":
+        if not plain:
+            raise InputError(
+                "",
+                "--engine",
+                "the oracle engine lists plain upper covers (no constraints, no --all, no "
+                "stipulations) or partitions (--partition --coarsest)",
+            )
+        use = True
+    else:
+        use = args.engine == "auto" and plain and not all_sensors_fits(world, finest)
+    if use and args.sets and len(world.observations) > LISTED_Y:
+        raise InputError(
+            "",
+            "--sets",
+            f"upper covers on the oracle engine list their sets up to |Y| = {LISTED_Y}; "
+            "their conflicts and largest readings ('maximal') say the whole answer",
+        )
+    return use
+
+
 #: bytes one belief of the all-sensors graph takes, at least (measured: 1.7-1.8 KiB with
 #: its readings; docs/benchmarks.md)
 BYTES_PER_BELIEF = 1024
@@ -211,15 +243,15 @@ def _refuse_wide(world, finest) -> None:
             f"the all-sensors belief graph would hold at least {finest.estimate} beliefs, "
             f"about {finest.estimate * BYTES_PER_BELIEF >> 20} MiB, far past the memory bound "
             f"of {bound >> 20} MiB (--max-memory); the oracle engine runs at this size "
-            "(jpsd check, jpsd enumerate --partition --coarsest, jpsd optimize)"
+            "(--engine oracle or auto; jpsd check, jpsd optimize)"
         )
 
     if finest is not None and finest.widest > MAX_VISIBLE:
         raise GraphTooLarge(
             f"a belief can see {finest.widest} observations at once: 2^{finest.widest} readings "
             "in the all-sensors belief graph, past the bound of "
-            f"2^{MAX_VISIBLE}; the oracle engine runs at this size (jpsd check, "
-            "jpsd enumerate --partition --coarsest, jpsd optimize)"
+            f"2^{MAX_VISIBLE}; the oracle engine runs at this size (--engine oracle or auto; "
+            "jpsd check, jpsd optimize)"
         )
 
 

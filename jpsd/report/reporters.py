@@ -80,7 +80,7 @@ class TextReporter:
         ys = item.observations
         p = item.properties
         lines: list[str] = []
-        if item.local is not None or _down_closed(item):
+        if item.local is not None or getattr(item, "down_closed", False) or _down_closed(item):
             ks = item.conflicts
             if ks:
                 lines.append(f"[{i}] must {conflict_words(ks, ys, most=12)}")

@@ -487,6 +487,11 @@ def count_covers(
         return CountResult(n, "enumeration of every solution", run.complete, None, run.stats)
     k = c.outputs
     base = Constraints(c.partition, c.contiguous, c.overlap, c.width, None)
+    if base == Constraints() and not world.stipulations:
+        from .finest import all_sensors_fits
+
+        if not all_sensors_fits(world, finest):  # the upper covers from the oracle engine
+            return _count_lazily(world, k, t0, kw)
     run = Enumeration(world, base, mode="upper", **kw)
     uppers = [r.cover for r in run]
     if run.stop_reason == "interrupted":
@@ -518,3 +523,35 @@ def count_covers(
     stats = dict(run.stats)
     stats["seconds"] = round(time.perf_counter() - t0, 4)
     return CountResult(n, method, run.complete, len(uppers), stats)
+
+
+def _count_lazily(world: World, k: int | None, t0: float, kw) -> CountResult:
+    """Inclusion–exclusion over the upper covers of the oracle engine (no all-sensors
+    graph), once their list is complete; else only the lower bound they give."""
+    from ..runtime.run import Deadline
+    from .lazycovers import LazyEnumeration
+
+    deadline = Deadline.within(kw.get("time_limit"))
+    run = LazyEnumeration(
+        world, backend=kw.get("backend") or "sat", time_limit=deadline.left(),
+        progress=kw.get("progress"),
+    )  # fmt: skip
+    uppers = [r.cover for r in run]
+    if run.stop_reason == "interrupted":
+        raise KeyboardInterrupt
+    stats = dict(run.stats)
+    method = "inclusion-exclusion over upper covers (oracle engine)"
+    if not run.complete:  # the union of a partial list counts too little: a bound only
+        stats["seconds"] = round(time.perf_counter() - t0, 4)
+        return CountResult(len(uppers), method, False, len(uppers), stats)
+    full = (1 << len(world.observations)) - 1
+    try:
+        n = count_union(uppers, full, k, deadline=deadline.at)
+    except TimeLimit:
+        stats["stopped_in"] = "inclusion-exclusion"
+        stats["seconds"] = round(time.perf_counter() - t0, 4)
+        return CountResult(len(uppers), method, False, len(uppers), stats)
+    if k is not None:
+        method += f" (sub-families of exactly {k} sets)"
+    stats["seconds"] = round(time.perf_counter() - t0, 4)
+    return CountResult(n, method, True, len(uppers), stats)

@@ -407,7 +407,7 @@ def check_almost_sure(
             best = [_first_round(layers[t], steps.act(v, acts)) for v in bits(b.mask)]
             return (-sum(r >= 0 for r in best), sum(r if r >= 0 else far for r in best), k)
 
-        choice[b.id] = min(ks, key=score)
+        choice[b.id] = ks[0] if len(ks) == 1 else min(ks, key=score)
 
     if not _chain_reaches(graph, steps, inz, choice):
         names = []

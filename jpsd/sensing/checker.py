@@ -32,7 +32,7 @@ from typing import Any
 
 from ..world.constraints import Constraints
 from ..world.model import World
-from .beliefs import GOAL, LOSE, OPEN, BeliefGraph
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
 from .covers import MAX_LISTED_READINGS, Cover, adjacency_of, is_contiguous, max_overlap, normalize
 
 
@@ -207,6 +207,7 @@ def certified_plan(graph: BeliefGraph, cover: Sequence[int], rank: Sequence[int]
         return None
     plan = Plan(graph, cover, graph.initial)
     by_mask: dict[int, dict[int, tuple[int, ...]]] = {}  # Y(B) -> projection -> readings
+    sets_at: list[list[int]] | None = None
     todo = [graph.initial]
     while todo:
         b = todo.pop()
@@ -231,10 +232,16 @@ def certified_plan(graph: BeliefGraph, cover: Sequence[int], rank: Sequence[int]
         else:
             groups = by_mask.get(node.ymask)
             if groups is None:
+                if sets_at is None:  # per observation, the readings (1-based) that show it
+                    sets_at = [[] for _ in range(graph.full_y.bit_length())]
+                    for i, m in enumerate(cover, start=1):
+                        for y in bits(m):
+                            sets_at[y].append(i)
                 acc: dict[int, list[int]] = {}
-                for i, m in enumerate(cover, start=1):
-                    if m & node.ymask:
-                        acc.setdefault(m & node.ymask, []).append(i)
+                # only the sets that meet Y(B): a wide cover is not walked per belief
+                for i in sorted({i for y in bits(node.ymask) for i in sets_at[y]}):
+                    m = cover[i - 1]
+                    acc.setdefault(m & node.ymask, []).append(i)
                 # one tuple per (Y(B), S), shared by every belief with that Y(B)
                 groups = by_mask[node.ymask] = {s: tuple(v) for s, v in acc.items()}
             branches = [(s, node.readings[s], idx) for s, idx in groups.items()]

@@ -1,0 +1,413 @@
+"""Upper covers with no all-sensors graph: MARCO over down-closed families, the lazy
+check as oracle, and variables only for the sets the search meets (issue 32).
+
+A point is an upper cover's *conflicts* (SPEC section 9): an antichain K of sets of
+two or more observations; its family is every G ⊆ Y that holds no conflict, and its
+sensor reads, at each belief B, the maximal subsets of Y(B) that hold no conflict.
+So a coarse sensor is a few conflicts, never 2^|Y| sets.
+
+map solver
+    ``("in", S)`` says the set S belongs to the family. Variables exist only for
+    the sets met so far: the conflicts of upper covers found and the readings of
+    fatal cores. Down-closure holds between every two of them (S ⊂ T: T in means S
+    in). A model's point is the coarsest family it allows: its conflicts are the
+    minimal sets that are out.
+grow
+    A sufficient family loses conflicts while the lazy check holds: dropped outright
+    in halves where they can be, else one conflict k joins alone (k ∪ {y} become
+    conflicts).
+    A conflict no belief of the sensor's own graph can see drops at the first try
+    (the graph is the same); a conflict whose joining fails stays, and fails under
+    every later growth (monotone), so it is tried once. The result is maximal: a larger down-closed
+    family holds some conflict k, and the family with k already fails.
+shrink
+    The trap of a failing check names the merged readings it uses: every family
+    holding them fails too (SPEC section 10, monotonicity). Deletion makes that
+    core minimal, each trial the finest family holding the rest.
+block
+    down: every later family holds some conflict of the upper cover found; up:
+    every later family misses some set of the core.
+
+Invariants: every reported point is re-checked by the solver-free checker on its
+own lazy graph, and each of its conflicts breaks it when it joins
+(:func:`verify_upper`); the answers equal the local engine's where both run
+(``tests/test_lazycovers.py``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from ..backends import Status, make_backend
+from ..runtime.run import Deadline, RunState
+from ..sensing.beliefs import BeliefGraph, Dynamics, bits, submasks
+from ..sensing.covers import LISTED_Y, CoverResult
+from ..sensing.oracle import Oracle, Undecided, Verdict
+from ..world.model import World, require_plain
+from .lattice import shrink_by_deletion
+from .marco import Formula
+
+#: a family whose sensor would have more readings than this is undecided, not built
+MAX_READINGS = 20_000
+
+
+def maximal_sets(conflicts: Sequence[int], full: int, cap: int = MAX_READINGS) -> list[int]:
+    """The maximal subsets of ``full`` that hold no conflict (each a Y-bitmask).
+
+    The pair conflicts are a graph: its maximal independent sets are the maximal
+    cliques of its complement (networkx ``find_cliques``, Bron–Kerbosch), with the
+    observations in no pair joining each. Larger conflicts then branch on which of
+    their elements to leave out. ``cap``: :class:`Undecided` past it.
+
+    >>> sorted(maximal_sets([0b011], 0b111))  # a conflict {0, 1}: {0, 2} and {1, 2}
+    [5, 6]
+    >>> maximal_sets([0b011, 0b101, 0b110], 0b111) == [1, 2, 4]  # every pair: the finest
+    True
+    """
+    inside = [k for k in conflicts if not k & ~full]
+    pairs = [k for k in inside if k.bit_count() == 2]
+    wide = [k for k in inside if k.bit_count() > 2]
+    in_pairs = 0
+    for k in pairs:
+        in_pairs |= k
+    free = full & ~in_pairs
+    if pairs:
+        import networkx as nx
+
+        g = nx.complement(nx.Graph([tuple(bits(k)) for k in pairs]))
+        starts = [free | sum(1 << y for y in c) for c in nx.find_cliques(g)]
+    else:
+        starts = [full]
+    out: set[int] = set()
+    seen: set[int] = set()
+    todo = list(starts)
+    while todo:
+        p = todo.pop()
+        if p in seen:
+            continue
+        seen.add(p)
+        bad = next((k for k in wide if not k & ~p), None)
+        if bad is None:
+            out.add(p)
+            if len(out) > cap:
+                raise Undecided(f"a sensor of more than {cap} readings")
+            continue
+        for y in bits(bad):
+            todo.append(p & ~(1 << y))
+    return [p for p in out if not any(q != p and not p & ~q for q in out)]
+
+
+def join(conflicts: Sequence[int], k: int, full: int) -> tuple[int, ...]:
+    """The conflicts of the family with ``k`` added: k leaves, and each k ∪ {y} that holds
+    no other conflict comes in (the minimal sets now out)."""
+    rest = [c for c in conflicts if c != k]
+    new = []
+    for y in bits(full & ~k):
+        s = k | 1 << y
+        if not any(not c & ~s for c in rest):
+            new.append(s)
+    return tuple(sorted(rest + new))
+
+
+@dataclass
+class LazyCover:
+    """One upper cover found: its conflicts, and its sets where they are few."""
+
+    conflicts: tuple[int, ...]
+    sets: tuple[int, ...] | None
+
+
+class LazyUpperCovers:
+    """The MARCO setting of the module docstring (see :class:`~jpsd.search.marco.Setting`)."""
+
+    def __init__(self, world: World, *, backend: str = "sat", dynamics: Dynamics | None = None):
+        from pysat.formula import IDPool
+
+        require_plain(world, "upper covers on the oracle engine")
+        self.world = world
+        self.n = len(world.observations)
+        self.full = (1 << self.n) - 1
+        self.dyn = dynamics or Dynamics(world)
+        self.oracle = Oracle(world, self.dyn)
+        self.deadline = Deadline()
+        self.formula = Formula(IDPool())
+        self.map = make_backend(backend, self.formula)
+        self.known: list[int] = []  # the sets with a variable, in order of arrival
+        self.stats: dict[str, Any] = {
+            "engine": "oracle (upper covers, lazy local sets)",
+            "backend": self.map.name,
+        }
+        self._started = False
+
+    # -- the map --------------------------------------------------------------------
+    def var(self, s: int) -> int:
+        """The variable "s is in the family", made (with down-closure) the first time."""
+        v = self.formula.pool.obj2id.get(("in", s))
+        if v is not None:
+            return v
+        v = self.formula.var(("in", s))
+        self.formula.user_vars.append(v)
+        for t in self.known:
+            if not s & ~t and s != t:  # s ⊂ t: t in means s in
+                self.map.add_clause([-self.formula.var(("in", t)), v])
+            elif not t & ~s and s != t:
+                self.map.add_clause([-v, self.formula.var(("in", t))])
+        self.known.append(s)
+        return v
+
+    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
+        if not self._started:  # the finest sensor first: a sufficient seed at once
+            self._started = True
+            finest = tuple(1 << a | 1 << b for a in range(self.n) for b in range(a + 1, self.n))
+            return Status.SAT, finest
+        st, true = self.map.solve(time_limit=left)
+        if st is not Status.SAT:
+            return st, ()
+        pool = self.formula.pool
+        out = [s for s in self.known if pool.obj2id[("in", s)] not in true]
+        return st, tuple(sorted(s for s in out if not any(t != s and not t & ~s for t in out)))
+
+    def _block(self, clause: list[int]) -> bool:
+        if not clause:
+            return False
+        self.map.add_clause(clause)
+        return True
+
+    def block_down(self, point: tuple[int, ...]) -> bool:
+        """Every later family holds some conflict of ``point``."""
+        return self._block([self.var(k) for k in point])
+
+    def block_up(self, core: object) -> bool:
+        """Every later family misses some set of ``core`` (empty: the finest fails)."""
+        return self._block([-self.var(s) for s in core])  # type: ignore[attr-defined]
+
+    def block_point(self, point: tuple[int, ...]) -> bool:
+        """Not this family again: some conflict joins, or some set in it leaves."""
+        ins = [s for s in self.known if not any(not k & ~s for k in point)]
+        return self._block([self.var(k) for k in point] + [-self.var(s) for s in ins])
+
+    def close(self) -> None:
+        self.map.close()
+
+    # -- the oracle -------------------------------------------------------------------
+    def sensor(self, conflicts: Sequence[int]) -> list[int]:
+        """The explicit cover of a family: its maximal sets."""
+        return maximal_sets(conflicts, self.full)
+
+    def decide(self, conflicts: Sequence[int]) -> Verdict:
+        self.deadline.check("growth")
+        return self.oracle.decide(self.sensor(conflicts))
+
+    def check(self, point: tuple[int, ...]) -> Verdict:
+        try:
+            return self.decide(point)
+        except Undecided:
+            und = self.stats.setdefault("undecided", {})
+            und["seeds"] = und.get("seeds", 0) + 1
+            return Verdict(None)  # type: ignore[arg-type]
+
+    def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Any]:
+        """Coarsen while the check holds. Conflicts are dropped outright in halves (most
+        of a fine seed's conflicts are free to go: one check can drop hundreds), down to
+        single conflicts; a single conflict that cannot go joins alone instead (k ∪ {y}
+        become conflicts, dropped in turn). A conflict whose joining fails stays, and
+        fails under every later growth (monotone): it is tried once."""
+        state = {"conflicts": tuple(point)}
+        tried: set[int] = set()  # conflicts whose joining failed: they fail for good
+        # beliefs lost under the current family lose under every coarser one (monotone)
+        lost = set(verdict.lose)
+
+        def holds(trial: Sequence[int]) -> bool:
+            self.deadline.check("growth")
+            try:
+                v = self.oracle.decide(self.sensor(trial), assume_lose=lost)
+            except Undecided:
+                und = self.stats.setdefault("undecided", {})
+                und["growth"] = und.get("growth", 0) + 1
+                return False
+            if v.sufficient:
+                lost.update(v.lose)
+            return bool(v.sufficient)
+
+        def settle(chunk: list[int]) -> None:
+            now = state["conflicts"]
+            chunk = [k for k in chunk if k in now and k not in tried]
+            if not chunk:
+                return
+            gone = set(chunk)
+            trial = tuple(c for c in now if c not in gone)
+            if holds(trial):  # (a conflict no belief sees goes here at once: same graph)
+                state["conflicts"] = trial
+            elif len(chunk) > 1:
+                half = len(chunk) // 2
+                settle(chunk[:half])
+                settle(chunk[half:])
+            else:
+                trial = join(now, chunk[0], self.full)
+                if holds(trial):
+                    state["conflicts"] = trial
+                else:
+                    tried.add(chunk[0])
+
+        while True:
+            todo = [c for c in state["conflicts"] if c not in tried]
+            if not todo:
+                break
+            settle(todo)
+        conflicts = state["conflicts"]
+        sets = tuple(sorted(self.sensor(conflicts))) if self.n <= 16 else None
+        return conflicts, LazyCover(conflicts, sets)
+
+    def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[int, ...]:
+        """A minimal core: a few small sets whose presence fails (empty: the finest fails).
+
+        From the trap's merged readings, first each set is cut down one observation at a
+        time while the core still fails, then whole sets are deleted (a core of one big
+        reading would block little: every smaller set would be tried one by one)."""
+        core = sorted(verdict.trap or ()) if verdict.trap is not None else None
+        if core is None:  # no assumptions are made here, so this is a safeguard
+            core = [m for m in self.sensor(point) if m.bit_count() > 1]
+        # beliefs won under a family win under every finer one: the seed's, and each failing
+        # trial's (later trials are finer than both)
+        won = set(verdict.win)
+        singletons = [1 << y for y in range(self.n)]
+
+        def fails(rest: list[int]) -> list[int] | None:
+            self.deadline.check("growth")
+            try:
+                v = self.oracle.decide(rest + singletons, assume_win=won)
+            except Undecided:
+                return None
+            if v.sufficient:
+                return None
+            won.update(v.win)
+            # the trial's own trap when it is made of the trial's sets; else the trial
+            trap = set(v.trap or ())
+            return sorted(trap) if v.trap is not None and trap <= set(rest) else rest
+
+        i = 0
+        while i < len(core):
+            r = core[i]
+            for y in bits(r):
+                smaller = r & ~(1 << y)
+                if smaller.bit_count() < 2 or r not in core:
+                    continue
+                trial = [smaller if c == r else c for c in core]
+                if fails(trial) is not None:
+                    core, r = trial, smaller
+            i += 1
+        core = sorted(set(core))
+        return tuple(shrink_by_deletion(core, fails, tick=lambda: self.deadline.check("growth")))
+
+
+class LazyResult(CoverResult):
+    """A lazily found upper cover in the shape every reporter reads: its conflicts and
+    maximal sets as found; ``cover`` every member where |Y| <= 16 (as on the local
+    engine), else the maximal sets only."""
+
+    #: reporters say it by its conflicts, whatever the number of its sets
+    down_closed = True
+
+    def __init__(self, world: World, found: LazyCover, dyn: Dynamics, seconds: float) -> None:
+        from ..sensing.checker import check
+
+        n = len(world.observations)
+        mx = tuple(sorted(maximal_sets(found.conflicts, (1 << n) - 1)))
+        if n <= LISTED_Y:
+            members = {s for m in mx for s in submasks(m)}
+            cover = tuple(sorted(members))
+        else:
+            cover = mx
+        self.world = world
+
+        def plan():  # the sensor's own graph, built only for a plan (most runs print none)
+            return check(BeliefGraph(world, cover=mx, dynamics=dyn), mx).plan
+
+        super().__init__(None, cover=cover, plan=plan, seconds=seconds)  # type: ignore[arg-type]
+        self._conflicts = found.conflicts
+        self._maximal = mx
+
+    @property
+    def observations(self) -> tuple[str, ...]:
+        return self.world.observations
+
+    @property
+    def properties(self) -> dict[str, Any]:
+        if self._props is None:
+            from ..sensing.covers import properties
+
+            self._props = properties(self.cover, self.world)
+        return self._props
+
+    @property
+    def conflicts(self) -> tuple[int, ...]:
+        return self._conflicts
+
+    def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
+        return self._maximal if len(self._maximal) <= limit else None
+
+    def to_json(self, observations=None, plans=True, sets=None, sensor_maps=None):
+        """As :meth:`CoverResult.to_json`; past |Y| = 16 no ``sets`` (``maximal`` has the
+        largest readings, ``conflicts`` the whole answer)."""
+        if len(self.observations) > LISTED_Y:
+            sets = False
+            sensor_maps = False
+        return super().to_json(observations, plans=plans, sets=sets, sensor_maps=sensor_maps)
+
+
+class LazyEnumeration(RunState):
+    """``jpsd enumerate`` on this engine: the run every front end reads (``engine``,
+    ``graph`` (None: there is no all-sensors graph), ``stats``, ``stop``)."""
+
+    engine = "oracle (upper covers)"
+    graph = None
+
+    def __init__(self, world: World, *, backend: str = "sat", limit: int | None = None,
+                 time_limit: float | None = None, progress=None) -> None:  # fmt: skip
+        from .marco import Exploration
+
+        self.world = world
+        self.setting = LazyUpperCovers(world, backend=backend)
+        self.loop = Exploration(self.setting, time_limit=time_limit, limit=limit,
+                                progress=progress)  # fmt: skip
+        self.stats = self.loop.stats
+        self.covers: list[tuple[int, ...]] = []
+
+    def __iter__(self) -> Iterator[LazyResult]:
+        it = iter(self.loop)
+        try:
+            for found in it:
+                self.covers.append(found.point)
+                yield LazyResult(self.world, found.verdict, self.setting.dyn, found.seconds)
+        finally:
+            it.close()
+            self.stop = self.loop.stop
+            self.stats["solver_calls"] = getattr(self.setting.map, "calls", 0)
+            self.stats.update(self.setting.oracle.summary())
+
+
+def verify_upper(world: World, conflicts: Sequence[int]) -> bool:
+    """The re-check, solver-free: the family of ``conflicts`` suffices on its own lazy graph,
+    and adding any one of its conflicts breaks it."""
+    from ..sensing.checker import check
+
+    full = (1 << len(world.observations)) - 1
+
+    def ok(ks: Sequence[int]) -> bool:
+        cover = maximal_sets(ks, full)
+        return check(BeliefGraph(world, cover=cover), cover).sufficient
+
+    return ok(conflicts) and not any(ok(join(conflicts, k, full)) for k in conflicts)
+
+
+def upper_covers(world: World, *, time_limit: float | None = None, limit: int | None = None,
+                 backend: str = "sat") -> Iterator[LazyCover]:  # fmt: skip
+    """Every upper cover of ``world`` on the oracle engine, as found (a plain generator;
+    :class:`~jpsd.search.marco.Exploration` holds the clock and Ctrl-C)."""
+    from .marco import Exploration
+
+    run = Exploration(LazyUpperCovers(world, backend=backend), time_limit=time_limit, limit=limit)
+    for found in run:
+        yield found.verdict

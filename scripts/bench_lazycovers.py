@@ -1,0 +1,110 @@
+"""Upper covers where the robot may start anywhere (issue 32), beside the partition engine.
+
+    python scripts/bench_lazycovers.py [--time-limit 30] [--out docs/bench_lazycovers.md]
+
+For each world of the global-localisation family (``scripts/bench_global.py``: 8,
+12, 16, 24 and 32 colours, every free cell a start), one fresh process runs
+``jpsd enumerate WORLD --format jsonl`` (upper covers; ``auto`` picks the oracle
+engine, since no all-sensors graph fits) and another ``enumerate --partition
+--coarsest``, each under the time limit. Columns: time to the first answer (read off
+the stream as it arrives), answers, complete, total seconds, peak MiB. Every upper
+cover is then re-checked here: it suffices on its own lazy graph, and adding any one
+of its conflicts breaks it (``jpsd.search.lazycovers.verify_upper``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_global import FAMILY  # noqa: E402
+
+#: (what, the extra flags): upper covers, then the partition engine beside them
+RUNS = [("upper covers", []), ("coarsest partitions", ["--partition", "--coarsest"])]
+
+
+def stream(cmd: list[str]) -> dict:
+    """Run ``cmd`` (jsonl), timing each answer line as it arrives; peak memory by time(1)."""
+    t0 = time.perf_counter()
+    p = subprocess.Popen(
+        ["/usr/bin/time", "-f", "%M", *cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True,
+    )  # fmt: skip
+    first = None
+    answers = []
+    tail = {}
+    assert p.stdout is not None
+    for line in p.stdout:
+        d = json.loads(line)
+        if "conflicts" in d or "sets" in d:
+            answers.append(d)
+            if first is None:
+                first = time.perf_counter() - t0
+        elif "complete" in d:
+            tail = d
+    err = p.stderr.read() if p.stderr else ""
+    p.wait()
+    total = time.perf_counter() - t0
+    kib = int(err.strip().splitlines()[-1]) if err.strip() else 0
+    return {
+        "answers": answers,
+        "first": None if first is None else round(first, 2),
+        "total": round(total, 2),
+        "complete": tail.get("complete"),
+        "mib": kib >> 10,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--time-limit", default="30")
+    ap.add_argument("--out", type=Path)
+    args = ap.parse_args()
+    from jpsd.search.lazycovers import verify_upper
+    from jpsd.world.generators import global_localisation
+    from jpsd.world.model import world_from_dict
+
+    lines = [
+        f"`python scripts/bench_lazycovers.py` (time limit {args.time_limit} s, one fresh "
+        "process per run, `--format jsonl`; seconds include the interpreter's start)",
+        "",
+        "| colours | grid | starts | run | first (s) | answers | complete | total (s) "
+        "| peak MiB | re-checked |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    with tempfile.TemporaryDirectory() as tmp:
+        for n, w, h, seed in FAMILY:
+            doc = global_localisation(n, seed=seed, width=w, height=h)
+            path = Path(tmp) / f"g{n}.json"
+            path.write_text(json.dumps(doc))
+            world = world_from_dict(doc)
+            ys = doc["observations"]
+            base = ["jpsd", "enumerate", str(path), "--quiet", "--format", "jsonl"]
+            base += ["--time-limit", args.time_limit]
+            for label, extra in RUNS:
+                r = stream([*base, *extra])
+                ok = ""
+                if not extra:
+                    masks = [[sum(1 << ys.index(y) for y in k) for k in a["conflicts"]]
+                             for a in r["answers"]]  # fmt: skip
+                    ok = f"{sum(verify_upper(world, k) for k in masks)} of {len(masks)}"
+                row = [str(n), f"{w}x{h}", str(len(doc["initial"])), label, str(r["first"]),
+                       str(len(r["answers"])), str(r["complete"]), str(r["total"]),
+                       str(r["mib"]), ok]  # fmt: skip
+                lines.append("| " + " | ".join(row) + " |")
+                print(lines[-1], flush=True)
+    text = "\n".join(lines) + "\n"
+    if args.out:
+        args.out.write_text(text)
+    else:
+        print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,115 @@
+"""Upper covers on the oracle engine (lazy local sets, no all-sensors graph) against the
+reference answers, the local engine, brute force and the solver-free re-check."""
+
+import json
+
+import pytest
+from helpers import brute_force, canon, jpsd_cli, random_worlds, reference_worlds
+from hypothesis import given, settings
+
+from jpsd.search.engine import Enumeration
+from jpsd.search.lazycovers import LazyEnumeration, join, maximal_sets, verify_upper
+from jpsd.sensing.beliefs import BeliefGraph, submasks
+from jpsd.world.generators import global_localisation
+from jpsd.world.model import load_world, world_from_dict
+
+PLAIN = [(p, a) for p, a in reference_worlds() if not load_world(p).stipulations]
+IDS = [f"{p.parent.name}/{p.name}" for p, _ in PLAIN]
+
+
+def _lazy(world, **kw):
+    run = LazyEnumeration(world, **kw)
+    got = list(run)
+    return run, got
+
+
+@pytest.mark.parametrize("path,answers", PLAIN, ids=IDS)
+def test_the_reference_answers(path, answers):
+    world = load_world(path)
+    run, got = _lazy(world)
+    assert run.complete
+    assert canon(r.sets for r in got) == canon(answers["none"])
+    for r in got:
+        assert verify_upper(world, r.conflicts)
+
+
+def _members(conflicts, n):
+    full = (1 << n) - 1
+    return frozenset(s for m in maximal_sets(conflicts, full) for s in submasks(m))
+
+
+@settings(max_examples=40)
+@given(random_worlds(labels=(2, 4)))
+def test_brute_force_and_the_local_engine_on_random_worlds(world):
+    n = len(world.observations)
+    run, got = _lazy(world)
+    assert run.complete
+    mine = {_members(r.conflicts, n) for r in got}
+    _, upper = brute_force(BeliefGraph(world))
+    assert mine == {frozenset(u) for u in upper}
+    local = {tuple(sorted(r.conflicts)) for r in Enumeration(world)}
+    assert {tuple(sorted(r.conflicts)) for r in got} == local
+
+
+def test_small_global_localisation_worlds_equal_the_all_sensors_engine():
+    """The 4x4 / 8-colour world of issue 32, and two more of the family."""
+    for n, w, h, seed in [(8, 4, 4, 3), (6, 4, 3, 1), (7, 4, 3, 2)]:
+        world = world_from_dict(global_localisation(n, seed=seed, width=w, height=h))
+        run, got = _lazy(world)
+        local = Enumeration(world)
+        want = {tuple(sorted(r.conflicts)) for r in local}
+        assert run.complete and local.complete
+        assert {tuple(sorted(r.conflicts)) for r in got} == want, (n, seed)
+        for r in got:
+            assert verify_upper(world, r.conflicts)
+
+
+def test_join_and_maximal_sets():
+    # {0,1} joins a family whose conflicts are {0,1} and {1,2}: {0,1,2} holds {1,2}, so
+    # only {0,1,3} comes in
+    assert join([0b0011, 0b0110], 0b0011, 0b1111) == (0b0110, 0b1011)
+    assert sorted(maximal_sets([0b0110, 0b1011], 0b1111)) == sorted([0b0011, 0b1101, 0b1010])
+    # a wide conflict {0,1,2} and a pair {0,3}: with 0, one of 1 and 2 and never 3
+    assert sorted(maximal_sets([0b0111, 0b1001], 0b1111)) == [0b0011, 0b0101, 0b1110]
+
+
+def test_the_command_line_where_no_all_sensors_graph_fits(tmp_path):
+    """24 colours, every cell a start: the refusal "a belief sees more than 20
+    observations" is gone; upper covers stream, each re-checked here."""
+    doc = global_localisation(24, seed=0, width=6, height=6)
+    w = tmp_path / "g24.json"
+    w.write_text(json.dumps(doc))
+    p = jpsd_cli("enumerate", w, "--time-limit", "20", "--limit", "1", "--format", "json")
+    out = json.loads(p.stdout)
+    assert p.returncode == 3 and out["stopped_by"] == "limit", p.stderr  # --limit: partial
+    assert len(out["covers"]) == 1 and "sets" not in out["covers"][0]
+    ys = doc["observations"]
+    world = world_from_dict(doc)
+    ks = [sum(1 << ys.index(y) for y in k) for k in out["covers"][0]["conflicts"]]
+    assert verify_upper(world, ks)
+    assert "oracle" in out["stats"]["engine"]
+    text = jpsd_cli("enumerate", w, "--time-limit", "20", "--limit", "1").stdout
+    assert "must " in text and "every other merge is fine" in text
+    bad = jpsd_cli("enumerate", w, "--engine", "oracle", "--outputs", "3")
+    assert bad.returncode == 2 and "plain upper covers" in bad.stderr
+
+
+def test_count_over_the_oracle_engines_upper_covers():
+    """Inclusion–exclusion over the lazily found upper covers equals the local engine's
+    count; on a world past the all-sensors graph, ``count`` takes that way by itself."""
+    import time
+
+    from jpsd.search.engine import _count_lazily, count_covers
+
+    for n, w, h, seed in [(8, 4, 4, 3), (6, 4, 3, 1)]:
+        world = world_from_dict(global_localisation(n, seed=seed, width=w, height=h))
+        lazy = _count_lazily(world, None, time.perf_counter(), {})
+        local = count_covers(world)
+        assert lazy.complete and lazy.count == local.count
+        assert (
+            _count_lazily(world, 3, time.perf_counter(), {}).count
+            == count_covers(world, outputs=3).count
+        )
+    big = world_from_dict(global_localisation(12, seed=1, width=5, height=5))
+    res = count_covers(big, time_limit=60)
+    assert res.complete and "oracle engine" in res.method and res.count > 0
