@@ -140,6 +140,8 @@ class LazyUpperCovers:
             "backend": self.map.name,
         }
         self._started = False
+        #: the finest sensor as conflicts: every pair
+        self._finest = tuple(1 << a | 1 << b for a in range(self.n) for b in range(a + 1, self.n))
 
     # -- the map --------------------------------------------------------------------
     def var(self, s: int) -> int:
@@ -160,8 +162,7 @@ class LazyUpperCovers:
     def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
         if not self._started:  # the finest sensor first: a sufficient seed at once
             self._started = True
-            finest = tuple(1 << a | 1 << b for a in range(self.n) for b in range(a + 1, self.n))
-            return Status.SAT, finest
+            return Status.SAT, self._finest
         st, true = self.map.solve(time_limit=left)
         if st is not Status.SAT:
             return st, ()
@@ -214,10 +215,12 @@ class LazyUpperCovers:
         single conflicts; a single conflict that cannot go joins alone instead (k ∪ {y}
         become conflicts, dropped in turn). A conflict whose joining fails stays, and
         fails under every later growth (monotone): it is tried once."""
-        state = {"conflicts": tuple(point)}
-        tried: set[int] = set()  # conflicts whose joining failed: they fail for good
         # beliefs lost under the current family lose under every coarser one (monotone)
         lost = set(verdict.lose)
+        if point == self._finest:
+            point = self._coarsest_partition(lost)
+        state = {"conflicts": tuple(point)}
+        tried: set[int] = set()  # conflicts whose joining failed: they fail for good
 
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
@@ -259,6 +262,26 @@ class LazyUpperCovers:
         conflicts = state["conflicts"]
         sets = tuple(sorted(self.sensor(conflicts))) if self.n <= 16 else None
         return conflicts, LazyCover(conflicts, sets)
+
+    def _coarsest_partition(self, lost: set[int]) -> tuple[int, ...]:
+        """The finest sensor coarsened as a partition first (block merges: deterministic
+        sensors, the cheapest checks there are), as conflicts: every pair across blocks."""
+        from .coarsest import merge_blocks
+
+        def holds(trial: list[int]) -> bool:
+            try:
+                v = self.oracle.decide(trial, assume_lose=lost)
+            except Undecided:
+                return False
+            if v.sufficient:
+                lost.update(v.lose)
+            return bool(v.sufficient)
+
+        blocks = merge_blocks([1 << y for y in range(self.n)], holds,
+                              tick=lambda: self.deadline.check("growth"))  # fmt: skip
+        block_of = {y: b for b in blocks for y in bits(b)}
+        return tuple(sorted(1 << a | 1 << b for a in range(self.n) for b in range(a + 1, self.n)
+                            if block_of[a] != block_of[b]))  # fmt: skip
 
     def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[int, ...]:
         """A minimal core: a few small sets whose presence fails (empty: the finest fails).
