@@ -113,3 +113,22 @@ def test_count_over_the_oracle_engines_upper_covers():
     big = world_from_dict(global_localisation(12, seed=1, width=5, height=5))
     res = count_covers(big, time_limit=60)
     assert res.complete and "oracle engine" in res.method and res.count > 0
+
+
+def test_the_numbers_of_an_upper_cover_mean_one_thing():
+    """Issue 33 item 7: the text counts the largest readings (the sensor a user builds) and
+    calls the count of every member ``sets``; the member count equals a brute-force count
+    on either side of |Y| = 16."""
+
+    from jpsd.search.lazycovers import members_count
+
+    for mx in ([0b011, 0b110], [0b111], [0b1011, 0b0111, 0b1100]):
+        brute = {s for m in mx for s in submasks(m)}
+        assert members_count(mx) == len(brute)
+    assert members_count([1 << i for i in range(20)]) is None  # past 16 sets
+    p = jpsd_cli("enumerate", "tests/data/reference/door.json")
+    assert "largest readings=2 sets=2 (with every subset)" in p.stdout
+    world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
+    _, got = _lazy(world)
+    local = list(Enumeration(world))
+    assert got[0].properties["outputs"] == local[0].properties["outputs"]

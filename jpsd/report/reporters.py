@@ -30,9 +30,16 @@ from ..sensing.words import conflict_words, human_count, labels, one_conflict, p
 __all__ = ["conflict_words", "human_count", "labels", "one_conflict", "plural", "set_words"]
 
 
-def _props_line(p: dict[str, Any]) -> str:
+def _props_line(p: dict[str, Any], largest: int | None = None) -> str:
+    """The properties in one line. For an upper cover (down-closed: every subset of a
+    reading is one too) ``largest`` is its number of largest readings, the sensor a
+    user would build; ``outputs`` then counts every member, and is called ``sets``."""
     out = []
-    if p.get("outputs") is not None:
+    if largest is not None:
+        out.append(f"largest readings={largest}")
+        if p.get("outputs") is not None:
+            out.append(f"sets={human_count(p['outputs'])} (with every subset)")
+    elif p.get("outputs") is not None:
         out.append(f"readings={human_count(p['outputs'])}")
     if p.get("max_overlap") is not None:
         out.append(f"max_overlap={p['max_overlap']}")
@@ -80,6 +87,7 @@ class TextReporter:
         ys = item.observations
         p = item.properties
         lines: list[str] = []
+        largest = None
         if item.local is not None or getattr(item, "down_closed", False) or _down_closed(item):
             ks = item.conflicts
             if ks:
@@ -92,6 +100,8 @@ class TextReporter:
                 text = " ".join(set_words(m, ys) for m in mx)
                 if len(text) <= 160:
                     lines.append("    largest readings: " + text)
+            every = item.maximal(10**6)
+            largest = None if every is None else len(every)
         else:
             shown = item.cover[:MAX_TEXT_SETS]
             sets = " ".join(set_words(m, ys) for m in shown)
@@ -106,7 +116,9 @@ class TextReporter:
                     "    sensor map: "
                     + "  ".join(f"{y}->{','.join(map(str, r))}" for y, r in sm.items())
                 )
-        lines.append("    " + _props_line(p))
+        lines.append("    " + _props_line(p, largest))
+        if getattr(item, "note", ""):
+            lines.append("    note: " + item.note)
         if self.plans:
             if item.plan is None:  # almost-sure, and only a randomised plan wins
                 lines.append("    plan: choose at random among the actions that keep the goal sure")

@@ -50,10 +50,15 @@ from .lattice import shrink_by_deletion
 from .marco import Formula
 
 #: a family whose sensor would have more readings than this is undecided, not built
-MAX_READINGS = 20_000
+MAX_READINGS = 4096
+#: one check's plan search past this many beliefs is undecided: a near-blind noisy
+#: sensor at a 39-start root can take seconds each, and one seed must not hold the run
+CHECK_BELIEFS = 50_000
 
 
-def maximal_sets(conflicts: Sequence[int], full: int, cap: int = MAX_READINGS) -> list[int]:
+def maximal_sets(
+    conflicts: Sequence[int], full: int, cap: int = MAX_READINGS, tick=None
+) -> list[int]:
     """The maximal subsets of ``full`` that hold no conflict (each a Y-bitmask).
 
     The pair conflicts are a graph: its maximal independent sets are the maximal
@@ -88,6 +93,11 @@ def maximal_sets(conflicts: Sequence[int], full: int, cap: int = MAX_READINGS) -
         if p in seen:
             continue
         seen.add(p)
+        if not len(seen) & 0xFFF:
+            if len(seen) > 50 * cap:  # wide conflicts branch: past this, not worth it
+                raise Undecided(f"a sensor whose readings take more than {50 * cap} steps")
+            if tick is not None:
+                tick()
         bad = next((k for k in wide if not k & ~p), None)
         if bad is None:
             out.add(p)
@@ -96,7 +106,36 @@ def maximal_sets(conflicts: Sequence[int], full: int, cap: int = MAX_READINGS) -
             continue
         for y in bits(bad):
             todo.append(p & ~(1 << y))
-    return [p for p in out if not any(q != p and not p & ~q for q in out)]
+    # maximal: every observation left out would complete a conflict (a test per set, not
+    # a comparison of every two sets)
+    with_y: list[list[int]] = [[] for _ in range(full.bit_length())]
+    for k in inside:
+        for y in bits(k):
+            with_y[y].append(k)
+    keep = []
+    for i, p in enumerate(out):
+        if tick is not None and not i & 0x3FF:
+            tick()
+        if all(any(not k & ~(p | 1 << y) for k in with_y[y]) for y in bits(full & ~p)):
+            keep.append(p)
+    return keep
+
+
+def members_count(maximal: Sequence[int], most: int = 16) -> int | None:
+    """How many non-empty sets lie inside one of ``maximal`` (inclusion–exclusion over
+    them; None past ``most`` of them)."""
+    from itertools import combinations
+
+    if len(maximal) > most:
+        return None
+    total = 0
+    for r in range(1, len(maximal) + 1):
+        for group in combinations(maximal, r):
+            common = group[0]
+            for m in group[1:]:
+                common &= m
+            total += (-1) ** (r + 1) * ((1 << common.bit_count()) - 1)
+    return total
 
 
 def join(conflicts: Sequence[int], k: int, full: int) -> tuple[int, ...]:
@@ -117,6 +156,8 @@ class LazyCover:
 
     conflicts: tuple[int, ...]
     sets: tuple[int, ...] | None
+    #: False: some growth check passed CHECK_BELIEFS, so a coarser family may suffice
+    maximal: bool = True
 
 
 class LazyUpperCovers:
@@ -131,16 +172,18 @@ class LazyUpperCovers:
         self.full = (1 << self.n) - 1
         self.dyn = dynamics or Dynamics(world)
         self.oracle = Oracle(world, self.dyn)
+        self.oracle.bound = CHECK_BELIEFS
         self.deadline = Deadline()
         self.formula = Formula(IDPool())
         self.map = make_backend(backend, self.formula)
         self.known: list[int] = []  # the sets with a variable, in order of arrival
+        self.cores: list[tuple[int, ...]] = []  # readings whose presence fails, each set
         self.stats: dict[str, Any] = {
             "engine": "oracle (upper covers, lazy local sets)",
             "backend": self.map.name,
         }
-        self._started = False
-        #: the finest sensor as conflicts: every pair
+        #: the finest sensor as conflicts: every pair (a seed that is grown as a partition
+        #: first: block merges are deterministic sensors, the cheapest checks)
         self._finest = tuple(1 << a | 1 << b for a in range(self.n) for b in range(a + 1, self.n))
 
     # -- the map --------------------------------------------------------------------
@@ -160,9 +203,6 @@ class LazyUpperCovers:
         return v
 
     def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
-        if not self._started:  # the finest sensor first: a sufficient seed at once
-            self._started = True
-            return Status.SAT, self._finest
         st, true = self.map.solve(time_limit=left)
         if st is not Status.SAT:
             return st, ()
@@ -185,9 +225,15 @@ class LazyUpperCovers:
         return self._block([-self.var(s) for s in core])  # type: ignore[attr-defined]
 
     def block_point(self, point: tuple[int, ...]) -> bool:
-        """Not this family again: some conflict joins, or some set in it leaves."""
-        ins = [s for s in self.known if not any(not k & ~s for k in point)]
-        return self._block([self.var(k) for k in point] + [-self.var(s) for s in ins])
+        """Not this family again: some conflict joins, or one of its largest readings
+        leaves (every other family does one or the other: it holds a set outside this
+        one, so a conflict; or it misses a member, so a largest reading). The readings
+        get variables here, so the next seeds can be finer than this one."""
+        try:
+            largest = [m for m in self.sensor(point) if m.bit_count() > 1]
+        except Undecided:
+            largest = [s for s in self.known if not any(not k & ~s for k in point)]
+        return self._block([self.var(k) for k in point] + [-self.var(m) for m in largest])
 
     def close(self) -> None:
         self.map.close()
@@ -195,7 +241,7 @@ class LazyUpperCovers:
     # -- the oracle -------------------------------------------------------------------
     def sensor(self, conflicts: Sequence[int]) -> list[int]:
         """The explicit cover of a family: its maximal sets."""
-        return maximal_sets(conflicts, self.full)
+        return maximal_sets(conflicts, self.full, tick=lambda: self.deadline.check("growth"))
 
     def decide(self, conflicts: Sequence[int]) -> Verdict:
         self.deadline.check("growth")
@@ -221,17 +267,23 @@ class LazyUpperCovers:
             point = self._coarsest_partition(lost)
         state = {"conflicts": tuple(point)}
         tried: set[int] = set()  # conflicts whose joining failed: they fail for good
+        unproved: list[int] = []  # growth checks left undecided (the belief bound)
 
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
+            if self._holds_core(trial):  # it holds every set of a known core: it fails
+                return False
             try:
                 v = self.oracle.decide(self.sensor(trial), assume_lose=lost)
             except Undecided:
                 und = self.stats.setdefault("undecided", {})
                 und["growth"] = und.get("growth", 0) + 1
+                unproved.append(1)
                 return False
             if v.sufficient:
                 lost.update(v.lose)
+            else:
+                self._learn(v)
             return bool(v.sufficient)
 
         def settle(chunk: list[int]) -> None:
@@ -261,7 +313,20 @@ class LazyUpperCovers:
             settle(todo)
         conflicts = state["conflicts"]
         sets = tuple(sorted(self.sensor(conflicts))) if self.n <= 16 else None
-        return conflicts, LazyCover(conflicts, sets)
+        return conflicts, LazyCover(conflicts, sets, not unproved)
+
+    def _holds_core(self, conflicts: Sequence[int]) -> bool:
+        """Does the family of ``conflicts`` hold every set of some core met so far?"""
+        return any(all(not any(not k & ~r for k in conflicts) for r in core) for core in self.cores)
+
+    def _learn(self, verdict: Verdict) -> None:
+        """Keep (and block) the core a failed trial's trap names, when it stands alone: every
+        family holding its readings fails, so later trials that do are not checked."""
+        if verdict.trap:
+            core = tuple(sorted(verdict.trap))
+            if core not in self.cores:
+                self.cores.append(core)
+                self.block_up(core)
 
     def _coarsest_partition(self, lost: set[int]) -> tuple[int, ...]:
         """The finest sensor coarsened as a partition first (block merges: deterministic
@@ -351,6 +416,12 @@ class LazyResult(CoverResult):
         super().__init__(None, cover=cover, plan=plan, seconds=seconds)  # type: ignore[arg-type]
         self._conflicts = found.conflicts
         self._maximal = mx
+        #: said beside the cover when its maximality is not proved
+        self.note = (
+            ""
+            if found.maximal
+            else f"sufficient; maximal unproved (a check passed {CHECK_BELIEFS} beliefs)"
+        )
 
     @property
     def observations(self) -> tuple[str, ...]:
@@ -362,6 +433,8 @@ class LazyResult(CoverResult):
             from ..sensing.covers import properties
 
             self._props = properties(self.cover, self.world)
+            if len(self.observations) > LISTED_Y:  # ``cover`` is the maximal sets there
+                self._props["outputs"] = members_count(self._maximal)
         return self._props
 
     @property
@@ -377,7 +450,10 @@ class LazyResult(CoverResult):
         if len(self.observations) > LISTED_Y:
             sets = False
             sensor_maps = False
-        return super().to_json(observations, plans=plans, sets=sets, sensor_maps=sensor_maps)
+        d = super().to_json(observations, plans=plans, sets=sets, sensor_maps=sensor_maps)
+        if self.note:
+            d["maximal_proved"] = False
+        return d
 
 
 class LazyEnumeration(RunState):

@@ -100,6 +100,8 @@ class Oracle:
         self._last_via: dict[int, int] = {}
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
         self.deadline: float | None = None
+        #: a plan search past this many beliefs is Undecided (None: --max-beliefs)
+        self.bound: int | None = None
 
     def decide(
         self,
@@ -273,7 +275,7 @@ class Oracle:
         root = node(dyn.initial)
         if not state[root]:
             push(root)
-        deadline, bound, steps = self.deadline, _beliefs.MAX_BELIEFS, 0
+        deadline, bound, steps = self.deadline, self.bound or _beliefs.MAX_BELIEFS, 0
         while (heap or big) and not state[root]:
             steps += 1
             if not steps & 63:  # one sensor's graph can be huge: bounded like any build
