@@ -26,7 +26,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_global import FAMILY  # noqa: E402
+from bench_global import FAMILY, write_table  # noqa: E402
 from bench_storm import _timed  # noqa: E402
 
 SEMANTICS = ("strong", "almost-sure")
@@ -132,11 +132,7 @@ def main() -> None:
                 row = one(path, semantics, args.time_limit)
                 lines.append("| " + " | ".join([name, semantics, *_cells(row)]) + " |")
                 print(lines[-1], flush=True)
-    text = "\n".join(lines) + "\n"
-    if args.out:
-        args.out.write_text(text)
-    else:
-        print(text)
+    write_table(lines, args.out)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,15 @@ from pathlib import Path
 FAMILY = [(8, 4, 4, 3), (12, 5, 5, 1), (16, 5, 5, 2), (24, 6, 6, 0), (32, 7, 6, 0)]
 
 
+def write_table(lines: list[str], out: Path | None) -> None:
+    """A benchmark's Markdown table: to ``out`` (``--out``), else to stdout."""
+    text = "\n".join(lines) + "\n"
+    if out:
+        out.write_text(text)
+    else:
+        print(text)
+
+
 def world(n: int, w: int, h: int, seed: int):
     from jpsd.world.generators import global_localisation
     from jpsd.world.model import world_from_dict

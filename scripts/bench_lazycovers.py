@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_global import FAMILY  # noqa: E402
+from bench_global import FAMILY, write_table  # noqa: E402
 
 #: (what, the extra flags): upper covers, then the partition engine beside them
 RUNS = [("upper covers", []), ("coarsest partitions", ["--partition", "--coarsest"])]
@@ -99,11 +99,7 @@ def main() -> None:
                        str(r["mib"]), ok]  # fmt: skip
                 lines.append("| " + " | ".join(row) + " |")
                 print(lines[-1], flush=True)
-    text = "\n".join(lines) + "\n"
-    if args.out:
-        args.out.write_text(text)
-    else:
-        print(text)
+    write_table(lines, args.out)
 
 
 if __name__ == "__main__":

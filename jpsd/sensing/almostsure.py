@@ -89,15 +89,6 @@ class _Steps:
         self.sets_at = sets_at
         self._act: dict[tuple[int, tuple[str, ...]], int] = {}
 
-    def obs(self, b, v: int):
-        """(target mask, successor belief id) for pair (v, observation belief ``b``)."""
-        readings, ymask = b.readings, b.ymask
-        for y, tm in self.per_y[v]:
-            for g in self.sets_at[y]:
-                t = readings.get(g & ymask)
-                if t is not None:
-                    yield tm, t
-
     def act(self, v: int, acts: tuple[str, ...]) -> int:
         """The vertices action vertex ``v`` can reach under the labels ``acts``."""
         key = (v, acts)
@@ -303,37 +294,14 @@ def doomed_readings(graph: BeliefGraph, cover: Sequence[int]) -> set[int] | None
     lost = root.mask & ~won[graph.initial]
     if not lost:
         return None
-    steps = _Steps(graph, cover)
-    beliefs = graph.beliefs
-    start = lost & -lost
-    seen = [0] * len(beliefs)
-    seen[graph.initial] = start
-    todo = [(graph.initial, start)]
     merged: set[int] = set()
-    while todo:
-        a, new = todo.pop()
-        b = beliefs[a]
-        if b.status != OPEN:
-            continue
-        out: dict[int, int] = {}
-        if b.is_obs:
-            for v in bits(new):
-                for y, tm in steps.per_y[v]:
-                    for g in steps.sets_at[y]:
-                        sread = g & b.ymask
-                        if sread & (sread - 1):
-                            merged.add(sread)
-                        t = b.readings[sread]
-                        out[t] = out.get(t, 0) | tm
-        else:
-            for acts, t in b.actions:
-                for v in bits(new):
-                    out[t] = out.get(t, 0) | steps.act(v, acts)
-        for t, m in out.items():
-            m &= ~seen[t]
-            if m:
-                seen[t] |= m
-                todo.append((t, m))
+
+    def keep(sread: int) -> None:
+        if sread & (sread - 1):
+            merged.add(sread)
+
+    for _ in _forward(graph, _Steps(graph, cover), lost & -lost, lambda b: b.actions, keep):
+        pass
     return merged
 
 
@@ -350,34 +318,46 @@ def _chain_reaches(graph, steps: _Steps, inz, choice: dict[int, int]) -> bool:
     pair it reaches from the initial belief (a finite chain: then with probability 1).
     Forward on masks from the initial belief; inside Z no losing belief is reachable."""
     won, _ = _reach(graph, inz, _into(graph, choice))
+    start = graph.beliefs[graph.initial].mask
+    picks = lambda b: [b.actions[choice[b.id]]]  # noqa: E731 - the chain's one choice
+    return not any(new & ~won[a] for a, new in _forward(graph, steps, start, picks))
+
+
+def _forward(graph, steps: _Steps, start: int, picks, reading=None):
+    """Pairs reached forward from (the vertices ``start`` of) the initial belief: yields
+    (belief id, vertices newly reached there), following every reading a true vertex can
+    give (each told to ``reading``) and, at action beliefs, the choices ``picks(b)``."""
     beliefs = graph.beliefs
     seen = [0] * len(beliefs)
-    start = graph.initial
-    seen[start] = beliefs[start].mask
-    todo = [(start, seen[start])]
+    seen[graph.initial] = start
+    todo = [(graph.initial, start)]
     while todo:
         a, new = todo.pop()
-        if new & ~won[a]:
-            return False
+        yield a, new
         b = beliefs[a]
         if b.status != OPEN:
             continue
         out: dict[int, int] = {}
         if b.is_obs:
             for v in bits(new):
-                for tm, t in steps.obs(b, v):
-                    out[t] = out.get(t, 0) | tm
+                for y, tm in steps.per_y[v]:
+                    for g in steps.sets_at[y]:
+                        sread = g & b.ymask
+                        if reading is not None:
+                            reading(sread)
+                        t = b.readings[sread]
+                        out[t] = out.get(t, 0) | tm
         else:
-            acts, t = b.actions[choice[a]]
-            out[t] = 0
-            for v in bits(new):
-                out[t] |= steps.act(v, acts)
+            for acts, t in picks(b):
+                m = 0
+                for v in bits(new):
+                    m |= steps.act(v, acts)
+                out[t] = out.get(t, 0) | m
         for t, m in out.items():
             m &= ~seen[t]
             if m:
                 seen[t] |= m
                 todo.append((t, m))
-    return True
 
 
 def check_almost_sure(
