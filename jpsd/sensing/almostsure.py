@@ -305,12 +305,22 @@ def doomed_readings(graph: BeliefGraph, cover: Sequence[int]) -> set[int] | None
     return merged
 
 
-def _first_round(layers: list[tuple[int, int]], tmask: int) -> int:
-    """The nearest goal distance among the pairs of ``tmask`` (-1: none reaches it)."""
-    for r, m in layers:
-        if m & tmask:
-            return r
-    return -1
+class _Rounds:
+    """Per belief, the round each vertex joined W in (its pair's distance to the goal),
+    read off the layers once per belief asked about: a belief far from the goal has
+    hundreds of layers, and every choice's score asks about each of its vertices."""
+
+    def __init__(self, layers: list[list[tuple[int, int]]]) -> None:
+        self.layers = layers
+        self.table: dict[int, dict[int, int]] = {}
+
+    def first(self, t: int, tmask: int) -> int:
+        """The nearest goal distance among the pairs of ``tmask`` in belief ``t`` (-1:
+        none reaches it)."""
+        d = self.table.get(t)
+        if d is None:
+            d = self.table[t] = {v: r for r, m in self.layers[t] for v in bits(m)}
+        return min((d[v] for v in bits(tmask) if v in d), default=-1)
 
 
 def _chain_reaches(graph, steps: _Steps, inz, choice: dict[int, int]) -> bool:
@@ -374,6 +384,7 @@ def check_almost_sure(
         reason = _explain(graph, cover, inz, won)
         return CheckResult(False, cover, reason=reason, winning=winning)
     far = 1 << 62
+    rounds = _Rounds(layers)
     allowed: dict[int, list[int]] = {}
     choice: dict[int, int] = {}
     for b in graph.beliefs:
@@ -384,7 +395,7 @@ def check_almost_sure(
 
         def score(k: int, b=b) -> tuple[int, int, int]:
             acts, t = b.actions[k]
-            best = [_first_round(layers[t], steps.act(v, acts)) for v in bits(b.mask)]
+            best = [rounds.first(t, steps.act(v, acts)) for v in bits(b.mask)]
             return (-sum(r >= 0 for r in best), sum(r if r >= 0 else far for r in best), k)
 
         choice[b.id] = ks[0] if len(ks) == 1 else min(ks, key=score)
