@@ -152,10 +152,9 @@ def join(conflicts: Sequence[int], k: int, full: int) -> tuple[int, ...]:
 
 @dataclass
 class LazyCover:
-    """One upper cover found: its conflicts, and its sets where they are few."""
+    """One upper cover found: its conflicts, and whether its maximality is proved."""
 
     conflicts: tuple[int, ...]
-    sets: tuple[int, ...] | None
     #: False: some growth check passed CHECK_BELIEFS, so a coarser family may suffice
     maximal: bool = True
 
@@ -182,9 +181,6 @@ class LazyUpperCovers:
             "engine": "oracle (upper covers, lazy local sets)",
             "backend": self.map.name,
         }
-        #: the finest sensor as conflicts: every pair (a seed that is grown as a partition
-        #: first: block merges are deterministic sensors, the cheapest checks)
-        self._finest = tuple(1 << a | 1 << b for a in range(self.n) for b in range(a + 1, self.n))
 
     # -- the map --------------------------------------------------------------------
     def var(self, s: int) -> int:
@@ -263,8 +259,6 @@ class LazyUpperCovers:
         fails under every later growth (monotone): it is tried once."""
         # beliefs lost under the current family lose under every coarser one (monotone)
         lost = set(verdict.lose)
-        if point == self._finest:
-            point = self._coarsest_partition(lost)
         state = {"conflicts": tuple(point)}
         tried: set[int] = set()  # conflicts whose joining failed: they fail for good
         unproved: list[int] = []  # growth checks left undecided (the belief bound)
@@ -312,8 +306,7 @@ class LazyUpperCovers:
                 break
             settle(todo)
         conflicts = state["conflicts"]
-        sets = tuple(sorted(self.sensor(conflicts))) if self.n <= 16 else None
-        return conflicts, LazyCover(conflicts, sets, not unproved)
+        return conflicts, LazyCover(conflicts, not unproved)
 
     def _holds_core(self, conflicts: Sequence[int]) -> bool:
         """Does the family of ``conflicts`` hold every set of some core met so far?"""
@@ -327,26 +320,6 @@ class LazyUpperCovers:
             if core not in self.cores:
                 self.cores.append(core)
                 self.block_up(core)
-
-    def _coarsest_partition(self, lost: set[int]) -> tuple[int, ...]:
-        """The finest sensor coarsened as a partition first (block merges: deterministic
-        sensors, the cheapest checks there are), as conflicts: every pair across blocks."""
-        from .coarsest import merge_blocks
-
-        def holds(trial: list[int]) -> bool:
-            try:
-                v = self.oracle.decide(trial, assume_lose=lost)
-            except Undecided:
-                return False
-            if v.sufficient:
-                lost.update(v.lose)
-            return bool(v.sufficient)
-
-        blocks = merge_blocks([1 << y for y in range(self.n)], holds,
-                              tick=lambda: self.deadline.check("growth"))  # fmt: skip
-        block_of = {y: b for b in blocks for y in bits(b)}
-        return tuple(sorted(1 << a | 1 << b for a in range(self.n) for b in range(a + 1, self.n)
-                            if block_of[a] != block_of[b]))  # fmt: skip
 
     def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[int, ...]:
         """A minimal core: a few small sets whose presence fails (empty: the finest fails).
@@ -499,14 +472,3 @@ def verify_upper(world: World, conflicts: Sequence[int]) -> bool:
         return check(BeliefGraph(world, cover=cover), cover).sufficient
 
     return ok(conflicts) and not any(ok(join(conflicts, k, full)) for k in conflicts)
-
-
-def upper_covers(world: World, *, time_limit: float | None = None, limit: int | None = None,
-                 backend: str = "sat") -> Iterator[LazyCover]:  # fmt: skip
-    """Every upper cover of ``world`` on the oracle engine, as found (a plain generator;
-    :class:`~jpsd.search.marco.Exploration` holds the clock and Ctrl-C)."""
-    from .marco import Exploration
-
-    run = Exploration(LazyUpperCovers(world, backend=backend), time_limit=time_limit, limit=limit)
-    for found in run:
-        yield found.verdict
