@@ -8,7 +8,13 @@ Families (generated, so nothing outside the repository is needed):
 - ``wide``: a belief that sees 20 observations at once (2^20 readings);
 - ``global``: a 5×5 grid where the robot may start anywhere (10^5 beliefs for all sensors);
 - ``chain``: a 3 000-step corridor (long chains, deep recursion);
-- ``maze``: a random 12×12 map imported with every free cell a start.
+- ``maze``: a random 12×12 map imported with every free cell a start;
+- ``rooms`` and ``slip``: the newcomer's map of issue 33, two rooms joined by a corridor
+  (11×6, 26 starts, ``colors:4``), without and with ``--slip``.
+
+Commands: ``enumerate`` (upper covers and coarsest partitions), ``distinctions``,
+``optimize``, ``count``, ``check --cover finest``, and the two that write files,
+``render --what plan`` and ``report`` (for these a file promised written must exist).
 
 Each run is one jpsd command in a fresh process with ``--format json`` and one of: a time
 limit of 1-60 s; Ctrl-C at a random moment (and a time limit); a memory cap from 200 MB
@@ -54,6 +60,17 @@ sys.stderr.write(err)
 print(f"@@ {p.returncode} {wall:.3f} {peak}", file=sys.stderr)
 """
 
+#: the newcomer's two rooms and corridor (issue 33): the left room and the corridor start
+ROOMS = """\
+....###....
+....###....
+...........
+....###....
+....###....
+....###...C
+"""
+ROOM_STARTS = [f"{x},{y}" for y in range(6) for x in range(4)] + ["4,2", "5,2"]
+
 COMMANDS = [
     ["enumerate"],
     ["enumerate", "--partition", "--coarsest"],
@@ -61,7 +78,12 @@ COMMANDS = [
     ["optimize"],
     ["optimize", "--minimize", "distinctions"],
     ["count"],
+    ["check", "--cover", "finest"],
+    ["render", "--what", "plan"],
+    ["report"],
 ]
+#: the commands that write a file (-o) and print no JSON
+WRITERS = {"render": ".svg", "report": ".html"}
 EXIT_CODES = {0, 1, 2, 3, 130}
 
 
@@ -122,7 +144,19 @@ def worlds(folder: Path, rng: random.Random) -> dict[str, Path]:
     rows = ["".join("#" if rng.random() < 0.15 else "." for _ in range(12)) for _ in range(12)]
     rows[0] = "." + rows[0][1:]
     maze = parse_map("\n".join(rows), "maze.txt", goal=["0,0"], sensor="walls")
+    rooms = {
+        name: parse_map(
+            ROOMS,
+            "rooms.txt",
+            starts=ROOM_STARTS,
+            sensor="colors:4",
+            slip=slip,
+            seed=rng.randrange(1000),
+        )  # fmt: skip
+        for name, slip in (("rooms", False), ("slip", True))
+    }
     docs = {
+        **rooms,
         "actions": many,
         "wide": wide,
         "global": global_localisation(12, seed=rng.randrange(1000)),
@@ -140,8 +174,14 @@ def one(world: Path, command: list[str], mode: str, rng: random.Random) -> dict:
     limit = rng.choice([1, 2, 3, 5, 8, 13, 20, 30, 60] if mode == "time" else [5, 10, 20])
     cap_mb = rng.choice([200, 300, 500, 1000]) if mode == "memory" else None
     delay = round(rng.uniform(0.05, min(limit, 6)), 2) if mode == "sigint" else -1.0
-    args = [sys.executable, "-m", "jpsd", *command, str(world), "--format", "json",
-            "--time-limit", str(limit)]  # fmt: skip
+    written = None
+    if command[0] in WRITERS:
+        written = world.parent / f"out-{rng.randrange(10**9)}{WRITERS[command[0]]}"
+        args = [sys.executable, "-m", "jpsd", *command, str(world), "-o", str(written),
+                "--time-limit", str(limit)]  # fmt: skip
+    else:
+        args = [sys.executable, "-m", "jpsd", *command, str(world), "--format", "json",
+                "--time-limit", str(limit)]  # fmt: skip
     if cap_mb:
         args += ["--max-memory", f"{cap_mb}M"]
     p = subprocess.run([sys.executable, "-c", WRAPPER, str(delay), *args], capture_output=True,
@@ -161,12 +201,20 @@ def one(world: Path, command: list[str], mode: str, rng: random.Random) -> dict:
     bound = cap_mb if cap_mb else 4096
     if peak_mib > bound * 1.1:
         problems.append(f"peak {peak_mib:.0f} MiB > {bound} MiB + 10%")
-    if p.stdout.strip():
+    if p.stdout.strip() and written is None:
         try:
             json.loads(p.stdout)
         except ValueError:
             problems.append("stdout is not one JSON object")
     lines = [ln for ln in p.stderr.splitlines() if ln and not ln.startswith("@@ ")]
+    if written is not None:
+        said = any("written" in ln and "not written" not in ln for ln in lines)
+        there = written.exists() and written.stat().st_size > 0
+        there = there or any(written.with_suffix(x).exists() for x in (".dot", ".png"))
+        if (rc == 0 or said) and not there:
+            problems.append("a file said written (or exit 0) is not there")
+        if there:
+            written.unlink()
     return {
         "world": world.stem, "command": " ".join(command), "mode": mode, "limit": limit,
         "cap_mb": cap_mb, "sigint_at": delay if delay >= 0 else None, "rc": rc,
@@ -190,7 +238,7 @@ def main() -> int:
         for i in range(args.n):
             name = rng.choice(sorted(ws))
             command = rng.choice(COMMANDS)
-            if name == "actions" and command[0] in ("distinctions", "optimize"):
+            if name == "actions" and command[0] in ("distinctions", "optimize", "render", "report"):
                 command = ["enumerate"]  # stipulations: these refuse at once (exit 2)
             mode = rng.choice(["time", "time", "sigint", "memory"])
             r = one(ws[name], command, mode, rng)

@@ -264,3 +264,24 @@ def test_a_map_in_pieces_is_said_in_one_line(tmp_path):
                            capture_output=True, text=True)  # fmt: skip
         assert p.returncode == 0, p.stderr
         assert "1 of 16 start vertices are not connected to the goal (e.g. 'c2_2')" in p.stdout
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_belief_inside_a_won_one_wins_by_its_plan(seed):
+    """Noisy sensors (covers that are not partitions) read nested beliefs: a belief inside
+    a won one wins at once, its plan following the holder's on its own vertices. The
+    verdict is the exhaustive check's, and the walked plan re-checks solver-free."""
+    import random
+
+    from jpsd.search.lazycovers import maximal_sets
+
+    world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
+    rng = random.Random(seed)
+    held = 0
+    for _ in range(8):
+        pairs = [sum(1 << y for y in rng.sample(range(8), 2)) for _ in range(rng.randint(8, 24))]
+        cover = maximal_sets(pairs, 0xFF)
+        o = Oracle(world)
+        _same(world, cover, o, Oracle(world))
+        held += o.held_wins
+    assert held  # the path under test was taken

@@ -1,6 +1,7 @@
 """The quick answers in every front end (issue 33): from a user's commands, files out."""
 
 import json
+from pathlib import Path
 
 from helpers import REF, jpsd_cli
 
@@ -58,3 +59,44 @@ def test_batch_enumerate_where_nothing_suffices_answers_at_once(tmp_path):
     assert res["complete"] and res["count"] == 0 and res["upper_covers"] == 0
     assert res["answer"] == "no sensor suffices" and "finest sensor fails" in res["note"]
     assert "no sensor suffices" in (tmp_path / "o" / "summary.md").read_text()
+
+
+def _two_rooms(tmp_path, *flags):
+    """The newcomer's map (issue 33): two rooms and a corridor, 26 starts, 4 colours."""
+    maps = Path(__file__).resolve().parents[1] / "instances" / "maps"
+    out = tmp_path / "two-rooms.json"
+    p = jpsd_cli("import", "grid", str(maps / "two-rooms.txt"), "--sensor", "colors:4",
+                 *flags, "-o", str(out))  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    return out
+
+
+def test_render_plan_of_a_blind_robot_draws_the_plan_not_the_sensors_whole_graph(tmp_path):
+    """A blind robot's own belief graph passes every bound (26 starts, any move sequence);
+    its plan visits a few dozen beliefs: the picture is drawn from the plan's certificate."""
+    out = tmp_path / "p.dot"
+    p = jpsd_cli("render", str(_two_rooms(tmp_path)), "-o", str(out), "--what", "plan",
+                 "--time-limit", "20", timeout=60)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert "the cheapest sufficient sensor (1 readings): {k0,k1,k2,k3}" in p.stdout
+    assert "plan for cover {k0,k1,k2,k3}" in out.read_text()
+
+
+def test_report_where_no_all_sensors_graph_fits_lists_the_upper_covers(tmp_path):
+    out = tmp_path / "r.html"
+    p = jpsd_cli("report", str(_two_rooms(tmp_path)), "-o", str(out), "--time-limit", "20",
+                 timeout=60)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert "1 upper cover (oracle engine: the all-sensors belief graph is too large)" in p.stdout
+    page = out.read_text()
+    assert '<table id="covers">' in page and "no distinction needed" in page
+    assert "The cheapest sufficient sensor" in page and "A witness plan" in page
+
+
+def test_the_slipping_two_rooms_say_nothing_suffices_everywhere_at_once(tmp_path):
+    world = str(_two_rooms(tmp_path, "--slip"))
+    for cmd in (["enumerate"], ["report", "-o", str(tmp_path / "r.html")],
+                ["render", "--what", "plan", "-o", str(tmp_path / "p.dot")]):  # fmt: skip
+        p = jpsd_cli(*cmd, world, "--time-limit", "20", timeout=60)
+        assert p.returncode == 0, (cmd, p.stderr)
+        assert "no sensor suffices" in p.stdout, cmd

@@ -183,9 +183,16 @@ def cmd_render(args: argparse.Namespace) -> int:
             return 3
         else:  # no sufficient sensor at all: draw why the finest one fails
             cover = tuple(1 << i for i in range(len(world.observations)))
-    if graph is None and args.what in ("plan", "conflicts"):
-        # a plan lives on its own sensor's beliefs: no all-sensors graph needed
-        graph = BeliefGraph(world, cover=cover) if args.what == "plan" else BeliefGraph(world)
+    if graph is None and args.what == "plan":
+        # a plan lives on its certificate's beliefs (the plan's, or the trap's): neither the
+        # all-sensors graph nor the sensor's whole graph (a blind robot's explodes)
+        from ..runtime.run import Deadline
+        from ..sensing.certify import certified_check
+
+        deadline = Deadline.within(args.time_limit or RENDER_SECONDS).at
+        graph = certified_check(world, cover, deadline=deadline, semantics=args.semantics)[1]
+    elif graph is None and args.what == "conflicts":
+        graph = BeliefGraph(world)
     print(
         render_to_file(
             world, args.what, args.output, cover=cover, graph=graph, semantics=args.semantics
@@ -395,10 +402,10 @@ def cmd_report(args: argparse.Namespace) -> int:
     if data.get("hopeless"):
         what = "no sensor suffices: even the finest sensor fails"
     elif data.get("all_sensors"):
-        what = "the cheapest sensor only: the all-sensors belief graph is too large"
+        what += " (oracle engine: the all-sensors belief graph is too large)"
     print(f"wrote {out} ({what}, {len(page) // 1024} KiB" + (split if budget else "") + ")")
     if data.get("all_sensors"):
-        return 0 if data.get("cheapest", {}).get("optimal") else 3
+        return 0 if data["complete"] and data.get("cheapest", {}).get("optimal") else 3
     return 0 if data["complete"] else 3
 
 

@@ -97,7 +97,7 @@ def build_report(
     from ..search.engine import Enumeration
     from ..world.constraints import Constraints
     from . import render
-    from .reporters import conflict_words, human_count, set_words
+    from .reporters import conflict_words, set_words
 
     cons = constraints or Constraints()
     plain = cons == Constraints() and not custom
@@ -127,14 +127,11 @@ def build_report(
                 {"instance": world.name, "observations": list(ys), "complete": True,
                  "covers": [], "hopeless": fin.reason, "budget": {}},
             )  # fmt: skip
-        from ..sensing import beliefs
+        from ..search.finest import ALL_SENSORS_BELIEFS, all_sensors_fits
 
-        if plain and fin is not None and fin.estimate > beliefs.MAX_BELIEFS:  # known at once
-            why = (
-                f"the finest sensor's beliefs alone make it at least {fin.estimate} beliefs, "
-                f"past --max-beliefs {beliefs.MAX_BELIEFS}"
-            )
-            return _oracle_page(world, why, budget)
+        if plain and not all_sensors_fits(world, fin):  # as enumerate's auto decides
+            why = f"past {ALL_SENSORS_BELIEFS} beliefs"
+            return _oracle_page(world, why, budget, limit)
     from ..sensing.beliefs import GraphTooLarge
 
     try:
@@ -142,7 +139,7 @@ def build_report(
     except GraphTooLarge as err:
         if world.stipulations or not plain:
             raise
-        return _oracle_page(world, str(err), budget)
+        return _oracle_page(world, str(err), budget, limit)
     run = Enumeration(
         world, cons, graph=graph, limit=limit, time_limit=budget.left("covers"), custom=list(custom)
     )
@@ -172,20 +169,7 @@ def build_report(
         parts.append('<p class="note">Graphviz is not installed: no pictures.</p>')
     else:
         parts.append("<h2>The world</h2>" + pic)
-    rows = []
-    for i, c in enumerate(covers, start=1):
-        words = conflict_words(c.conflicts, ys) if c.conflicts else "no distinction needed"
-        p = c.properties
-        rows.append(
-            f"<tr><td>{i}</td><td>{html.escape(words)}</td>"
-            f"<td>{html.escape(human_count(p.get('outputs')))}</td>"
-            f"<td>{p.get('max_overlap')}</td><td>{'yes' if p.get('partition') else 'no'}</td></tr>"
-        )
-    parts.append(
-        "<h2>Upper covers: what each weakest sufficient sensor must tell apart</h2>"
-        '<table id="covers"><tr><th>#</th><th>must</th><th>readings</th>'
-        "<th>max overlap</th><th>partition</th></tr>" + "".join(rows) + "</table>"
-    )
+    parts.append(_covers_table(covers, ys))
     if not plain:
         from .reporters import constraint_words
 
@@ -275,21 +259,56 @@ def _cheapest_section(best, ys, data: dict[str, Any]) -> str:
     )
 
 
-def _oracle_page(world: World, why: str, budget: Budget):
-    """The page where the all-sensors graph is too large for upper covers: what the oracle
-    engine answers instead (the cheapest sensor with its proof and plan), and why."""
+def _covers_table(covers, ys) -> str:
+    """The upper covers, each in words: what it must tell apart, and its sizes."""
+    from .reporters import conflict_words, human_count
+
+    rows = []
+    for i, c in enumerate(covers, start=1):
+        words = conflict_words(c.conflicts, ys) if c.conflicts else "no distinction needed"
+        if getattr(c, "note", ""):
+            words += f" ({c.note})"
+        p = c.properties
+        rows.append(
+            f"<tr><td>{i}</td><td>{html.escape(words)}</td>"
+            f"<td>{html.escape(human_count(p.get('outputs')))}</td>"
+            f"<td>{p.get('max_overlap')}</td><td>{'yes' if p.get('partition') else 'no'}</td></tr>"
+        )
+    return (
+        "<h2>Upper covers: what each weakest sufficient sensor must tell apart</h2>"
+        '<table id="covers"><tr><th>#</th><th>must</th><th>sets</th>'
+        "<th>max overlap</th><th>partition</th></tr>" + "".join(rows) + "</table>"
+    )
+
+
+def _oracle_page(world: World, why: str, budget: Budget, limit: int):
+    """The page where the all-sensors graph is too large: the upper covers the oracle engine
+    finds (lazy local sets, :mod:`jpsd.search.lazycovers`), the cheapest sensor with its
+    proof, and a plan; distinctions are named, not computed (they need that graph)."""
+    from ..search.lazycovers import LazyEnumeration
     from ..search.optimizer import optimize
     from ..sensing.certify import certified_check
 
     ys = world.observations
     parts = _head(world)
+    run = LazyEnumeration(world, limit=limit, time_limit=budget.left("covers"))
+    covers = list(run)
     parts.append(
-        f'<p class="note">Upper covers, distinctions and their pictures need the all-sensors '
-        f"belief graph, and it is too large here ({html.escape(why)}). What the oracle engine "
-        "answers (one sensor's own beliefs at a time) follows.</p>"
+        f"<p>{len(ys)} observations; the all-sensors belief graph is too large here "
+        f"({html.escape(why)}), so the upper covers come from the oracle engine, one "
+        f"sensor's own beliefs at a time: {len(covers)} shown"
+        + ("" if run.complete else f" (stopped: {html.escape(run.stop_reason)})")
+        + ". Distinctions over every sensor need that graph: <code>jpsd distinctions</code> "
+        "answers them over partitions.</p>"
     )
-    data: dict[str, Any] = {"instance": world.name, "observations": list(ys),
-                            "complete": False, "covers": [], "all_sensors": why}  # fmt: skip
+    parts.append(_covers_table(covers, ys))
+    data: dict[str, Any] = {
+        "instance": world.name, "observations": list(ys), "complete": run.complete,
+        "covers": [{"conflicts": [[ys[i] for i in range(len(ys)) if k >> i & 1]
+                                  for k in c.conflicts], "properties": c.properties}
+                   for c in covers],
+        "all_sensors": why,
+    }  # fmt: skip
     best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
     if best.cover is not None:
         parts.append(_cheapest_section(best, ys, data))
@@ -302,6 +321,8 @@ def _oracle_page(world: World, why: str, budget: Budget):
     else:
         parts.append(f"<p>{html.escape(best.proof)}</p>")
     data["budget"] = budget.report()
+    if data["budget"]:
+        parts.append(f'<p class="note">{html.escape(budget.words())}.</p>')
     return _page(world, parts), data
 
 

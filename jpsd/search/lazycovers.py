@@ -42,7 +42,7 @@ from typing import Any
 
 from ..backends import Status, make_backend
 from ..runtime.run import Deadline, RunState
-from ..sensing.beliefs import BeliefGraph, Dynamics, bits, submasks
+from ..sensing.beliefs import Dynamics, bits, submasks
 from ..sensing.covers import LISTED_Y, CoverResult
 from ..sensing.oracle import Oracle, Undecided, Verdict
 from ..world.model import World, require_plain
@@ -372,7 +372,7 @@ class LazyResult(CoverResult):
     down_closed = True
 
     def __init__(self, world: World, found: LazyCover, dyn: Dynamics, seconds: float) -> None:
-        from ..sensing.checker import check
+        from ..sensing.certify import certified_check
 
         n = len(world.observations)
         mx = tuple(sorted(maximal_sets(found.conflicts, (1 << n) - 1)))
@@ -383,8 +383,8 @@ class LazyResult(CoverResult):
             cover = mx
         self.world = world
 
-        def plan():  # the sensor's own graph, built only for a plan (most runs print none)
-            return check(BeliefGraph(world, cover=mx, dynamics=dyn), mx).plan
+        def plan():  # the certificate's beliefs, built only for a plan (most runs print none)
+            return certified_check(world, mx, dynamics=dyn)[0].plan
 
         super().__init__(None, cover=cover, plan=plan, seconds=seconds)  # type: ignore[arg-type]
         self._conflicts = found.conflicts
@@ -461,14 +461,15 @@ class LazyEnumeration(RunState):
 
 
 def verify_upper(world: World, conflicts: Sequence[int]) -> bool:
-    """The re-check, solver-free: the family of ``conflicts`` suffices on its own lazy graph,
-    and adding any one of its conflicts breaks it."""
-    from ..sensing.checker import check
+    """The re-check: the family of ``conflicts`` suffices, and adding any one of its
+    conflicts breaks it; each verdict re-checked solver-free on its certificate's beliefs
+    (the plan's or the trap's: a near-blind sensor's whole graph can explode)."""
+    from ..sensing.certify import certified_check
 
     full = (1 << len(world.observations)) - 1
+    dyn = Dynamics(world)
 
     def ok(ks: Sequence[int]) -> bool:
-        cover = maximal_sets(ks, full)
-        return check(BeliefGraph(world, cover=cover), cover).sufficient
+        return certified_check(world, maximal_sets(ks, full), dynamics=dyn)[0].sufficient
 
     return ok(conflicts) and not any(ok(join(conflicts, k, full)) for k in conflicts)

@@ -47,7 +47,7 @@ from .beliefs import GOAL, LOSE, Dynamics, bits
 
 # node kinds of one exploration
 _WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
-#: lost beliefs up to this size are indexed for subsumption; a query tries this many
+#: lost (won) beliefs up to this size are indexed for subsumption; a query tries this many
 _SUBSUME_SIZE = 64
 _SUBSUME_TRIES = 256
 #: one expansion in this many takes the largest frontier belief instead of the smallest:
@@ -94,8 +94,9 @@ class Oracle:
         self.beliefs = 0  # summed over calls
         self.most_beliefs = 0  # the largest single sensor's graph
         self.undecided = 0  # checks that passed the belief bound undecided
+        self.held_wins = 0  # beliefs won inside a won one, whose plan followed its holder's
         self.sizes: list[int] = []  # beliefs built, per call
-        self._last: tuple = ()
+        self._last_plan: set[int] = set()
         self._last_trap: set[int] = set()
         self._last_via: dict[int, int] = {}
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
@@ -146,6 +147,9 @@ class Oracle:
         assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
         assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
         partition = sum(m.bit_count() for m in sets) == self.n
+        # overlapping readings give nested beliefs (a reading showing less: a subset): there
+        # wins are worth indexing; on partitions it measured no gain (bench_plansearch)
+        noisy = not partition
         blockof = [0] * self.n
         if partition:
             for m in sets:
@@ -186,6 +190,28 @@ class Oracle:
                         return j
             return -1
 
+        # and a belief inside a won one wins (its plan follows the larger one's): won
+        # expanded beliefs are indexed by each of their vertices; ``wvia`` names the holder
+        won_by_bit: dict[int, list[int]] = {}
+        wvia: dict[int, int] = {}
+
+        def won_over(m: int) -> int:
+            """A won expanded node whose belief holds ``m`` (-1: none found; newest first)."""
+            cands = won_by_bit.get(m & -m)
+            if cands:
+                for j in reversed(cands[-_SUBSUME_TRIES:]):
+                    if not m & ~masks[j]:
+                        return j
+            return -1
+
+        def index_won(i: int) -> None:
+            m = masks[i]
+            if noisy and m.bit_count() <= _SUBSUME_SIZE:
+                while m:
+                    low = m & -m
+                    m ^= low
+                    won_by_bit.setdefault(low, []).append(i)
+
         def node(m: int) -> int:
             i = ids.get(m)
             if i is not None:
@@ -210,6 +236,16 @@ class Oracle:
                         if j >= 0:
                             k = _LOSE
                             via[i] = j
+                    if k != _LOSE and won_by_bit:
+                        j = won_over(m)
+                        if j >= 0 and kind[j] == k:
+                            wvia[i] = j
+                            kind.append(k)
+                            state.append(1)
+                            order[i] = won[0]
+                            won[0] += 1
+                            preds.append([])
+                            return i
             kind.append(k)
             if k == _WIN:
                 state.append(1)
@@ -233,6 +269,7 @@ class Oracle:
             if s == 1:
                 order[i] = won[0]
                 won[0] += 1
+                index_won(i)
             elif kind[i] >= _OBS:
                 index_lost(i)
             work = [i]
@@ -251,6 +288,7 @@ class Oracle:
                         state[p] = 1
                         order[p] = won[0]
                         won[0] += 1
+                        index_won(p)
                     else:
                         if not obs:
                             need[p] -= 1
@@ -359,26 +397,11 @@ class Oracle:
         win = {masks[i] for i in range(n_nodes) if state[i] == 1}
         lose = {masks[i] for i in range(n_nodes) if state[i] == 2}
         if state[root] == 1:
-            plan: set[int] = set()
-            leaned = False  # the plan ends at an assumed winner
-            seen_nodes = {root}
-            work = [root]
-            while work:
-                i = work.pop()
-                if kind[i] == _OBS:
-                    plan.add(dyn.ymask(masks[i]))
-                    nxt = succ[i]
-                elif kind[i] == _ACT:
-                    r = order[i]
-                    nxt = [next(t for t in succ[i] if state[t] == 1 and order[t] < r)]
-                else:
-                    leaned = leaned or masks[i] in assume_win
-                    continue
-                for t in nxt:
-                    if t not in seen_nodes:
-                        seen_nodes.add(t)
-                        work.append(t)
-            self._last = (masks, kind, state, order, succ)
+            beliefs_in, plan, leaned = _plan_walk(
+                dyn, sets, root, masks, kind, succ, order, state, ids, wvia, assume_win
+            )
+            self._last_plan = beliefs_in
+            self.held_wins += len(wvia)
             return Verdict(True, win, lose, None if leaned else tuple(plan), None, n_nodes)
         par = {i: step[i] if kind[i] == _OBS else out for i, out in succ.items()}
         trap, assumed, self._last_trap = trap_of(
@@ -454,22 +477,57 @@ class Oracle:
 
     def plan_beliefs(self) -> set[int]:
         """The beliefs (masks) of the plan of the last winning :meth:`decide`."""
-        masks, kind, state, order, succ = self._last
-        out = {masks[0]}
-        work = [0]
-        while work:
-            i = work.pop()
-            if kind[i] == _OBS:
-                nxt = succ[i]
-            elif kind[i] == _ACT:
-                nxt = [next(t for t in succ[i] if state[t] == 1 and order[t] < order[i])]
+        return set(self._last_plan)
+
+
+def _plan_walk(dyn, sets, root, masks, kind, succ, order, state, ids, held, assume_win):
+    """The plan below a won root: (its beliefs, the Y(B) of its observation beliefs,
+    whether it ends at an assumed winner).
+
+    An expanded winner plays its own choice: every reading (observation belief), the
+    successor that won before it (action belief). A belief won by subsumption
+    (``held``: it lies inside a winner) plays the holder's choice on its own vertices:
+    the same readings, the same action label, each successor inside the holder's. The
+    holders' win order strictly falls along every step, so the walk ends, and the plan
+    is acyclic (the certificate re-checks it, solver-free)."""
+    beliefs: set[int] = set()
+    ys: set[int] = set()
+    leaned = False
+    seen: set[tuple[int, int]] = set()
+    work = [(masks[root], root)]
+    while work:
+        m, j = work.pop()
+        while j in held:
+            j = held[j]
+        if (m, j) in seen:
+            continue
+        seen.add((m, j))
+        beliefs.add(m)
+        if m != masks[j] and dyn.classify(m)[0] == GOAL:
+            continue
+        if kind[j] == _OBS:
+            ym = dyn.ymask(m)
+            ys.add(ym)
+            if m == masks[j]:
+                nxt = [(masks[t], t) for t in succ[j]]
             else:
-                continue
-            for t in nxt:
-                if masks[t] not in out:
-                    out.add(masks[t])
-                    work.append(t)
-        return out
+                yj = dyn.ymask(masks[j])
+                nxt = [
+                    (dyn.after(m, g & ym), ids[dyn.after(masks[j], g & yj)]) for g in sets if g & ym
+                ]
+        elif kind[j] == _ACT:
+            t = next(t for t in succ[j] if state[t] == 1 and order[t] < order[j])
+            if m == masks[j]:
+                nxt = [(masks[t], t)]
+            else:
+                label = next(labels for labels, to in dyn.actions(masks[j]) if to == masks[t])[0]
+                mine = next(to for labels, to in dyn.actions(m) if label in labels)
+                nxt = [(mine, t)]
+        else:
+            leaned = leaned or masks[j] in assume_win
+            continue
+        work.extend(nxt)
+    return beliefs, tuple(ys), leaned
 
 
 def trap_of(root, kind, succ, proj, masks, assume_lose, losing, via=None):
