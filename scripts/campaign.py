@@ -209,12 +209,12 @@ def one(world: Path, command: list[str], mode: str, rng: random.Random) -> dict:
     lines = [ln for ln in p.stderr.splitlines() if ln and not ln.startswith("@@ ")]
     if written is not None:
         said = any("written" in ln and "not written" not in ln for ln in lines)
-        there = written.exists() and written.stat().st_size > 0
-        there = there or any(written.with_suffix(x).exists() for x in (".dot", ".png"))
+        files = [f for f in (written, written.with_suffix(".dot")) if f.exists()]
+        there = any(f.stat().st_size > 0 for f in files)  # .dot: no Graphviz to lay it out
         if (rc == 0 or said) and not there:
             problems.append("a file said written (or exit 0) is not there")
-        if there:
-            written.unlink()
+        for f in files:
+            f.unlink()
     return {
         "world": world.stem, "command": " ".join(command), "mode": mode, "limit": limit,
         "cap_mb": cap_mb, "sigint_at": delay if delay >= 0 else None, "rc": rc,

@@ -1,3 +1,4 @@
+import re
 import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -132,3 +133,31 @@ def test_pictures_do_not_depend_on_the_hash_seed(tmp_path, what):
         assert p.returncode == 0, p.stderr
         texts.append(out.read_text())
     assert texts[0] == texts[1] == texts[2]
+
+
+def test_a_plan_on_a_grid_is_drawn_on_the_map():
+    """Each cell filled by the reading it gives, and an arrow for each move the plan makes
+    from a cell of one of its beliefs (issue 33: a readable plan picture)."""
+    from jpsd.sensing.certify import certified_check
+    from jpsd.world.generators import global_localisation
+    from jpsd.world.model import world_from_dict
+
+    w = world_from_dict(global_localisation(4, seed=0, width=4, height=4))
+    cover = (0b0011, 0b1100)  # two readings: {k0,k1} and {k2,k3}
+    res, graph, _ = certified_check(w, cover)
+    assert res.sufficient
+    src = render.build(w, "plan", cover=cover, graph=graph).source
+    shows = {}  # each cell that gives an observation: the one it gives
+    for v, labs in ((v, [lab for ls, _ in w.out_edges[v] for lab in ls]) for v in w.vertices):
+        if v.startswith("c") and v not in w.goal and labs:
+            shows[v] = labs[0]
+    fills = {}
+    for v in shows:
+        attrs = re.search(rf'\t{v} \[label="[^"]*" ([^\]]*)\]', src).group(1)
+        fills[v] = re.search(r'fillcolor="?([^" ]+)', attrs).group(1)
+    low = {v for v, y in shows.items() if y in ("k0", "k1")}
+    assert len({fills[v] for v in low}) == 1 and len({fills[v] for v in set(shows) - low}) == 1
+    assert len(set(fills.values())) == 2  # the two readings, two fills
+    arrows = [ln.split()[0] for ln in src.splitlines() if "->" in ln]
+    planned = {v for b in res.plan.steps for v in graph.names(b)}
+    assert arrows and [a for a in arrows if a.replace("c", "t", 1) not in planned] == []

@@ -94,6 +94,67 @@ def grid_dot(world: World, pos: dict[str, tuple[int, int]]) -> graphviz.Digraph:
     return g
 
 
+#: fill colours of the readings on a grid picture (reading i takes colour i mod len)
+_READING_COLOURS = ("#fde2b6", "#cfe3f7", "#e0d4f2", "#d6efc7", "#f7d0dc", "#fff3b0",
+                    "#c9ede8", "#eadbc8", "#dcdcdc", "#f5c7a9")  # fmt: skip
+
+
+def grid_plan_dot(plan, pos: dict[str, tuple[int, int]], title: str) -> graphviz.Digraph:
+    """A plan on a grid world, drawn on the map: each cell filled by the reading it gives
+    (its number in the cover; several where readings overlap), and an arrow for every
+    move the plan makes from a cell in some belief (the plan is over beliefs, so a cell
+    may carry several)."""
+    graph = plan.graph
+    world = graph.world
+    ys = world.observations
+    shows = {v: {lab for labs, _ in world.out_edges[v] for lab in labs} for v in pos}
+    readings = {
+        v: [i for i, m in enumerate(plan.cover, start=1) if any(m >> ys.index(y) & 1 for y in sy)]
+        for v, sy in shows.items()
+        if sy and all(y in ys for y in sy)
+    }
+    cell_of = {v: f"c{x}_{y}" for v, (x, y) in pos.items()}
+    moves: dict[tuple[str, str], set[str]] = {}
+    for b, step in plan.steps.items():
+        if step[0] != "action":
+            continue
+        for v in graph.names(b):
+            for labs, t in world.out_edges[v]:
+                if set(labs) & set(step[1]) and t in cell_of and cell_of[t] != cell_of.get(v):
+                    moves.setdefault((cell_of[v], cell_of[t]), set()).update(
+                        set(labs) & set(step[1])
+                    )
+    g = graphviz.Digraph(name=world.name, engine="neato")
+    g.attr(
+        label=f"{title} (fill: the reading a cell gives; arrows: the moves the plan makes "
+        "there; bold: possible starts, green: goal)",
+        labelloc="t", fontname="Helvetica", fontsize="14", overlap="true", splines="true",
+    )  # fmt: skip
+    g.attr("node", shape="box", fixedsize="true", width="1.1", height="0.75", **_FONT)
+    g.attr("edge", fontname="Helvetica", fontsize="9", color="#444444")
+    for v, (x, y) in pos.items():
+        if not v.startswith("c"):
+            continue
+        rs = readings.get(v, [])
+        attrs: dict[str, str] = {"pos": f"{1.5 * x:.2f},{-1.1 * y:.2f}!", "fillcolor": "white",
+                                 "style": "filled"}  # fmt: skip
+        if rs:
+            attrs["fillcolor"] = _READING_COLOURS[(rs[0] - 1) % len(_READING_COLOURS)]
+        if v in world.goal:
+            attrs.update(_GOAL, peripheries="2")
+        elif not world.out_edges[v]:
+            attrs.update(_LOSE)
+        if v in world.initial:
+            attrs["penwidth"] = "3"
+        seen = _labels(sorted(shows[v]), 2) if shows[v] else "dead end"
+        which = ",".join(map(str, rs[:3])) + ("…" if len(rs) > 3 else "")
+        g.node(v, label=f"{v}: {seen}" + (f"\nreading {which}" if rs else ""), **attrs)
+    for (a, b), labs in sorted(moves.items()):
+        g.edge(a, b, label="+".join(sorted(labs)))
+    g.jpsd_nodes = len(pos)  # type: ignore[attr-defined]  # for picture()'s size bound
+    return g
+
+
 def world_dot(world: World) -> graphviz.Digraph:
     pos = grid_cells(world)
     if pos is not None:
@@ -183,6 +244,9 @@ def plan_dot(
             prev = f"r{i}"
         return g
     plan = res.plan
+    pos = None if sure else grid_cells(world)
+    if pos is not None:
+        return grid_plan_dot(plan, pos, f"{world.name}: plan for cover {sets}")
     g = _digraph(world.name, f"{world.name}: plan for cover {sets}{odds}")
     g.jpsd_nodes = len(plan.steps)  # type: ignore[attr-defined]  # for picture()'s size bound
     for b, step in plan.steps.items():
@@ -371,7 +435,8 @@ def build(
     graph = graph or BeliefGraph(world)
     if what == "plan":
         g = plan_dot(graph, cover, semantics)
-        _legend(g, beliefs=True)
+        if g.engine != "neato":  # a plan on a grid carries its legend in the caption
+            _legend(g, beliefs=True)
         return g
     if what == "conflicts":
         return conflicts_dot(graph, cover)
