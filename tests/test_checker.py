@@ -171,3 +171,23 @@ def test_finest_sensor_decides_like_brute_force_on_small_worlds(world):
     assert bool(sols) == suffices(g, finest)
     for u in upper:
         assert suffices(g, tuple(u))
+
+
+def test_a_plan_thousands_of_steps_deep_prints_without_recursion():
+    """A 3 000-step corridor: the plan's text is walked with a stack (the report and
+    ``check`` print it; recursion stopped at Python's limit)."""
+    from jpsd.sensing.certify import certified_check
+    from jpsd.world.model import world_from_dict
+
+    n = 3000
+    obs = [f"c{i}" for i in range(n)] + ["G"]
+    edges = [e for i in range(n) for e in (
+        {"from": f"c{i}", "to": f"t{i}", "labels": ["y"]},
+        {"from": f"t{i}", "to": obs[i + 1], "labels": ["go"]},
+    )]  # fmt: skip
+    acts = [f"t{i}" for i in range(n)]
+    w = world_from_dict({"observation_vertices": obs, "action_vertices": acts, "edges": edges,
+                         "initial": ["c0"], "goal": ["G"]})  # fmt: skip
+    lines = certified_check(w, [1])[0].plan.lines()
+    assert len(lines) == 2 * n + 1 and lines[-1].strip().endswith("goal")
+    assert lines[1] == "  sees {y} -> {t0}  do go" and lines[2].startswith("    -> {c1}")

@@ -202,7 +202,7 @@ def build_report(
         parts.append(_parts_section(world, catalogue, budget.left("parts"), data))
     if covers:
         k = min(max(plan, 1), len(covers))
-        lines = "\n".join(covers[k - 1].plan.lines())
+        lines = _plan_text(covers[k - 1].plan)
         parts.append(
             f"<h2>A witness plan</h2><details><summary>the plan of upper cover {k}</summary>"
             f"<pre>{html.escape(lines)}</pre></details>"
@@ -259,6 +259,21 @@ def _cheapest_section(best, ys, data: dict[str, Any]) -> str:
     )
 
 
+#: a plan on the page is cut after this many lines (a long corridor's runs to thousands)
+PLAN_LINES = 1000
+
+
+def _plan_text(plan) -> str:
+    """A plan as indented text, cut at :data:`PLAN_LINES` with a line that says so."""
+    if plan is None:
+        return ""
+    lines = plan.lines()
+    if len(lines) > PLAN_LINES:
+        more = len(lines) - PLAN_LINES
+        lines = [*lines[:PLAN_LINES], f"... {more} more lines: jpsd check --cover prints them all"]
+    return "\n".join(lines)
+
+
 def _covers_table(covers, ys) -> str:
     """The upper covers, each in words: what it must tell apart, and its sizes."""
     from .reporters import conflict_words, human_count
@@ -313,7 +328,7 @@ def _oracle_page(world: World, why: str, budget: Budget, limit: int):
     if best.cover is not None:
         parts.append(_cheapest_section(best, ys, data))
         res = certified_check(world, best.cover, expect=True)[0]
-        lines = "\n".join(res.plan.lines()) if res.plan is not None else ""
+        lines = _plan_text(res.plan)
         parts.append(
             "<h2>A witness plan</h2><details><summary>the plan of the cheapest sensor</summary>"
             f"<pre>{html.escape(lines)}</pre></details>"
@@ -487,7 +502,7 @@ def _almost_sure_page(world: World, budget: Budget, limit: int, catalogue):
     if best.cover is not None:
         parts.append(_cheapest_section(best, ys, data))
         res = certified_check(world, best.cover, expect=True, semantics=sure)[0]
-        lines = "\n".join(res.plan.lines()) if res.plan is not None else res.reason
+        lines = _plan_text(res.plan) if res.plan is not None else res.reason
         parts.append(
             "<h2>A witness plan (it may loop)</h2><details><summary>the plan of the cheapest "
             f"sensor</summary><pre>{html.escape(lines)}</pre></details>"

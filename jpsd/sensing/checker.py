@@ -92,26 +92,27 @@ class Plan:
         out: list[str] = []
         seen: set[int] = set()
 
-        def walk(b: int, depth: int, prefix: str) -> None:
+        # a stack, not recursion: a plan may be thousands of steps deep (a long corridor)
+        todo: list[tuple[int, int, str]] = [(self.initial, 0, "")]
+        while todo:
+            b, depth, prefix = todo.pop()
             pad = "  " * depth
             step = self.steps[b]
             head = f"{pad}{prefix}{g.label(b)}"
             if b in seen and step[0] != "goal":
                 out.append(f"{head}  (as above)")
-                return
+                continue
             seen.add(b)
             if step[0] == "goal":
                 out.append(f"{head}  goal")
             elif step[0] == "action":
                 out.append(f"{head}  do {'+'.join(step[1])}")
-                walk(step[2], depth + 1, "-> ")
+                todo.append((step[2], depth + 1, "-> "))
             else:
                 out.append(f"{head}  observe")
-                for s, t, idx in step[1]:
+                for s, t, idx in reversed(step[1]):
                     which = f" (reading {_ranges(idx)})" if readings else ""
-                    walk(t, depth + 1, f"sees {{{','.join(g.labels_of(s))}}}{which} -> ")
-
-        walk(self.initial, 0, "")
+                    todo.append((t, depth + 1, f"sees {{{','.join(g.labels_of(s))}}}{which} -> "))
         return out
 
 
