@@ -100,3 +100,20 @@ def test_the_slipping_two_rooms_say_nothing_suffices_everywhere_at_once(tmp_path
         p = jpsd_cli(*cmd, world, "--time-limit", "20", timeout=60)
         assert p.returncode == 0, (cmd, p.stderr)
         assert "no sensor suffices" in p.stdout, cmd
+
+
+def test_a_report_section_that_did_not_fit_says_so(tmp_path, monkeypatch):
+    """The cheapest-sensor section is never dropped silently: past its share of the time
+    the page says it was not found, and what goes on (issue 33 finding 3)."""
+    from jpsd.report import html
+    from jpsd.search import optimizer
+    from jpsd.world.model import load_world
+
+    def out_of_time(world, **kw):  # what optimize returns when its share ran out
+        return optimizer.OptimizeResult(world=world, minimize="outputs", method="oracle",
+                                        seconds=0.0, proof="stopped: time limit")  # fmt: skip
+
+    monkeypatch.setattr(optimizer, "optimize", out_of_time)
+    page, data = html.build_report(load_world(REF / "door.json"), time_limit=30)
+    assert data["cheapest"]["cost"] is None
+    assert 'sensor</h2><p class="note">Not found: stopped: time limit' in page

@@ -196,8 +196,7 @@ def build_report(
         from ..search.optimizer import optimize
 
         best = optimize(world, graph=graph, time_limit=budget.left("cheapest"))
-        if best.cover is not None:
-            parts.append(_cheapest_section(best, ys, data))
+        parts.append(_cheapest_section(best, ys, data))
     if catalogue:
         parts.append(_parts_section(world, catalogue, budget.left("parts"), data))
     if covers:
@@ -249,6 +248,13 @@ def _cheapest_section(best, ys, data: dict[str, Any]) -> str:
     """The cheapest sufficient sensor, its proof, in words (and into ``data``)."""
     from .reporters import set_words
 
+    if best.cover is None:  # said, not dropped: the section did not fit, or nothing suffices
+        data["cheapest"] = {"cost": None, "optimal": best.optimal, "proof": best.proof}
+        return (
+            "<h2>The cheapest sufficient sensor</h2>"
+            f'<p class="note">Not found: {html.escape(best.proof or "no answer")} '
+            "(<code>jpsd optimize</code> with a longer <code>--time-limit</code> goes on).</p>"
+        )
     data["cheapest"] = {"cost": best.cost, "optimal": best.optimal, "sets": best.sets}
     return (
         "<h2>The cheapest sufficient sensor</h2>"
@@ -325,16 +331,14 @@ def _oracle_page(world: World, why: str, budget: Budget, limit: int):
         "all_sensors": why,
     }  # fmt: skip
     best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
+    parts.append(_cheapest_section(best, ys, data))
     if best.cover is not None:
-        parts.append(_cheapest_section(best, ys, data))
         res = certified_check(world, best.cover, expect=True)[0]
         lines = _plan_text(res.plan)
         parts.append(
             "<h2>A witness plan</h2><details><summary>the plan of the cheapest sensor</summary>"
             f"<pre>{html.escape(lines)}</pre></details>"
         )
-    else:
-        parts.append(f"<p>{html.escape(best.proof)}</p>")
     data["budget"] = budget.report()
     if data["budget"]:
         parts.append(f'<p class="note">{html.escape(budget.words())}.</p>')
@@ -499,8 +503,8 @@ def _almost_sure_page(world: World, budget: Budget, limit: int, catalogue):
         f"<p>{html.escape(ess)}" + ("" if d.complete else " (incomplete)") + "</p>"
     )
     best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"), semantics=sure)
+    parts.append(_cheapest_section(best, ys, data))
     if best.cover is not None:
-        parts.append(_cheapest_section(best, ys, data))
         res = certified_check(world, best.cover, expect=True, semantics=sure)[0]
         lines = _plan_text(res.plan) if res.plan is not None else res.reason
         parts.append(
