@@ -90,16 +90,19 @@ def coarsest_run(
     )
 
 
-def nothing_suffices(fin) -> str:
-    """The one sentence for a failed finest-sensor check ("" when it suffices or is None);
-    ``fin`` is anything with ``sufficient`` and ``reason`` (a Finest, a CheckResult)."""
+def nothing_suffices(fin, folded: bool = True) -> str:
+    """What a failed finest-sensor check says ("" when it suffices or is None): one
+    sentence, then (``folded``) its whole trail folded to a few lines; ``fin`` is anything
+    with ``sufficient`` and ``reason`` (a Finest, a CheckResult)."""
     if fin is None or fin.sufficient:
         return ""
-    last = fin.reason.splitlines()[-1] if fin.reason else ""
-    return (
-        "no sensor suffices: even the finest sensor fails (every observation its own "
-        f"reading): {last}"
-    )
+    from .sensing.checker import fold_trail
+
+    lines = fold_trail(fin.reason) if fin.reason else []
+    head = "no sensor suffices: even the finest sensor fails (every observation its own reading)"
+    if folded and lines:
+        return head + ":\n" + "\n".join("  " + ln for ln in lines)
+    return f"{head}: {lines[-1] if lines else ''}"
 
 
 # -- the tasks ------------------------------------------------------------------------

@@ -117,3 +117,21 @@ def test_a_report_section_that_did_not_fit_says_so(tmp_path, monkeypatch):
     page, data = html.build_report(load_world(REF / "door.json"), time_limit=30)
     assert data["cheapest"]["cost"] is None
     assert 'sensor</h2><p class="note">Not found: stopped: time limit' in page
+
+
+def test_a_failure_trail_shows_the_slip_and_is_printed_whole_and_folded(tmp_path):
+    """Issue 33 finding 6: on the slipping two rooms the trail names the move a person
+    would try and where a slip may take it (not a move into a wall), and enumerate and
+    optimize print the whole trail folded to a few lines, not its last step alone."""
+    world = str(_two_rooms(tmp_path, "--slip"))
+    p = jpsd_cli("check", world, "--cover", "finest")
+    assert p.returncode == 1
+    acts = [ln for ln in p.stdout.splitlines() if "no action forces the goal" in ln]
+    assert acts and all("the nearest to it" in ln for ln in acts)
+    assert any("may end anywhere in" in ln for ln in acts)  # the slip, shown
+    for cmd in ("enumerate", "optimize"):
+        out = jpsd_cli(cmd, world).stdout.splitlines()
+        at = next(i for i, ln in enumerate(out) if "even the finest sensor fails" in ln)
+        trail = out[at + 1 :]
+        assert 3 <= len(trail) <= 8 and all(ln.startswith("  ") for ln in trail), cmd
+        assert "more steps" in trail[2] and trail[-1].strip().endswith("never forcing the goal")

@@ -252,7 +252,7 @@ def _nothing_suffices(world, limit: float | None) -> str:
     """Why no sensor can suffice ("" if one may): the finest sensor's lazy check, first."""
     from ..tasks import finest, nothing_suffices
 
-    return nothing_suffices(finest(world, limit))
+    return nothing_suffices(finest(world, limit), folded=False)  # one table cell
 
 
 def _run_task(task: Task, world, cons, base: Result, t0: float) -> Result:

@@ -342,6 +342,8 @@ def cmd_optimize(args: argparse.Namespace) -> int:
 
     def text() -> list[str]:
         if r.cover is None:
+            if "\n" in r.proof:  # the finest sensor's folded trail
+                return [f"{world.name}: {r.proof}"]
             return [f"{world.name}: no sufficient sensor found ({r.proof})"]
         state = "optimal" if r.optimal else f"not proved optimal; lower bound {r.lower_bound}"
         if r.semantics == "almost-sure":

@@ -158,14 +158,15 @@ def optimize(
 
         finest = finest_first(world, time_limit=time_limit, semantics=semantics)
         if finest is not None and not finest.sufficient:
-            last = finest.reason.splitlines()[-1] if finest.reason else ""
+            from ..tasks import nothing_suffices
+
             return OptimizeResult(
                 world=world,
                 minimize=minimize,
                 optimal=True,  # proved: nothing suffices
                 method="finest-sensor check",
                 seconds=round(time.perf_counter() - t0, 4),
-                proof=f"no sensor suffices: even the finest sensor fails: {last}",
+                proof=nothing_suffices(finest),
                 stats={"engine": "finest-sensor check", "beliefs": finest.beliefs},
                 semantics=semantics,
             )

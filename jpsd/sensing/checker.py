@@ -312,15 +312,36 @@ def explain(
             )
             b = t
         else:
-            # every action loses; follow the first that does not revisit the path
-            nxt = [(a, t) for a, t in node.actions]
-            a, t = next(((a, t) for a, t in nxt if t not in on_path), nxt[0])
+            # every action loses; show the one a person would try first: the move that
+            # brings the robot closest to the goal (not the first, which may run into a
+            # wall), preferring one that does not revisit the path
+            # and one that moves the robot (a move into a wall ends inside the belief it
+            # came from)
+            came = graph.beliefs[on_path[-2]].mask if len(on_path) > 1 else 0
+            masks = {t: graph.beliefs[t].mask for _, t in node.actions}
+            a, t = min(
+                node.actions,
+                key=lambda at: (at[1] in on_path, not masks[at[1]] & ~came,
+                                graph.dyn.farthest(masks[at[1]]), at[0]),
+            )  # fmt: skip
+            spread = len(graph.names(t)) > len(graph.names(b))
             lines.append(
-                f"at {graph.label(b)}, no action forces the goal (e.g. {'+'.join(a)} "
-                f"leads to {graph.label(t)})"
+                f"at {graph.label(b)}, no action forces the goal (even {'+'.join(a)}, "
+                f"the nearest to it, {'may end anywhere in' if spread else 'leads to'} "
+                f"{graph.label(t)})"
             )
             b = t
     return "\n".join(lines)
+
+
+def fold_trail(reason: str, most: int = 7) -> list[str]:
+    """A failure's whole trail in at most ``most`` lines: its first steps, how many are
+    folded away, and its last steps (where the robot is kept from the goal)."""
+    lines = reason.splitlines()
+    if len(lines) <= most:
+        return lines
+    head, tail = 2, most - 3
+    return [*lines[:head], f"... {len(lines) - head - tail} more steps ...", *lines[-tail:]]
 
 
 def satisfies(cover: Sequence[int], c: Constraints, world: World) -> bool:
