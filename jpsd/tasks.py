@@ -25,6 +25,7 @@ from typing import Any
 
 from .runtime.run import EmptyRun, Stop
 from .search.finest import finest
+from .sensing.checker import nothing_suffices
 from .sensing.words import plural
 from .world.model import World
 
@@ -88,21 +89,6 @@ def coarsest_run(
         finest=finest if chosen == "oracle" else None,
         semantics=semantics,
     )
-
-
-def nothing_suffices(fin, folded: bool = True) -> str:
-    """What a failed finest-sensor check says ("" when it suffices or is None): one
-    sentence, then (``folded``) its whole trail folded to a few lines; ``fin`` is anything
-    with ``sufficient`` and ``reason`` (a Finest, a CheckResult)."""
-    if fin is None or fin.sufficient:
-        return ""
-    from .sensing.checker import fold_trail
-
-    lines = fold_trail(fin.reason) if fin.reason else []
-    head = "no sensor suffices: even the finest sensor fails (every observation its own reading)"
-    if folded and lines:
-        return head + ":\n" + "\n".join("  " + ln for ln in lines)
-    return f"{head}: {lines[-1] if lines else ''}"
 
 
 # -- the tasks ------------------------------------------------------------------------

@@ -250,7 +250,8 @@ def run_world(task: Task) -> tuple[Result, Files]:
 
 def _nothing_suffices(world, limit: float | None) -> str:
     """Why no sensor can suffice ("" if one may): the finest sensor's lazy check, first."""
-    from ..tasks import finest, nothing_suffices
+    from ..sensing.checker import nothing_suffices
+    from ..tasks import finest
 
     return nothing_suffices(finest(world, limit), folded=False)  # one table cell
 

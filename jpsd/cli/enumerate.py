@@ -172,7 +172,7 @@ def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
         except (TimeLimit, GraphTooLarge):
             return "no cover was found"
     if not res.sufficient and not world.stipulations:
-        from ..tasks import nothing_suffices
+        from ..sensing.checker import nothing_suffices
 
         return nothing_suffices(res)
     if cons == Constraints() and not custom:

@@ -158,7 +158,7 @@ def optimize(
 
         finest = finest_first(world, time_limit=time_limit, semantics=semantics)
         if finest is not None and not finest.sufficient:
-            from ..tasks import nothing_suffices
+            from ..sensing.checker import nothing_suffices
 
             return OptimizeResult(
                 world=world,

@@ -344,6 +344,19 @@ def fold_trail(reason: str, most: int = 7) -> list[str]:
     return [*lines[:head], f"... {len(lines) - head - tail} more steps ...", *lines[-tail:]]
 
 
+def nothing_suffices(fin, folded: bool = True) -> str:
+    """What a failed finest-sensor check says ("" when it suffices or is None): one
+    sentence, then (``folded``) its whole trail folded to a few lines; ``fin`` is anything
+    with ``sufficient`` and ``reason`` (a Finest, a CheckResult)."""
+    if fin is None or fin.sufficient:
+        return ""
+    lines = fold_trail(fin.reason) if fin.reason else []
+    head = "no sensor suffices: even the finest sensor fails (every observation its own reading)"
+    if folded and lines:
+        return head + ":\n" + "\n".join("  " + ln for ln in lines)
+    return f"{head}: {lines[-1] if lines else ''}"
+
+
 def satisfies(cover: Sequence[int], c: Constraints, world: World) -> bool:
     """Does ``cover`` meet the fabrication constraints ``c``? (solver-free)"""
     cv = normalize(cover)
