@@ -320,15 +320,18 @@ def test_result_files_are_named_relative_to_the_named_folder(tmp_path):
 
 
 def test_a_world_past_the_memory_bound_is_recorded_and_the_batch_goes_on(tmp_path):
-    """Issue 21: batch records the memory stop per world and goes on."""
+    """Issue 21: batch records the memory stop per world and goes on. (Under a fabrication
+    constraint the global world needs its all-sensors graph: the oracle engine, which
+    answers it plain in a second, takes no constraints.)"""
     from jpsd.batch import make_settings
+    from jpsd.world.constraints import Constraints
     from jpsd.world.generators import global_localisation
 
     src = tmp_path / "in"
     src.mkdir()
     shutil.copy(REF / "door.json", src / "door.json")
     (src / "global.json").write_text(json.dumps(global_localisation(12, seed=3)))
-    settings = make_settings(time_limit=120, max_memory=250 << 20)
+    settings = make_settings(Constraints(overlap=1), time_limit=120, max_memory=250 << 20)
     results, finished = run_batch([str(src)], tmp_path / "o", settings, progress=False)
     r = _by_name(results)
     assert finished and r["door.json"]["status"] == "ok"

@@ -1,6 +1,7 @@
 """The quick answers in every front end (issue 33): from a user's commands, files out."""
 
 import json
+import math
 from pathlib import Path
 
 from helpers import REF, jpsd_cli
@@ -135,3 +136,22 @@ def test_a_failure_trail_shows_the_slip_and_is_printed_whole_and_folded(tmp_path
         trail = out[at + 1 :]
         assert 3 <= len(trail) <= 8 and all(ln.startswith("  ") for ln in trail), cmd
         assert "more steps" in trail[2] and trail[-1].strip().endswith("never forcing the goal")
+
+
+def test_batch_where_no_all_sensors_graph_fits_takes_the_oracle_engine(tmp_path):
+    """As enumerate's auto: the two rooms' all-sensors graph is too large, a blind robot
+    suffices; batch lists that one upper cover and counts every cover of the 4 colours
+    (it recorded a time-out while building the graph)."""
+    src = tmp_path / "w"
+    src.mkdir()
+    _two_rooms(src)
+    p = jpsd_cli("batch", str(src), "--out", str(tmp_path / "o"), "--quiet", "--time-limit",
+                 "20", "--render", timeout=60)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    (res,) = [json.loads(f.read_text()) for f in (tmp_path / "o").glob("*.json")]
+    assert res["status"] == "ok" and res["complete"] and res["upper_covers"] == 1
+    assert res["conflicts"] == [[]] and res["first_plan"]
+    # families of non-empty subsets of 4 colours whose union is all 4 (inclusion-exclusion)
+    assert res["count"] == sum((-1) ** k * math.comb(4, k) * 2 ** (2 ** (4 - k) - 1)
+                               for k in range(5))  # fmt: skip
+    assert "plan" in res["pictures"]

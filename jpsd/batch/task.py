@@ -165,6 +165,11 @@ def run_world(task: Task) -> tuple[Result, Files]:
             "stats": {"engine": "finest-sensor check"},
             "seconds": round(time.perf_counter() - t0, 4),
         }, files
+    if cons == Constraints() and not custom and not world.stipulations:
+        from ..search.finest import all_sensors_fits
+
+        if not all_sensors_fits(world, None):  # as enumerate's auto: the oracle engine
+            return _lazy_upper(world, settings, base, t0, files), files
     try:
         graph = BeliefGraph(world, deadline=Deadline.within(limit).at)
     except TimeLimit:
@@ -246,6 +251,68 @@ def run_world(task: Task) -> tuple[Result, Files]:
         out["report"] = f"{stem}.html"
     out["seconds"] = round(time.perf_counter() - t0, 4)
     return out, files
+
+
+def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) -> Result:
+    """The upper covers where no all-sensors graph fits (:mod:`jpsd.search.lazycovers`),
+    recorded as the all-sensors run records them; counted once the list is complete."""
+    from ..search.lazycovers import LazyEnumeration
+    from ..sensing.covers import count_union
+
+    limit = settings.get("time_limit")
+    run = LazyEnumeration(world, backend=settings["backend"], time_limit=limit)
+    items = list(run)
+    ys = world.observations
+    small = len(ys) <= LISTED_Y
+    count, method = None, "not counted: enumeration incomplete"
+    if not small:
+        method = f"not counted: exact counting needs 2^|Y| work past |Y| = {LISTED_Y}"
+    elif run.complete:
+        count = count_union([r.cover for r in items], (1 << len(ys)) - 1)
+        method = "inclusion-exclusion over upper covers (oracle engine)"
+    out: Result = {
+        **base,
+        "status": "ok" if run.complete else "time-out",
+        "instance": world.name,
+        "states": len(world.vertices),
+        "observations": list(ys),
+        "upper_covers": len(items),
+        "covers": [r.sets for r in items] if small else None,
+        "conflicts": [[[ys[i] for i in range(len(ys)) if k >> i & 1] for k in r.conflicts]
+                      for r in items],
+        "first_plan": items[0].plan.to_json() if items and items[0].plan else None,
+        "count": count,
+        "count_method": method,
+        "complete": run.complete,
+        "stats": run.stats,
+        "note": "oracle engine: the all-sensors belief graph is too large",
+    }  # fmt: skip
+    if settings.get("compare"):
+        out["baseline"] = {"finished": False, "agree": None,
+                           "note": "the explicit search needs the all-sensors graph"}  # fmt: skip
+    stem = Path(settings["name"]).stem
+    if settings.get("render"):
+        from ..report.render import picture, picture_message
+        from ..sensing.certify import certified_check
+
+        pic = {}
+        for what in ("world", "plan") if items else ("world",):
+            cover = items[0].maximal() if what == "plan" else None
+            graph = certified_check(world, cover)[1] if cover else None  # the plan's beliefs
+            target = Path(f"{stem}.{what}.svg")
+            got, data, why = picture(world, what, "svg", cover=cover, graph=graph)
+            written = target.with_suffix(f".{got}")
+            files[written.name] = data.decode()
+            pic[what] = picture_message(target, written, why)
+        out["pictures"] = pic
+    if settings.get("report"):
+        from ..report.html import build_report
+
+        left = None if limit is None else max(1.0, limit - (time.perf_counter() - t0))
+        files[f"{stem}.html"], _ = build_report(world, time_limit=left)
+        out["report"] = f"{stem}.html"
+    out["seconds"] = round(time.perf_counter() - t0, 4)
+    return out
 
 
 def _nothing_suffices(world, limit: float | None) -> str:
