@@ -24,7 +24,7 @@ from pathlib import Path
 from ..errors import InputError
 
 PREFIX = "example:"
-_SUFFIXES = (".json", ".yaml", ".yml", ".map", ".py", ".POMDP", ".nm", ".prism", ".drn")
+_SUFFIXES = (".json", ".yaml", ".yml", ".map", ".txt", ".py", ".POMDP", ".nm", ".prism", ".drn")
 SCHEMAS = {"world": "world.schema.json", "catalogue": "catalogue.schema.json"}
 
 
