@@ -62,11 +62,11 @@ def test_batch_enumerate_where_nothing_suffices_answers_at_once(tmp_path):
     assert "no sensor suffices" in (tmp_path / "o" / "summary.md").read_text()
 
 
-def _two_rooms(tmp_path, *flags):
+def _two_rooms(tmp_path, *flags, sensor="colors:4"):
     """The newcomer's map (issue 33): two rooms and a corridor, 26 starts, 4 colours."""
     maps = Path(__file__).resolve().parents[1] / "instances" / "maps"
     out = tmp_path / "two-rooms.json"
-    p = jpsd_cli("import", "grid", str(maps / "two-rooms.txt"), "--sensor", "colors:4",
+    p = jpsd_cli("import", "grid", str(maps / "two-rooms.txt"), "--sensor", sensor,
                  *flags, "-o", str(out))  # fmt: skip
     assert p.returncode == 0, p.stderr
     return out
@@ -155,3 +155,12 @@ def test_batch_where_no_all_sensors_graph_fits_takes_the_oracle_engine(tmp_path)
     assert res["count"] == sum((-1) ** k * math.comb(4, k) * 2 ** (2 ** (4 - k) - 1)
                                for k in range(5))  # fmt: skip
     assert "plan" in res["pictures"]
+
+
+def test_an_open_list_on_the_oracle_engine_names_what_answers(tmp_path):
+    """Stopped by its limit, the oracle engine's upper covers say which commands answer at
+    this size (issue 33: one line that names what would answer)."""
+    world = str(_two_rooms(tmp_path, "--harmful-walls", sensor="walls"))
+    p = jpsd_cli("enumerate", world, "--engine", "oracle", "--time-limit", "1", timeout=60)
+    assert p.returncode == 3
+    assert "the list is not complete: jpsd optimize" in p.stdout.splitlines()[-1]

@@ -131,6 +131,14 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
     out.pending = False
     why = _why_empty(world, run, cons, bool(custom)) if n == 0 and run.complete else ""
+    from ..search.lazycovers import LazyEnumeration
+
+    if not run.complete and not interrupted and isinstance(run, LazyEnumeration):
+        # the oracle engine's list is open: name the questions that answer at this size
+        why = (
+            "the list is not complete: jpsd optimize gives the cheapest sufficient sensor "
+            "with its proof, and enumerate --partition --coarsest the deterministic ones"
+        )
     rep.tail(run, n, mode, why)
     if interrupted:
         return interrupts.exit_code()
