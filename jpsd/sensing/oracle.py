@@ -96,7 +96,7 @@ class Oracle:
         self.undecided = 0  # checks that passed the belief bound undecided
         self.held_wins = 0  # beliefs won inside a won one, whose plan followed its holder's
         self.sizes: list[int] = []  # beliefs built, per call
-        self._last_plan: set[int] = set()
+        self._last_walk: tuple = ()
         self._last_trap: set[int] = set()
         self._last_via: dict[int, int] = {}
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
@@ -206,7 +206,7 @@ class Oracle:
 
         def index_won(i: int) -> None:
             m = masks[i]
-            if noisy and m.bit_count() <= _SUBSUME_SIZE:
+            if m.bit_count() <= _SUBSUME_SIZE:
                 while m:
                     low = m & -m
                     m ^= low
@@ -269,7 +269,8 @@ class Oracle:
             if s == 1:
                 order[i] = won[0]
                 won[0] += 1
-                index_won(i)
+                if noisy:
+                    index_won(i)
             elif kind[i] >= _OBS:
                 index_lost(i)
             work = [i]
@@ -288,7 +289,8 @@ class Oracle:
                         state[p] = 1
                         order[p] = won[0]
                         won[0] += 1
-                        index_won(p)
+                        if noisy:
+                            index_won(p)
                     else:
                         if not obs:
                             need[p] -= 1
@@ -397,10 +399,31 @@ class Oracle:
         win = {masks[i] for i in range(n_nodes) if state[i] == 1}
         lose = {masks[i] for i in range(n_nodes) if state[i] == 2}
         if state[root] == 1:
-            beliefs_in, plan, leaned = _plan_walk(
-                dyn, sets, root, masks, kind, succ, order, state, ids, wvia, assume_win
-            )
-            self._last_plan = beliefs_in
+            walk = (dyn, sets, root, masks, kind, succ, order, state, ids, wvia, assume_win)
+            self._last_walk = walk  # the plan's beliefs, walked again only if asked
+            if wvia:
+                _, plan, leaned = _plan_walk(*walk)
+            else:  # every plan belief plays its own node (partitions): the plain walk
+                ys: set[int] = set()
+                leaned = False
+                seen_nodes = {root}
+                work = [root]
+                while work:
+                    i = work.pop()
+                    if kind[i] == _OBS:
+                        ys.add(dyn.ymask(masks[i]))
+                        nxt = succ[i]
+                    elif kind[i] == _ACT:
+                        r = order[i]
+                        nxt = [next(t for t in succ[i] if state[t] == 1 and order[t] < r)]
+                    else:
+                        leaned = leaned or masks[i] in assume_win
+                        continue
+                    for t in nxt:
+                        if t not in seen_nodes:
+                            seen_nodes.add(t)
+                            work.append(t)
+                plan = tuple(ys)
             self.held_wins += len(wvia)
             return Verdict(True, win, lose, None if leaned else tuple(plan), None, n_nodes)
         par = {i: step[i] if kind[i] == _OBS else out for i, out in succ.items()}
@@ -477,12 +500,13 @@ class Oracle:
 
     def plan_beliefs(self) -> set[int]:
         """The beliefs (masks) of the plan of the last winning :meth:`decide`."""
-        return set(self._last_plan)
+        return _plan_walk(*self._last_walk, beliefs=True)[0]
 
 
-def _plan_walk(dyn, sets, root, masks, kind, succ, order, state, ids, held, assume_win):
-    """The plan below a won root: (its beliefs, the Y(B) of its observation beliefs,
-    whether it ends at an assumed winner).
+def _plan_walk(dyn, sets, root, masks, kind, succ, order, state, ids, held, assume_win,
+               beliefs: bool = False):  # fmt: skip
+    """The plan below a won root: (its beliefs if ``beliefs``, else an empty set; the Y(B) of
+    its observation beliefs; whether it ends at an assumed winner).
 
     An expanded winner plays its own choice: every reading (observation belief), the
     successor that won before it (action belief). A belief won by subsumption
@@ -490,44 +514,45 @@ def _plan_walk(dyn, sets, root, masks, kind, succ, order, state, ids, held, assu
     the same readings, the same action label, each successor inside the holder's. The
     holders' win order strictly falls along every step, so the walk ends, and the plan
     is acyclic (the certificate re-checks it, solver-free)."""
-    beliefs: set[int] = set()
+    out: set[int] = set()
     ys: set[int] = set()
     leaned = False
-    seen: set[tuple[int, int]] = set()
+    seen: set = set()  # node ids where a belief plays its own node, (mask, holder) else
     work = [(masks[root], root)]
     while work:
         m, j = work.pop()
         while j in held:
             j = held[j]
-        if (m, j) in seen:
+        own = m == masks[j]
+        key = j if own else (m, j)
+        if key in seen:
             continue
-        seen.add((m, j))
-        beliefs.add(m)
-        if m != masks[j] and dyn.classify(m)[0] == GOAL:
+        seen.add(key)
+        if beliefs:
+            out.add(m)
+        k = kind[j]
+        if not own and dyn.classify(m)[0] == GOAL:
             continue
-        if kind[j] == _OBS:
+        if k == _OBS:
             ym = dyn.ymask(m)
             ys.add(ym)
-            if m == masks[j]:
-                nxt = [(masks[t], t) for t in succ[j]]
+            if own:
+                work.extend((masks[t], t) for t in succ[j])
             else:
                 yj = dyn.ymask(masks[j])
-                nxt = [
+                work.extend(
                     (dyn.after(m, g & ym), ids[dyn.after(masks[j], g & yj)]) for g in sets if g & ym
-                ]
-        elif kind[j] == _ACT:
+                )
+        elif k == _ACT:
             t = next(t for t in succ[j] if state[t] == 1 and order[t] < order[j])
-            if m == masks[j]:
-                nxt = [(masks[t], t)]
+            if own:
+                work.append((masks[t], t))
             else:
                 label = next(labels for labels, to in dyn.actions(masks[j]) if to == masks[t])[0]
-                mine = next(to for labels, to in dyn.actions(m) if label in labels)
-                nxt = [(mine, t)]
+                work.append((next(to for labels, to in dyn.actions(m) if label in labels), t))
         else:
             leaned = leaned or masks[j] in assume_win
-            continue
-        work.extend(nxt)
-    return beliefs, tuple(ys), leaned
+    return out, tuple(ys), leaned
 
 
 def trap_of(root, kind, succ, proj, masks, assume_lose, losing, via=None):
