@@ -142,13 +142,7 @@ def run_world(task: Task) -> tuple[Result, Files]:
     quick = _nothing_suffices(world, limit)
     if quick:  # the finest sensor fails: no cover suffices, and that is the whole answer
         if settings.get("render"):  # the world, and no plan: there is none
-            from ..report.render import picture, picture_message
-
-            target = Path(f"{Path(settings['name']).stem}.world.svg")
-            got, data, why = picture(world, "world", "svg")
-            written = target.with_suffix(f".{got}")
-            files[written.name] = data.decode()
-            base["pictures"] = {"world": picture_message(target, written, why)}
+            base["pictures"] = _pictures(world, Path(settings["name"]).stem, None, None, files)
         return {
             **base,
             "status": "ok",
@@ -228,29 +222,36 @@ def run_world(task: Task) -> tuple[Result, Files]:
             else None,
         }
     stem = Path(settings["name"]).stem
-    if settings.get("render"):
-        from ..report.render import picture, picture_message
-
-        pic = {}
-        # the world always; the plan of the first upper cover when there is one
-        for what in ("world", "plan") if items else ("world",):
-            target = Path(f"{stem}.{what}.svg")  # beside the result, in --out
-            got, data, why = picture(
-                world, what, "svg", cover=uppers[0] if items else None, graph=graph
-            )
-            written = target.with_suffix(f".{got}")
-            files[written.name] = data.decode()
-            pic[what] = picture_message(target, written, why)
-        out["pictures"] = pic
+    if settings.get("render"):  # the world; the plan of the first upper cover if any
+        out["pictures"] = _pictures(world, stem, uppers[0] if items else None, graph, files)
     if settings.get("report"):
-        from ..report.html import build_report
-
-        left = None if limit is None else max(1.0, limit - (time.perf_counter() - t0))
-        page, _ = build_report(world, time_limit=left, constraints=cons, custom=custom)
-        files[f"{stem}.html"] = page
-        out["report"] = f"{stem}.html"
+        out["report"] = _report(world, stem, limit, t0, files, constraints=cons, custom=custom)
     out["seconds"] = round(time.perf_counter() - t0, 4)
     return out, files
+
+
+def _pictures(world, stem: str, cover, graph, files: Files) -> dict:
+    """The world's picture, and the plan of ``cover`` (on ``graph``) when there is one,
+    into ``files`` beside the result; what each says about itself."""
+    from ..report.render import picture, picture_message
+
+    pic = {}
+    for what in ("world", "plan") if cover is not None else ("world",):
+        target = Path(f"{stem}.{what}.svg")
+        got, data, why = picture(world, what, "svg", cover=cover, graph=graph)
+        written = target.with_suffix(f".{got}")
+        files[written.name] = data.decode()
+        pic[what] = picture_message(target, written, why)
+    return pic
+
+
+def _report(world, stem: str, limit, t0: float, files: Files, **kw) -> str:
+    """The world's report page into ``files``, in what is left of the limit (at least 1 s)."""
+    from ..report.html import build_report
+
+    left = None if limit is None else max(1.0, limit - (time.perf_counter() - t0))
+    files[f"{stem}.html"], _ = build_report(world, time_limit=left, **kw)
+    return f"{stem}.html"
 
 
 def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) -> Result:
@@ -292,25 +293,13 @@ def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) ->
                            "note": "the explicit search needs the all-sensors graph"}  # fmt: skip
     stem = Path(settings["name"]).stem
     if settings.get("render"):
-        from ..report.render import picture, picture_message
         from ..sensing.certify import certified_check
 
-        pic = {}
-        for what in ("world", "plan") if items else ("world",):
-            cover = items[0].maximal() if what == "plan" else None
-            graph = certified_check(world, cover)[1] if cover else None  # the plan's beliefs
-            target = Path(f"{stem}.{what}.svg")
-            got, data, why = picture(world, what, "svg", cover=cover, graph=graph)
-            written = target.with_suffix(f".{got}")
-            files[written.name] = data.decode()
-            pic[what] = picture_message(target, written, why)
-        out["pictures"] = pic
+        cover = items[0].maximal() if items else None
+        graph = certified_check(world, cover)[1] if cover else None  # the plan's beliefs
+        out["pictures"] = _pictures(world, stem, cover, graph, files)
     if settings.get("report"):
-        from ..report.html import build_report
-
-        left = None if limit is None else max(1.0, limit - (time.perf_counter() - t0))
-        files[f"{stem}.html"], _ = build_report(world, time_limit=left)
-        out["report"] = f"{stem}.html"
+        out["report"] = _report(world, stem, limit, t0, files)
     out["seconds"] = round(time.perf_counter() - t0, 4)
     return out
 

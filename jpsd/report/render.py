@@ -64,6 +64,19 @@ def grid_cells(world: World) -> dict[str, tuple[int, int]] | None:
     return pos if len(cells) >= 2 else None
 
 
+def _cell(world: World, v: str, pos: str, fill: str | None = None) -> dict[str, str]:
+    """One grid cell's box: at ``pos``, filled (``fill``), green if a goal, red if a dead
+    end, bold if a possible start."""
+    attrs = {"pos": pos} if fill is None else {"pos": pos, "fillcolor": fill, "style": "filled"}
+    if v in world.goal:
+        attrs.update(_GOAL, peripheries="2")
+    elif not world.out_edges[v]:
+        attrs.update(_LOSE)
+    if v in world.initial:
+        attrs["penwidth"] = "3"
+    return attrs
+
+
 def grid_dot(world: World, pos: dict[str, tuple[int, int]]) -> graphviz.Digraph:
     """A grid world drawn as its grid: one box per cell, at its coordinates."""
     g = graphviz.Digraph(name=world.name, engine="neato")
@@ -77,13 +90,7 @@ def grid_dot(world: World, pos: dict[str, tuple[int, int]]) -> graphviz.Digraph:
         if not v.startswith("c"):
             continue
         seen = sorted({lab for labs, _ in world.out_edges[v] for lab in labs})
-        attrs: dict[str, str] = {"pos": f"{(w + 0.2) * x:.2f},{-1.0 * y}!"}
-        if v in world.goal:
-            attrs.update(_GOAL, peripheries="2")
-        elif not world.out_edges[v]:
-            attrs.update(_LOSE)
-        if v in world.initial:
-            attrs["penwidth"] = "3"
+        attrs = _cell(world, v, f"{(w + 0.2) * x:.2f},{-1.0 * y}!")
         tag = " (start)" if v in world.initial else " (goal)" if v in world.goal else ""
         text = f"{v}{tag}\n{_labels(seen, 2)}" if seen else f"{v}{tag}\ndead end"
         g.node(v, label=text, **attrs)
@@ -136,16 +143,8 @@ def grid_plan_dot(plan, pos: dict[str, tuple[int, int]], title: str) -> graphviz
         if not v.startswith("c"):
             continue
         rs = readings.get(v, [])
-        attrs: dict[str, str] = {"pos": f"{1.5 * x:.2f},{-1.1 * y:.2f}!", "fillcolor": "white",
-                                 "style": "filled"}  # fmt: skip
-        if rs:
-            attrs["fillcolor"] = _READING_COLOURS[(rs[0] - 1) % len(_READING_COLOURS)]
-        if v in world.goal:
-            attrs.update(_GOAL, peripheries="2")
-        elif not world.out_edges[v]:
-            attrs.update(_LOSE)
-        if v in world.initial:
-            attrs["penwidth"] = "3"
+        fill = _READING_COLOURS[(rs[0] - 1) % len(_READING_COLOURS)] if rs else "white"
+        attrs = _cell(world, v, f"{1.5 * x:.2f},{-1.1 * y:.2f}!", fill)
         seen = _labels(sorted(shows[v]), 2) if shows[v] else "dead end"
         which = ",".join(map(str, rs[:3])) + ("…" if len(rs) > 3 else "")
         g.node(v, label=f"{v}: {seen}" + (f"\nreading {which}" if rs else ""), **attrs)
