@@ -125,7 +125,10 @@ class Oracle:
         - a belief whose parents are all decided is not expanded (it cannot
           matter any more);
         - a belief holding a vertex from which the goal is unreachable loses
-          at once, under every sensor.
+          at once, under every sensor;
+        - subsumption: a belief holding a lost one loses; under a noisy sensor (readings
+          that overlap: nested beliefs) a belief inside a won one wins, its plan playing
+          the holder's choices on its own vertices (:func:`_plan_walk`).
 
         Winning in the order wins are found is a ranking (every win rests on
         earlier wins only), so the plan is acyclic: the least fixpoint of
