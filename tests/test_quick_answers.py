@@ -164,3 +164,31 @@ def test_an_open_list_on_the_oracle_engine_names_what_answers(tmp_path):
     p = jpsd_cli("enumerate", world, "--engine", "oracle", "--time-limit", "1", timeout=60)
     assert p.returncode == 3
     assert "the list is not complete: jpsd optimize" in p.stdout.splitlines()[-1]
+
+
+#: a noisy near-blind sensor of the 32-colour global world (24 readings, the sets free of
+#: these conflicts): it fails, but its check needs about 0.9 M beliefs
+NOISY32 = [["k5", "k6", "k13", "k14"], ["k6", "k8", "k13", "k14"], ["k5", "k6", "k14", "k23"],
+           ["k6", "k8", "k14", "k23"], ["k0", "k1", "k6", "k14", "k19", "k20", "k23"],
+           ["k0", "k1", "k3", "k5", "k13", "k14", "k25"],
+           ["k1", "k5", "k6", "k17", "k21", "k25", "k27"]]  # fmt: skip
+
+
+def test_check_holds_its_time_limit(tmp_path):
+    """Issue 33 finding 4: check takes --time-limit, and past it stops cleanly (exit 3,
+    the JSON marked undecided) instead of running on."""
+    from jpsd.search.lazycovers import maximal_sets
+
+    from jpsd.world.model import world_from_dict
+
+    doc = global_localisation(32, seed=0, width=7, height=6)
+    ys = list(world_from_dict(doc).observations)
+    conflicts = [sum(1 << ys.index(y) for y in k) for k in NOISY32]
+    cover = [[ys[i] for i in range(32) if m >> i & 1] for m in maximal_sets(conflicts, 2**32 - 1)]
+    (tmp_path / "w.json").write_text(json.dumps(doc))
+    (tmp_path / "c.json").write_text(json.dumps(cover))
+    p = jpsd_cli("check", str(tmp_path / "w.json"), "--cover", str(tmp_path / "c.json"),
+                 "--time-limit", "1", "--format", "json", timeout=60)  # fmt: skip
+    assert p.returncode == 3, p.stderr
+    out = json.loads(p.stdout)
+    assert out["sufficient"] is None and out["stopped_by"] == "time limit"
