@@ -150,7 +150,7 @@ def grid_plan_dot(plan, pos: dict[str, tuple[int, int]], title: str) -> graphviz
         g.node(v, label=f"{v}: {seen}" + (f"\nreading {which}" if rs else ""), **attrs)
     for (a, b), labs in sorted(moves.items()):
         g.edge(a, b, label="+".join(sorted(labs)))
-    g.jpsd_nodes = len(pos)  # type: ignore[attr-defined]  # for picture()'s size bound
+    # no size bound: the cells are pinned where the map has them, so the layout is linear
     return g
 
 
@@ -470,7 +470,8 @@ def picture(
             g.source.encode(),
             (
                 f"the plan has {nodes} beliefs, past the {READABLE_NODES} a picture shows "
-                "readably, so Graphviz is not run"
+                "readably, so Graphviz is not run (--cover with a coarser sensor, e.g. the "
+                "cheapest, draws a smaller plan)"
             ),
         )
     if not dot_available():
