@@ -191,3 +191,15 @@ def test_check_holds_its_time_limit(tmp_path):
     assert p.returncode == 3, p.stderr
     out = json.loads(p.stdout)
     assert out["sufficient"] is None and out["stopped_by"] == "time limit"
+
+
+def test_a_report_with_no_upper_cover_yet_says_what_answers(tmp_path):
+    """The oracle page's covers table is never a bare header: with the list still open it
+    says so and names what answers at that size."""
+    from jpsd.report import html
+    from jpsd.world.model import world_from_dict
+
+    world = world_from_dict(global_localisation(32, seed=0, width=7, height=6))
+    page, data = html.build_report(world, time_limit=3)  # 32 colours: none in 30 s either
+    assert data["all_sensors"] and not data["complete"] and data["covers"] == []
+    assert "None yet: the list was still open" in page and "--partition" in page

@@ -280,11 +280,13 @@ def _plan_text(plan) -> str:
     return "\n".join(lines)
 
 
-def _covers_table(covers, ys) -> str:
-    """The upper covers, each in words: what it must tell apart, and its sizes."""
+def _covers_table(covers, ys, empty: str = "") -> str:
+    """The upper covers, each in words: what it must tell apart, and its sizes; ``empty``
+    is the table's one row when there are none (why, and what answers instead)."""
     from .reporters import conflict_words, human_count
 
-    rows = []
+    rows = [f'<tr><td colspan="5" class="note">{html.escape(empty)}</td></tr>'] if (
+        empty and not covers) else []  # fmt: skip
     for i, c in enumerate(covers, start=1):
         words = conflict_words(c.conflicts, ys) if c.conflicts else "no distinction needed"
         if getattr(c, "note", ""):
@@ -322,7 +324,12 @@ def _oracle_page(world: World, why: str, budget: Budget, limit: int):
         + ". Distinctions over every sensor need that graph: <code>jpsd distinctions</code> "
         "answers them over partitions.</p>"
     )
-    parts.append(_covers_table(covers, ys))
+    none = (
+        "None yet: the list was still open when its share of the time ended. The cheapest "
+        "sensor below answers at this size, and so does jpsd enumerate --partition "
+        "--coarsest (the deterministic sensors)."
+    )
+    parts.append(_covers_table(covers, ys, "" if run.complete else none))
     data: dict[str, Any] = {
         "instance": world.name, "observations": list(ys), "complete": run.complete,
         "covers": [{"conflicts": [[ys[i] for i in range(len(ys)) if k >> i & 1]
