@@ -159,10 +159,10 @@ def run_world(task: Task) -> tuple[Result, Files]:
             "stats": {"engine": "finest-sensor check"},
             "seconds": round(time.perf_counter() - t0, 4),
         }, files
-    if cons == Constraints() and not custom and not world.stipulations:
-        from ..search.finest import all_sensors_fits
+    if cons == Constraints() and not custom:
+        from ..search.finest import choose_engine
 
-        if not all_sensors_fits(world, None):  # as enumerate's auto: the oracle engine
+        if choose_engine(world, "auto", None, task="upper") == "oracle":  # as enumerate's
             return _lazy_upper(world, settings, base, t0, files), files
     try:
         graph = BeliefGraph(world, deadline=Deadline.within(limit).at)
@@ -257,8 +257,11 @@ def _report(world, stem: str, limit, t0: float, files: Files, **kw) -> str:
 def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) -> Result:
     """The upper covers where no all-sensors graph fits (:mod:`jpsd.search.lazycovers`),
     recorded as the all-sensors run records them; counted once the list is complete."""
+    from ..errors import TimeLimit
+    from ..runtime.run import Deadline
     from ..search.lazycovers import LazyEnumeration
     from ..sensing.covers import count_union
+    from ..sensing.words import labels
 
     limit = settings.get("time_limit")
     run = LazyEnumeration(world, backend=settings["backend"], time_limit=limit)
@@ -269,8 +272,13 @@ def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) ->
     if not small:
         method = f"not counted: exact counting needs 2^|Y| work past |Y| = {LISTED_Y}"
     elif run.complete:
-        count = count_union([r.cover for r in items], (1 << len(ys)) - 1)
-        method = "inclusion-exclusion over upper covers (oracle engine)"
+        left = None if limit is None else max(0.0, limit - (time.perf_counter() - t0))
+        try:  # within the world's limit: the union's terms can be many
+            count = count_union([r.cover for r in items], (1 << len(ys)) - 1,
+                                deadline=Deadline.within(left).at)  # fmt: skip
+            method = "inclusion-exclusion over upper covers (oracle engine)"
+        except TimeLimit:
+            method = "not counted: the time limit ended during inclusion-exclusion"
     out: Result = {
         **base,
         "status": "ok" if run.complete else "time-out",
@@ -279,8 +287,7 @@ def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) ->
         "observations": list(ys),
         "upper_covers": len(items),
         "covers": [r.sets for r in items] if small else None,
-        "conflicts": [[[ys[i] for i in range(len(ys)) if k >> i & 1] for k in r.conflicts]
-                      for r in items],
+        "conflicts": [[labels(k, ys) for k in r.conflicts] for r in items],
         "first_plan": items[0].plan.to_json() if items and items[0].plan else None,
         "count": count,
         "count_method": method,

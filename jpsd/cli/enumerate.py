@@ -210,7 +210,7 @@ def _lazy_upper(world, args, cons: Constraints, custom, mode: str, finest) -> bo
     """Upper covers on the oracle engine (lazy local sets, no all-sensors graph)? Asked
     for by ``--engine oracle``; under ``auto`` where that graph would not fit. Plain
     upper covers only: no constraint, no --all, no stipulation."""
-    from ..search.finest import all_sensors_fits
+    from ..search.finest import choose_engine
     from ..sensing.covers import LISTED_Y
 
     plain = cons == Constraints() and not custom and mode == "upper" and not world.stipulations
@@ -224,7 +224,8 @@ def _lazy_upper(world, args, cons: Constraints, custom, mode: str, finest) -> bo
             )
         use = True
     else:
-        use = args.engine == "auto" and plain and not all_sensors_fits(world, finest)
+        use = args.engine == "auto" and plain
+        use = use and choose_engine(world, "auto", finest, task="upper") == "oracle"
     if use and args.sets and len(world.observations) > LISTED_Y:
         raise InputError(
             "",

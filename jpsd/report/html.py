@@ -17,6 +17,7 @@ from typing import Any
 
 from ..runtime.run import Deadline
 from ..sensing.beliefs import BeliefGraph
+from ..sensing.words import labels
 from ..world.model import World
 
 _STYLE = """
@@ -127,9 +128,9 @@ def build_report(
                 {"instance": world.name, "observations": list(ys), "complete": True,
                  "covers": [], "hopeless": fin.reason, "budget": {}},
             )  # fmt: skip
-        from ..search.finest import ALL_SENSORS_BELIEFS, all_sensors_fits
+        from ..search.finest import ALL_SENSORS_BELIEFS, choose_engine
 
-        if plain and not all_sensors_fits(world, fin):  # as enumerate's auto decides
+        if plain and choose_engine(world, "auto", fin, task="upper") == "oracle":
             why = f"past {ALL_SENSORS_BELIEFS} beliefs"
             return _oracle_page(world, why, budget, limit)
     from ..sensing.beliefs import GraphTooLarge
@@ -148,13 +149,7 @@ def build_report(
         "instance": world.name,
         "observations": list(ys),
         "complete": run.complete,
-        "covers": [
-            {
-                "conflicts": [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in c.conflicts],
-                "properties": c.properties,
-            }
-            for c in covers
-        ],
+        "covers": _covers_data(covers, ys),
     }
     parts = [f"<h1>{html.escape(world.name)}: which sensors suffice</h1>"]
     if world.description:
@@ -178,8 +173,8 @@ def build_report(
         from ..search.distinguish import distinctions
 
         d = distinctions(world, graph=graph, why_limit=0, time_limit=budget.left("distinctions"))
-        data["essential"] = [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in d.essential]
-        data["free"] = [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in d.free]
+        data["essential"] = [labels(k, ys) for k in d.essential]
+        data["free"] = [labels(k, ys) for k in d.free]
         ess = conflict_words(d.essential, ys) if d.essential else "none"
         free = " ".join(set_words(m, ys) for m in d.free if m.bit_count() > 1) or "none"
         parts.append(
@@ -280,6 +275,12 @@ def _plan_text(plan) -> str:
     return "\n".join(lines)
 
 
+def _covers_data(covers, ys) -> list[dict[str, Any]]:
+    """The upper covers as the page's data: each one's conflicts in labels, its properties."""
+    return [{"conflicts": [labels(k, ys) for k in c.conflicts], "properties": c.properties}
+            for c in covers]  # fmt: skip
+
+
 def _covers_table(covers, ys, empty: str = "") -> str:
     """The upper covers, each in words: what it must tell apart, and its sizes; ``empty``
     is the table's one row when there are none (why, and what answers instead)."""
@@ -332,9 +333,7 @@ def _oracle_page(world: World, why: str, budget: Budget, limit: int):
     parts.append(_covers_table(covers, ys, "" if run.complete else none))
     data: dict[str, Any] = {
         "instance": world.name, "observations": list(ys), "complete": run.complete,
-        "covers": [{"conflicts": [[ys[i] for i in range(len(ys)) if k >> i & 1]
-                                  for k in c.conflicts], "properties": c.properties}
-                   for c in covers],
+        "covers": _covers_data(covers, ys),
         "all_sensors": why,
     }  # fmt: skip
     best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
@@ -377,7 +376,7 @@ def side_by_side(world: World, deadline: Deadline) -> dict[str, Any]:
         row: dict[str, Any] = {"finest": None if fin is None else fin.sufficient}
         if row["finest"]:
             d = partition_distinctions(world, deadline=share.share(0.5), why_limit=0, semantics=sem)
-            row["essential"] = [[ys[i] for i in range(len(ys)) if m >> i & 1] for m in d.essential]
+            row["essential"] = [labels(m, ys) for m in d.essential]
             row["essential_complete"] = d.complete
             best = optimize(world, engine="oracle", time_limit=share.left(at_least=0.01),
                             semantics=sem)  # fmt: skip
@@ -486,7 +485,7 @@ def _almost_sure_page(world: World, budget: Budget, limit: int, catalogue):
     run = CoarsestPartitions(world, limit=limit, time_limit=budget.left("covers"), semantics=sure)
     found = [item.cover for item in run]
     data["complete"] = run.complete
-    data["partitions"] = [[[ys[i] for i in range(len(ys)) if m >> i & 1] for m in c] for c in found]
+    data["partitions"] = [[labels(m, ys) for m in c] for c in found]
     rows = "".join(
         f"<tr><td>{i}</td><td>{len(c)}</td><td>"
         + html.escape("  ".join(set_words(m, ys) for m in c))
@@ -503,7 +502,7 @@ def _almost_sure_page(world: World, budget: Budget, limit: int, catalogue):
     d = partition_distinctions(
         world, deadline=Deadline.within(budget.left("distinctions")), why_limit=0, semantics=sure
     )
-    data["essential"] = [[ys[i] for i in range(len(ys)) if k >> i & 1] for k in d.essential]
+    data["essential"] = [labels(k, ys) for k in d.essential]
     ess = conflict_words(d.essential, ys) if d.essential else "none"
     parts.append(
         "<h2>What every sufficient partition tells apart</h2>"

@@ -454,6 +454,7 @@ def count_covers(
     """
     c = _constraints(constraints, kw)
     t0 = time.perf_counter()
+    finest = None  # with stipulations nothing is monotone: no finest-sensor check
     if not world.stipulations:
         from .finest import finest_first
 
@@ -487,10 +488,10 @@ def count_covers(
         return CountResult(n, "enumeration of every solution", run.complete, None, run.stats)
     k = c.outputs
     base = Constraints(c.partition, c.contiguous, c.overlap, c.width, None)
-    if base == Constraints() and not world.stipulations:
-        from .finest import all_sensors_fits
+    if base == Constraints():
+        from .finest import choose_engine
 
-        if not all_sensors_fits(world, finest):  # the upper covers from the oracle engine
+        if choose_engine(world, "auto", finest, task="upper") == "oracle":
             return _count_lazily(world, k, t0, kw)
     run = Enumeration(world, base, mode="upper", **kw)
     uppers = [r.cover for r in run]

@@ -114,8 +114,11 @@ def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str
     against 0.59 s in all; a |Y| = 32 grid: 0.48 s against 3.1 s; a 16x16 map
     with harmful walls: 2.5 s against 28 s). ``distinctions`` answers over
     every cover on the local engine, so it takes the oracle engine (partitions)
-    only when the all-sensors graph would pass :data:`ALL_SENSORS_BELIEFS`.
-    A world with stipulations has no monotonicity, so it stays local.
+    only when the all-sensors graph would pass :data:`ALL_SENSORS_BELIEFS`;
+    ``upper`` (plain upper covers: ``enumerate``, ``count``, ``report``, ``batch``; the
+    caller asks only without constraints) likewise, on lazy local sets there
+    (:mod:`jpsd.search.lazycovers`). A world with stipulations has no monotonicity, so it
+    stays local.
     """
     from ..errors import InputError
 

@@ -312,11 +312,9 @@ def explain(
             )
             b = t
         else:
-            # every action loses; show the one a person would try first: the move that
-            # brings the robot closest to the goal (not the first, which may run into a
-            # wall), preferring one that does not revisit the path
-            # and one that moves the robot (a move into a wall ends inside the belief it
-            # came from)
+            # every action loses; show the one a person would try first: off the path, one
+            # that moves the robot (a move into a wall ends inside the belief it came
+            # from), and then the nearest the goal (not the first: it may hit a wall)
             came = graph.beliefs[on_path[-2]].mask if len(on_path) > 1 else 0
             masks = {t: graph.beliefs[t].mask for _, t in node.actions}
             a, t = min(
