@@ -7,7 +7,7 @@ import sys
 
 import pytest
 from helpers import random_worlds, reference_worlds
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from jpsd.errors import MemoryLimit, Undecided
@@ -23,7 +23,8 @@ from jpsd.world.generators import global_localisation, grid_localisation
 from jpsd.world.importers import grid
 from jpsd.world.model import load_world, world_from_dict
 
-SETTINGS = settings(max_examples=60)
+# the search-order fixture is set once per test, for every example: as meant
+SETTINGS = settings(max_examples=60, suppress_health_check=[HealthCheck.function_scoped_fixture])
 PLAIN = [p for p, _ in reference_worlds() if not load_world(p).stipulations]
 
 #: a floor plan of rooms joined by doors, as in the MovingAI room maps: every cell a start
@@ -43,6 +44,17 @@ ROOMS = """\
 """
 
 
+@pytest.fixture(params=["adversary first", "plan search only"])
+def search_order(request, monkeypatch):
+    """The oracle as it runs (the adversary's search first), and its plan search alone."""
+    from jpsd.sensing import oracle
+
+    if request.param == "plan search only":
+        monkeypatch.setattr(oracle, "_ADVERSARY_FIRST", 0)
+        monkeypatch.setattr(oracle, "_REFUTE_FROM", 10**12)
+    return request.param
+
+
 def _same(world, sets, o_plan: Oracle, o_full: Oracle) -> None:
     """Same verdict; what the plan search proves won/lost is so; its certificate re-checks."""
     v = o_plan.decide(sets)
@@ -60,7 +72,7 @@ def _same(world, sets, o_plan: Oracle, o_full: Oracle) -> None:
 
 @SETTINGS
 @given(random_worlds(labels=(2, 5)), st.data())
-def test_plan_search_decides_as_the_exhaustive_check(world, data):
+def test_plan_search_decides_as_the_exhaustive_check(search_order, world, data):
     o_plan, o_full = Oracle(world), Oracle(world)
     n = len(world.observations)
     for p in set_partitions(n):
@@ -93,7 +105,7 @@ def test_assumptions_keep_their_meaning(world, data):
 
 
 @pytest.mark.parametrize("path", PLAIN, ids=[f"{p.parent.name}/{p.name}" for p in PLAIN])
-def test_reference_worlds(path):
+def test_reference_worlds(search_order, path):
     world = load_world(path)
     n = len(world.observations)
     o_plan, o_full = Oracle(world), Oracle(world)
@@ -267,7 +279,7 @@ def test_a_map_in_pieces_is_said_in_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_a_belief_inside_a_won_one_wins_by_its_plan(seed):
+def test_a_belief_inside_a_won_one_wins_by_its_plan(search_order, seed):
     """Noisy sensors (covers that are not partitions) read nested beliefs: a belief inside
     a won one wins at once, its plan following the holder's on its own vertices. The
     verdict is the exhaustive check's, and the walked plan re-checks solver-free."""

@@ -166,12 +166,46 @@ def test_an_open_list_on_the_oracle_engine_names_what_answers(tmp_path):
     assert "the list is not complete: jpsd optimize" in p.stdout.splitlines()[-1]
 
 
-#: a noisy near-blind sensor of the 32-colour global world (24 readings, the sets free of
-#: these conflicts): it fails, but its check needs about 0.9 M beliefs
-NOISY32 = [["k5", "k6", "k13", "k14"], ["k6", "k8", "k13", "k14"], ["k5", "k6", "k14", "k23"],
-           ["k6", "k8", "k14", "k23"], ["k0", "k1", "k6", "k14", "k19", "k20", "k23"],
-           ["k0", "k1", "k3", "k5", "k13", "k14", "k25"],
-           ["k1", "k5", "k6", "k17", "k21", "k25", "k27"]]  # fmt: skip
+#: a sensor of 330 readings (36 conflicts, each the colour numbers it holds) that the
+#: adversary's search proves sufficient only after 113 000 beliefs (seconds)
+NOISY32 = [
+    "5 6 13 14",
+    "6 8 13 14",
+    "0 1 5 13 14 20",
+    "1 4 5 13 14 20",
+    "0 1 5 13 14 21",
+    "1 4 5 13 14 21",
+    "1 5 6 14 17 21",
+    "5 6 14 23",
+    "6 8 14 23",
+    "0 1 6 14 19 20 23",
+    "0 1 3 5 13 14 25",
+    "0 6 14 19 23 25",
+    "6 8 13 17 25 27",
+    "1 5 6 17 21 25 27",
+    "5 6 17 23 25 27",
+    "6 8 17 23 25 27",
+    "0 1 5 6 8 9 11 13 15 17 19 20 21 23 27 28 30",
+    "0 5 6 9 11 13 17 21 25 27 28 30",
+    "0 1 6 9 11 13 15 17 19 20 21 23 25 27 28 30",
+    "0 2 3 5 7 9 10 12 13 14 16 17 18 21 22 24 25 27 28 29 31",
+    "0 1 3 4 13 14 15 16 17 19 20 21 22 25 28 30 31",
+    "0 1 3 6 7 9 11 13 14 16 17 18 19 20 21 22 24 27 28 30 31",
+    "0 1 3 6 9 11 13 14 16 17 19 21 22 25 27 28 30 31",
+    "0 1 3 6 11 13 17 19 20 21 22 23 25 27 28 30 31",
+    "0 3 5 7 9 13 14 16 17 18 21 22 24 25 27 28 30 31",
+    "1 3 5 7 9 13 14 16 17 18 21 22 24 25 27 28 30 31",
+    "0 1 3 6 7 11 13 17 19 21 22 24 25 27 28 30 31",
+    "0 1 3 5 7 11 13 17 19 20 21 22 24 25 27 28 30 31",
+    "1 3 5 7 13 14 17 19 20 21 22 24 25 27 28 30 31",
+    "0 1 2 3 4 6 7 8 9 11 14 15 16 17 18 19 20 21 22 24 25 27 28 30 31",
+    "0 1 2 3 4 6 7 9 10 11 12 13 14 15 16 17 18 20 21 22 23 24 25 26 27 29 30 31",
+    "1 2 3 4 6 7 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 29 30 31",
+    "1 2 3 5 7 10 12 13 14 17 21 22 24 27 28 29 30 31",
+    "0 2 3 5 7 10 12 13 14 17 19 21 22 24 27 28 29 30 31",
+    "1 2 3 7 9 10 12 13 14 16 17 18 19 21 22 24 25 27 28 29 30 31",
+    "1 2 3 4 5 7 9 10 12 13 14 15 16 17 18 19 22 24 25 26 27 28 29 30 31",
+]
 
 
 def test_check_holds_its_time_limit(tmp_path):
@@ -182,12 +216,12 @@ def test_check_holds_its_time_limit(tmp_path):
 
     doc = global_localisation(32, seed=0, width=7, height=6)
     ys = list(world_from_dict(doc).observations)
-    conflicts = [sum(1 << ys.index(y) for y in k) for k in NOISY32]
+    conflicts = [sum(1 << int(i) for i in k.split()) for k in NOISY32]
     cover = [[ys[i] for i in range(32) if m >> i & 1] for m in maximal_sets(conflicts, 2**32 - 1)]
     (tmp_path / "w.json").write_text(json.dumps(doc))
     (tmp_path / "c.json").write_text(json.dumps(cover))
     p = jpsd_cli("check", str(tmp_path / "w.json"), "--cover", str(tmp_path / "c.json"),
-                 "--time-limit", "1", "--format", "json", timeout=60)  # fmt: skip
+                 "--time-limit", "0.3", "--format", "json", timeout=60)  # fmt: skip
     assert p.returncode == 3, p.stderr
     out = json.loads(p.stdout)
     assert out["sufficient"] is None and out["stopped_by"] == "time limit"
@@ -200,6 +234,6 @@ def test_a_report_with_no_upper_cover_yet_says_what_answers(tmp_path):
     from jpsd.world.model import world_from_dict
 
     world = world_from_dict(global_localisation(32, seed=0, width=7, height=6))
-    page, data = html.build_report(world, time_limit=3)  # 32 colours: none in 30 s either
+    page, data = html.build_report(world, time_limit=1)  # 32 colours: the first takes 2 s
     assert data["all_sensors"] and not data["complete"] and data["covers"] == []
     assert "None yet: the list was still open" in page and "--partition" in page

@@ -344,9 +344,10 @@ class LazyUpperCovers:
             if v.sufficient:
                 return None
             won.update(v.win)
-            # the trial's own trap when it is made of the trial's sets; else the trial
+            # the trial's own trap when it has no more readings: each is a projection of
+            # a set of the trial (inside it), and every family holding them fails
             trap = set(v.trap or ())
-            return sorted(trap) if v.trap is not None and trap <= set(rest) else rest
+            return sorted(trap) if v.trap is not None and len(trap) <= len(rest) else rest
 
         i = 0
         while i < len(core):

@@ -540,6 +540,12 @@ class BeliefGraph:
     def __len__(self) -> int:
         return len(self.beliefs)
 
+    def held(self, bid: int) -> int | None:
+        """The certificate's trap belief that belief ``bid`` loses by holding (None: it
+        holds none, or that one is not in this graph)."""
+        h = self._holds.get(self.beliefs[bid].mask)
+        return None if h is None else self.index.get(h)
+
     def __getitem__(self, bid: int) -> Belief:
         return self.beliefs[bid]
 

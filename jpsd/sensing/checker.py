@@ -287,6 +287,15 @@ def explain(
     on_path: list[int] = []
     while True:
         node = graph.beliefs[b]
+        held = graph.held(b)
+        if held is not None and held not in on_path:  # the trail goes on inside it
+            lines.append(
+                f"{graph.label(b)} holds {graph.label(held)}: it loses wherever that one "
+                "does (knowing less never helps)"
+            )
+            on_path.append(b)
+            b = held
+            continue
         if node.status == LOSE:
             lines.append(f"{graph.label(b)} is losing: {node.reason}")
             break

@@ -36,13 +36,14 @@ from __future__ import annotations
 
 import heapq
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
 from ..errors import TimeLimit, Undecided
 from ..runtime.interrupts import check_memory
 from ..world.model import World, require_plain
 from . import beliefs as _beliefs
+from .adversary import Trap, Win, adversary_search
 from .beliefs import GOAL, LOSE, Dynamics, bits
 
 # node kinds of one exploration
@@ -53,6 +54,16 @@ _SUBSUME_TRIES = 256
 #: one expansion in this many takes the largest frontier belief instead of the smallest:
 #: the small ones find plans, the large ones the traps that refute a sensor (0: never)
 _REFUTE_EVERY = 0
+#: the adversary's search (jpsd.sensing.adversary) first, this many beliefs deep (0: the
+#: plan search first); measured on every check of the 32-colour world's upper-cover
+#: search and its coarsest partitions, it decided each one faster than the plan search
+_ADVERSARY_FIRST = 200_000
+#: where it gives up, the plan search, which lets it try again, with more, once it has
+#: built this many beliefs (then at 4x, 16x, ...) ...
+_REFUTE_FROM = 4096
+#: ... with this many times as many beliefs as the plan search has built (a belief costs
+#: the adversary's search a few microseconds: several times less than the plan search)
+_ADVERSARY_SHARE = 4
 
 
 @dataclass
@@ -71,9 +82,17 @@ class Verdict:
     sufficient: bool
     win: set[int] = field(default_factory=set)
     lose: set[int] = field(default_factory=set)
-    plan_masks: tuple[int, ...] | None = None
+    #: the plan masks, or a function giving them (a noisy sensor's plan walk is worked
+    #: out only when asked: shrinking asks thousands of checks and reads none)
+    plan: tuple[int, ...] | None | Callable[[], tuple[int, ...] | None] = None
     trap: tuple[int, ...] | None = None
     beliefs: int = 0
+
+    @property
+    def plan_masks(self) -> tuple[int, ...] | None:
+        if callable(self.plan):
+            self.plan = self.plan()
+        return self.plan
 
 
 class Oracle:
@@ -95,6 +114,7 @@ class Oracle:
         self.most_beliefs = 0  # the largest single sensor's graph
         self.undecided = 0  # checks that passed the belief bound undecided
         self.held_wins = 0  # beliefs won inside a won one, whose plan followed its holder's
+        self.by_adversary = 0  # checks decided by the adversary's search (jpsd.sensing.adversary)
         self.sizes: list[int] = []  # beliefs built, per call
         self._last_walk: tuple = ()
         self._last_trap: set[int] = set()
@@ -112,8 +132,13 @@ class Oracle:
     ) -> Verdict:
         """Does the sensor with these preimages (Y-bitmasks covering Y) suffice?
 
-        A best-first AND-OR search for one plan over the sensor's lazy belief
-        graph (SPEC section 10), not an exploration of all of it:
+        First the adversary's depth-first search (:mod:`jpsd.sensing.adversary`), up
+        to ``_ADVERSARY_FIRST`` beliefs: it closes a trap on any belief it already
+        holds, or one inside, so a near-blind sensor fails in a few hundred beliefs
+        where the plan search below needed 0.9 M; it decides either way. If it gives
+        up, a best-first AND-OR search for one plan over the sensor's lazy belief
+        graph (SPEC section 10), not an exploration of all of it, with the
+        adversary's turn again each time it has built 4x as many beliefs:
 
         - the frontier is ordered by belief size, then by the largest world
           distance to the goal of a vertex in it (smaller first, newest first
@@ -316,14 +341,38 @@ class Oracle:
                 heapq.heappush(big, (-size, i))
 
         root = node(dyn.initial)
+        deadline, bound, steps = self.deadline, self.bound or _beliefs.MAX_BELIEFS, 0
         if not state[root]:
             push(root)
-        deadline, bound, steps = self.deadline, self.bound or _beliefs.MAX_BELIEFS, 0
+        given = 0  # the adversary's largest budget so far
+        if not state[root] and _ADVERSARY_FIRST:
+            given = min(_ADVERSARY_FIRST, bound)
+            other = adversary_search(dyn, sets, given, assume_lose=assume_lose,
+                                     assume_win=assume_win, deadline=deadline)  # fmt: skip
+            if other is not None:
+                return self._adversary(other, sets, 0, assume_win)
+        refute_at = _REFUTE_FROM
         while (heap or big) and not state[root]:
             steps += 1
             if not steps & 63:  # one sensor's graph can be huge: bounded like any build
                 if deadline is not None and time.monotonic() > deadline:
                     raise TimeLimit("one sensor's check")
+                if len(masks) >= refute_at:
+                    # the adversary's turn again, with more than it had before
+                    refute_at *= 4
+                    share = min(_ADVERSARY_SHARE * len(masks), bound)
+                    if share > given:
+                        given = share
+                        other = adversary_search(
+                            dyn,
+                            sets,
+                            share,
+                            assume_lose=assume_lose,
+                            assume_win=assume_win,
+                            deadline=deadline,
+                        )
+                        if other is not None:
+                            return self._adversary(other, sets, len(masks), assume_win)
                 if len(masks) > bound:
                     self.undecided += 1
                     raise Undecided(
@@ -405,29 +454,34 @@ class Oracle:
             walk = (dyn, sets, root, masks, kind, succ, order, state, ids, wvia, assume_win)
             self._last_walk = walk  # the plan's beliefs, walked again only if asked
             if wvia:
-                _, plan, leaned = _plan_walk(*walk)
-            else:  # every plan belief plays its own node (partitions): the plain walk
-                ys: set[int] = set()
-                leaned = False
-                seen_nodes = {root}
-                work = [root]
-                while work:
-                    i = work.pop()
-                    if kind[i] == _OBS:
-                        ys.add(dyn.ymask(masks[i]))
-                        nxt = succ[i]
-                    elif kind[i] == _ACT:
-                        r = order[i]
-                        nxt = [next(t for t in succ[i] if state[t] == 1 and order[t] < r)]
-                    else:
-                        leaned = leaned or masks[i] in assume_win
-                        continue
-                    for t in nxt:
-                        if t not in seen_nodes:
-                            seen_nodes.add(t)
-                            work.append(t)
-                plan = tuple(ys)
-            self.held_wins += len(wvia)
+
+                def walked(walk=walk) -> tuple[int, ...] | None:
+                    _, plan, leaned = _plan_walk(*walk)
+                    return None if leaned else plan
+
+                self.held_wins += len(wvia)
+                return Verdict(True, win, lose, walked, None, n_nodes)
+            # every plan belief plays its own node (partitions): the plain walk
+            ys: set[int] = set()
+            leaned = False
+            seen_nodes = {root}
+            work = [root]
+            while work:
+                i = work.pop()
+                if kind[i] == _OBS:
+                    ys.add(dyn.ymask(masks[i]))
+                    nxt = succ[i]
+                elif kind[i] == _ACT:
+                    r = order[i]
+                    nxt = [next(t for t in succ[i] if state[t] == 1 and order[t] < r)]
+                else:
+                    leaned = leaned or masks[i] in assume_win
+                    continue
+                for t in nxt:
+                    if t not in seen_nodes:
+                        seen_nodes.add(t)
+                        work.append(t)
+            plan = tuple(ys)
             return Verdict(True, win, lose, None if leaned else tuple(plan), None, n_nodes)
         par = {i: step[i] if kind[i] == _OBS else out for i, out in succ.items()}
         trap, assumed, self._last_trap = trap_of(
@@ -435,6 +489,27 @@ class Oracle:
         )
         self._last_via = {masks[i]: masks[j] for i, j in via.items() if masks[i] in self._last_trap}
         return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
+
+    def _adversary(self, got: Trap | Win, sets, built: int, assume_win) -> Verdict:
+        """The verdict of :func:`~jpsd.sensing.adversary.adversary_search`."""
+        n_nodes = built + got.touched
+        self.beliefs += n_nodes
+        self.most_beliefs = max(self.most_beliefs, n_nodes)
+        self.sizes.append(n_nodes)
+        self.by_adversary += 1
+        if isinstance(got, Win):
+            walk = self._last_walk = walk_of_win(self.dyn, got, sets, assume_win)
+            self.held_wins += len(got.holder)
+
+            def walked() -> tuple[int, ...] | None:
+                _, plan, leaned = _plan_walk(*walk)
+                return None if leaned else plan
+
+            return Verdict(True, got.won, set(), walked, None, n_nodes)
+        self._last_trap = set(got.beliefs) | set(got.holds)
+        self._last_via = dict(got.holds)
+        return Verdict(False, got.won, set(self._last_trap), None,
+                       None if got.assumed else got.merged, n_nodes)  # fmt: skip
 
     def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
         """Probability one on the sensor's own graph, stopped as soon as the root is out.
@@ -502,12 +577,51 @@ class Oracle:
         return set(self._last_trap)
 
     def plan_beliefs(self) -> set[int]:
-        """The beliefs (masks) of the plan of the last winning :meth:`decide`."""
-        return _plan_walk(*self._last_walk, beliefs=True)[0]
+        """The beliefs (masks) of the plan of the last winning :meth:`decide` (past the
+        oracle's deadline, TimeLimit: a plan played inside larger beliefs can be far
+        larger than its proof)."""
+        return _plan_walk(*self._last_walk, beliefs=True, deadline=self.deadline)[0]
+
+
+def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tuple:
+    """The arguments of :func:`_plan_walk` for the plan of an adversary's :class:`Win`:
+    node ids for the beliefs its proofs name, each won in rank order (goals first), a
+    belief inside a win playing its holder's choices."""
+    ids: dict[int, int] = {}
+    masks: list[int] = []
+    todo = [dyn.initial]
+    while todo:
+        m = todo.pop()
+        if m in ids:
+            continue
+        ids[m] = len(masks)
+        masks.append(m)
+        todo.extend(got.why.get(m, ()))
+        if m in got.holder:
+            todo.append(got.holder[m])
+    kind: list[int] = []
+    order: dict[int, int] = {}
+    succ: dict[int, list[int]] = {}
+    for i, m in enumerate(masks):
+        if m in got.rank:
+            kind.append(_OBS if dyn.is_obs(m) else _ACT)
+            order[i] = got.rank[m]
+            succ[i] = [ids[t] for t in got.why[m]]
+        elif m in got.holder:
+            kind.append(_OBS if dyn.is_obs(m) else _ACT)
+        else:  # a goal, or an assumed winner
+            kind.append(_WIN)
+            order[i] = 0
+    held = {ids[m]: ids[h] for m, h in got.holder.items() if m in ids}
+    for i, j in held.items():
+        order[i] = order[j]
+    state = [1] * len(masks)
+    return (dyn, sets, ids[dyn.initial], masks, kind, succ, order, state, ids, held,
+            assume_win)  # fmt: skip
 
 
 def _plan_walk(dyn, sets, root, masks, kind, succ, order, state, ids, held, assume_win,
-               beliefs: bool = False):  # fmt: skip
+               beliefs: bool = False, deadline: float | None = None):  # fmt: skip
     """The plan below a won root: (its beliefs if ``beliefs``, else an empty set; the Y(B) of
     its observation beliefs; whether it ends at an assumed winner).
 
@@ -523,6 +637,8 @@ def _plan_walk(dyn, sets, root, masks, kind, succ, order, state, ids, held, assu
     seen: set = set()  # node ids where a belief plays its own node, (mask, holder) else
     work = [(masks[root], root)]
     while work:
+        if deadline is not None and not len(seen) & 0xFFF and time.monotonic() > deadline:
+            raise TimeLimit("the plan's beliefs")
         m, j = work.pop()
         while j in held:
             j = held[j]

@@ -1,0 +1,308 @@
+"""The adversary's side of the per-sensor check: a small trap found by search, not by
+exhausting the sensor's beliefs (SPEC section 10).
+
+The plan search of :mod:`jpsd.sensing.oracle` proves a sensor fails only when its
+frontier runs out, so a near-blind noisy sensor (readings such as "all but k14")
+costs every belief an adversary can steer the robot to: 0.9 M beliefs on the
+32-colour global-localisation world. A *trap* is a much smaller proof. Here a trap
+is a set T of beliefs, the initial one among them, none a goal, such that
+
+- each observation belief of T has one reading whose successor is *closed*;
+- every successor of each action belief of T is closed;
+
+where a belief is closed when it is in T, loses outright (a dead end, a vertex with no
+path to the goal, an assumed loser) or holds a belief of T (a superset).
+
+Invariants
+----------
+- Every belief of T loses. Suppose some wins, and take a winning one of least rank
+  (the least fixpoint of SPEC section 4). Its closed successor (observation) or its
+  winning successor (action) wins with a smaller rank; if that successor holds a
+  belief of T, so does a subset, with rank no larger (a plan for a belief plays
+  for any belief inside it). Either way a belief of T wins below the least rank.
+- Closure on a belief still being searched is what makes T small (the adversary
+  may keep the robot going round forever), and it is undone with it: a belief the
+  search proves winning takes back every belief added to T after it.
+- A belief the search gives up on wins, proved bottom-up from goals and from other
+  such wins, never from a belief of T: the ``won`` set is exact.
+- A sensor that keeps each of the trap's merged readings inside one reading fails
+  too: there the same beliefs see a reading at least as large, whose successor
+  holds the one here.
+
+Depth first, the adversary's choice at an observation belief goes first to a
+closed successor, then to the largest one (the robot knows least there), then to
+the one farthest from the goal. The search is bounded (``budget`` beliefs
+touched): it refutes or gives up, never decides "sufficient".
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from ..errors import TimeLimit
+from .beliefs import GOAL, LOSE, Dynamics
+
+#: a subsumption query tries at most this many candidates
+_TRIES = 256
+
+
+@dataclass
+class Trap:
+    """A refutation: the trap's beliefs, the superset successors that close on one of
+    them (``holds``: successor -> the trap belief inside it), the merged readings the
+    observation beliefs keep, and whether it rests on an assumed loser."""
+
+    beliefs: list[int]
+    holds: dict[int, int]
+    merged: tuple[int, ...]
+    assumed: bool
+    won: set[int] = field(default_factory=set)
+    touched: int = 0
+
+
+@dataclass
+class Win:
+    """The initial belief wins: every win the search proved, with how (its plan:
+    :func:`jpsd.sensing.oracle.walk_of_win`), and the beliefs touched."""
+
+    rank: dict[int, int]
+    why: dict[int, list[int]]
+    holder: dict[int, int]
+    won: set[int]
+    touched: int = 0
+
+
+def adversary_search(
+    dyn: Dynamics,
+    sets: Sequence[int],
+    budget: int,
+    *,
+    assume_lose: set[int] | frozenset[int] = frozenset(),
+    assume_win: set[int] | frozenset[int] = frozenset(),
+    deadline: float | None = None,
+) -> Trap | Win | None:
+    """The sensor ``sets`` (Y-bitmasks) decided depth first from the adversary's side: a
+    :class:`Trap` (it fails), a :class:`Win` (the search ran out: it suffices), or None
+    (more than ``budget`` beliefs touched).
+
+    ``assume_lose`` / ``assume_win``: beliefs known to lose / win under this sensor
+    (leaves here; a verdict resting on them says so, as :mod:`jpsd.sensing.oracle`'s).
+    """
+    if deadline is not None and time.monotonic() > deadline:
+        raise TimeLimit("one sensor's check")
+    hopeless = dyn.hopeless
+    never = 1 << 62  # "rests on no belief still being searched"
+    # the trap so far, in the order beliefs joined it. Search frames are numbered as they
+    # open (an open frame's ancestors have smaller numbers). A trap belief rests on the
+    # frame whose search it joined (``rests``); a closed frame passes that on to the
+    # shallowest open frame its closures reached (``passes``), or to none. A belief that
+    # rests on no open frame is ``sure``: its part of the trap is a trap alone, and it is
+    # never taken back
+    order: list[int] = []
+    in_trap: set[int] = set()
+    sure: set[int] = set()
+    rests: dict[int, int] = {}
+    passes: dict[int, int] = {}
+    open_frames: set[int] = set()
+    by_low: dict[int, list[int]] = {}  # trap beliefs by their lowest vertex
+    chosen: dict[int, int] = {}  # observation belief -> the reading it keeps
+    won: set[int] = set()
+    won_by_bit: dict[int, list[int]] = {}  # this search's wins, by each of their vertices
+    # how each win was proved, for the plan: its rank (goals 0), the successors it rests
+    # on (an observation belief: every reading's; an action belief: the winning one),
+    # and for a belief inside a win, that win (its plan plays the holder's choices)
+    rank: dict[int, int] = {}
+    why: dict[int, list[int]] = {}
+    holder: dict[int, int] = {}
+    touched = 0
+
+    def add(m: int, is_sure: bool = False) -> None:
+        if m not in in_trap:
+            in_trap.add(m)
+            order.append(m)
+            by_low.setdefault(m & -m, []).append(m)
+            if is_sure:
+                sure.add(m)
+
+    def rollback(mark: int) -> None:
+        """Take back every belief that joined since ``mark`` and is not sure."""
+        kept = []
+        while len(order) > mark:
+            m = order.pop()
+            if m in sure:
+                kept.append(m)
+                continue
+            in_trap.discard(m)
+            by_low[m & -m].remove(m)
+            chosen.pop(m, None)
+            rests.pop(m, None)
+        order.extend(reversed(kept))
+
+    def rest_of(t: int) -> int:
+        """The open frame a closure on trap belief ``t`` rests on (``never``: none)."""
+        if t in sure:
+            return never
+        fid = rests.get(t, never)
+        while fid != never and fid not in open_frames:
+            fid = passes[fid]
+        return fid
+
+    def holds_one(m: int) -> int:
+        """A trap belief inside ``m`` (0: none found), a sure one if met first."""
+        cand, tried, found = m, 0, 0
+        while cand and tried < _TRIES:
+            low = cand & -cand
+            cand ^= low
+            for t in by_low.get(low, ()):
+                tried += 1
+                if not t & ~m:
+                    if t in sure:
+                        return t
+                    found = found or t
+        return found
+
+    def inside_won(m: int) -> bool:
+        for j in reversed(won_by_bit.get(m & -m, [])[-_TRIES:]):
+            if not m & ~j:
+                # the first holder only: it won before the first belief resting on m, so
+                # the plan stays acyclic (a later, higher-ranked holder could lead back)
+                holder.setdefault(m, j)
+                return True
+        return False
+
+    def win(m: int, rests_on: list[int]) -> None:
+        won.add(m)
+        rank[m] = len(rank) + 1
+        why[m] = rests_on
+        x = m
+        while x:
+            low = x & -x
+            x ^= low
+            won_by_bit.setdefault(low, []).append(m)
+
+    def leaf(m: int) -> int | None:
+        """-1: wins; else closed, resting on that open frame (``never``: on none); None:
+        to be searched."""
+        if m in in_trap:
+            return rest_of(m)
+        st = dyn.classify(m)[0]
+        if st == GOAL or m in assume_win:
+            return -1
+        if st == LOSE or m & hopeless or m in assume_lose:
+            add(m, is_sure=True)
+            return never
+        if m in won or inside_won(m):
+            return -1
+        t = holds_one(m)
+        return rest_of(t) if t else None
+
+    def options(m: int) -> list[int]:
+        if dyn.is_obs(m):
+            ym = dyn.ymask(m)
+            succ: dict[int, int] = {}
+            for g in sets:
+                s = g & ym
+                if s and s not in succ:
+                    succ[s] = dyn.after(m, s)
+            # (a successor holding a trap belief is found when it is visited: a look
+            # per successor here cost more than the search saved)
+            ranked = sorted(
+                succ.items(),
+                key=lambda st: (st[1] not in in_trap, -st[1].bit_count(), -dyn.farthest(st[1])),
+            )
+            chosen_of[m] = [s for s, _ in ranked]
+            return [t for _, t in ranked]
+        # every action must stay closed: the ones likeliest to escape go first
+        return sorted(dyn.targets(m), key=lambda t: (t.bit_count(), dyn.farthest(t)))
+
+    chosen_of: dict[int, list[int]] = {}
+    # frames: [belief, successors, next index, mark, is observation, number, rests on]
+    stack: list[list] = []
+    frames = [0]
+
+    def push(m: int) -> None:
+        fid = frames[0]
+        frames[0] += 1
+        open_frames.add(fid)
+        mark = len(order)
+        add(m)
+        rests[m] = fid
+        stack.append([m, options(m), 0, mark, dyn.is_obs(m), fid, never])
+
+    def settle(f: list, closed: bool) -> int:
+        """Frame ``f`` is done: closed (it joins the trap for good if it rests on nothing
+        above it) or won. Returns what its parent reads: as :func:`leaf`."""
+        m, opts, i, mark, obs, fid, low = f
+        stack.pop()
+        open_frames.discard(fid)
+        if not closed:
+            rollback(mark)
+            win(m, opts if obs else [opts[i - 1]])
+            return -1
+        if low >= fid:  # its part of the trap holds alone
+            passes[fid] = never
+            for t in order[mark:]:
+                sure.add(t)
+                rests.pop(t, None)
+            return never
+        passes[fid] = low
+        return low
+
+    root = dyn.initial
+    res = leaf(root)
+    if res is None:
+        push(root)
+    while stack:
+        f = stack[-1]
+        m, opts, i, mark, obs, d, low = f
+        if res is not None and i:  # the answer for opts[i - 1]
+            if res >= 0:
+                f[6] = min(low, res)
+                if obs:
+                    chosen[m] = chosen_of[m][i - 1]
+                    res = settle(f, True)
+                    continue
+            elif not obs:
+                res = settle(f, False)
+                continue
+        if i == len(opts):
+            res = settle(f, not obs)  # observation: every reading won; action: none did
+            continue
+        f[2] = i + 1
+        touched += 1
+        if touched > budget:
+            return None
+        if not touched & 255 and deadline is not None and time.monotonic() > deadline:
+            raise TimeLimit("one sensor's check")
+        res = leaf(opts[i])
+        if res is None:
+            push(opts[i])
+    if res < 0:
+        return Win(rank, why, holder, won, touched)
+    # the trap the root needs (sure parts of searches that failed stay in ``order``)
+    holds: dict[int, int] = {}
+    keep = [root]
+    seen = {root}
+    for m in keep:
+        if m in chosen:
+            nxt = [dyn.after(m, chosen[m])]
+        elif dyn.classify(m)[0] == LOSE or m & hopeless or m in assume_lose:
+            continue
+        else:
+            nxt = list(dyn.targets(m))
+        for t in nxt:
+            if t not in in_trap:
+                if dyn.classify(t)[0] == LOSE or t & hopeless or t in assume_lose:
+                    continue
+                # an unbounded look: the search's bounded one met a smaller trap
+                inside = next(h for h in order if not h & ~t)
+                holds[t] = inside
+                t = inside
+            if t not in seen:
+                seen.add(t)
+                keep.append(t)
+    merged = tuple(sorted({chosen[m] for m in keep if m in chosen and chosen[m].bit_count() > 1}))
+    assumed = any(m in assume_lose for m in keep)
+    return Trap(keep, holds, merged, assumed, won, touched)

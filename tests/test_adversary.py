@@ -1,0 +1,124 @@
+"""The adversary's depth-first search (jpsd.sensing.adversary): the exhaustive check's
+verdict, and certificates that re-check solver-free on their own beliefs."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+from helpers import random_worlds
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from jpsd.errors import TimeLimit
+from jpsd.search.lazycovers import maximal_sets
+from jpsd.sensing import oracle as oracle_mod
+from jpsd.sensing.adversary import Trap, Win, adversary_search
+from jpsd.sensing.beliefs import BeliefGraph, Dynamics
+from jpsd.sensing.checker import check
+from jpsd.sensing.covers import set_partitions
+from jpsd.sensing.exhaustive import decide_exhaustive
+from jpsd.sensing.oracle import Oracle, _plan_walk, walk_of_win
+from jpsd.world.generators import global_localisation
+from jpsd.world.model import world_from_dict
+
+
+def recheck(world, sets, got) -> None:
+    """The certificate alone decides as the search did (the checker, on its beliefs)."""
+    dyn = Dynamics(world)
+    if isinstance(got, Win):
+        keep = _plan_walk(*walk_of_win(dyn, got, sets, frozenset()), beliefs=True)[0]
+        graph = BeliefGraph(world, cover=sets, dynamics=dyn, plan=keep)
+        assert check(graph, sets).sufficient
+        return
+    trap = set(got.beliefs) | set(got.holds)
+    graph = BeliefGraph(world, cover=sets, dynamics=dyn, trap=trap, holds=got.holds)
+    res = check(graph, sets)
+    assert not res.sufficient
+    assert not any(graph.index[h] in res.winning for h in got.holds.values())
+    assert len(graph) <= len(trap) + 1 + len(got.holds) + len(set(got.holds.values()))
+
+
+@settings(max_examples=60)
+@given(random_worlds(labels=(2, 5)), st.data())
+def test_decides_as_the_exhaustive_check(world, data):
+    n = len(world.observations)
+    o = Oracle(world)
+    fam = data.draw(st.sets(st.integers(1, (1 << n) - 1), min_size=1, max_size=5))
+    sensors = [*set_partitions(n), sorted(fam | {1 << i for i in range(n)})]
+    for sets in sensors:
+        got = adversary_search(o.dyn, sets, 10**6)
+        assert got is not None
+        assert isinstance(got, Win) == decide_exhaustive(o, sets).sufficient, sets
+        recheck(world, sets, got)
+
+
+def test_a_near_blind_sensor_is_refuted_by_a_small_trap():
+    """The 32-colour global-localisation world: a sensor of 24 readings (seven conflicts),
+    which the plan search refuted only after 0.89 M beliefs, falls to a trap of a few
+    dozen beliefs; the trap's merged readings fail wherever they stay together."""
+    world = world_from_dict(global_localisation(32, seed=0, width=7, height=6))
+    conflicts = [24672, 24896, 8405088, 8405312, 9977923, 33579051, 170000482]
+    sets = maximal_sets(conflicts, (1 << 32) - 1)
+    assert len(sets) == 24
+    got = adversary_search(Dynamics(world), sets, 5_000)
+    assert isinstance(got, Trap) and len(got.beliefs) < 200 and got.touched < 5_000
+    recheck(world, sets, got)
+    # a finer family keeping each merged reading inside a set fails too
+    finer = sorted(set(got.merged) | {1 << y for y in range(32)})
+    assert isinstance(adversary_search(Dynamics(world), finer, 10**5), Trap)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_noisy_sensors_on_a_small_map(seed):
+    world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
+    rng = random.Random(seed)
+    o = Oracle(world)
+    kinds = set()
+    for _ in range(12):
+        pairs = [sum(1 << y for y in rng.sample(range(8), 2)) for _ in range(rng.randint(2, 24))]
+        sets = maximal_sets(pairs, 0xFF)
+        got = adversary_search(o.dyn, sets, 10**6)
+        assert isinstance(got, Win) == decide_exhaustive(o, sets).sufficient
+        recheck(world, sets, got)
+        kinds.add(type(got))
+    assert kinds == {Trap, Win}  # both outcomes were tried
+
+
+def test_assumed_losers_mark_the_trap():
+    world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
+    o = Oracle(world)
+    blind = [0xFF]
+    v = decide_exhaustive(o, blind)
+    assert not v.sufficient
+    got = adversary_search(o.dyn, blind, 10**6, assume_lose={o.dyn.initial})
+    assert isinstance(got, Trap) and got.assumed and got.beliefs == [o.dyn.initial]
+    got = adversary_search(o.dyn, blind, 10**6)
+    assert isinstance(got, Trap) and not got.assumed
+
+
+def test_budget_and_deadline():
+    world = world_from_dict(global_localisation(32, seed=0, width=7, height=6))
+    sets = maximal_sets([24672, 24896, 8405088, 8405312, 9977923, 33579051, 170000482],
+                        (1 << 32) - 1)  # fmt: skip
+    dyn = Dynamics(world)
+    assert adversary_search(dyn, sets, 3) is None
+    with pytest.raises(TimeLimit):
+        adversary_search(dyn, sets, 10**6, deadline=0.0)
+
+
+@pytest.mark.parametrize("first", [0, 10**9])
+def test_the_oracle_either_way_round(monkeypatch, first):
+    """The plan search alone (the adversary never first, never between) and the adversary
+    first: the same verdicts on random noisy sensors of a small map."""
+    monkeypatch.setattr(oracle_mod, "_ADVERSARY_FIRST", first)
+    if not first:
+        monkeypatch.setattr(oracle_mod, "_REFUTE_FROM", 10**12)
+    world = world_from_dict(global_localisation(8, seed=1, width=4, height=4))
+    o = Oracle(world)
+    rng = random.Random(first)
+    for _ in range(12):
+        pairs = [sum(1 << y for y in rng.sample(range(8), 2)) for _ in range(rng.randint(2, 24))]
+        sets = maximal_sets(pairs, 0xFF)
+        assert o.decide(sets).sufficient == decide_exhaustive(Oracle(world), sets).sufficient
+    assert (o.by_adversary > 0) == bool(first)
