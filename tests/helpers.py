@@ -97,6 +97,8 @@ def simulate(plan: Plan) -> str | None:
         if step[0] == "goal":
             if v not in w.goal:
                 err = f"plan stops at {v}, not a goal"
+        elif step[0] == "inside":  # the same vertex, the larger belief's plan from here
+            err = visit(v, step[1], depth + 1)
         elif step[0] == "action":
             acts, nxt = step[1], step[2]
             for a in acts:

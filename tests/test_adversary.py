@@ -6,7 +6,7 @@ from __future__ import annotations
 import random
 
 import pytest
-from helpers import random_worlds
+from helpers import random_worlds, simulate
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -27,9 +27,11 @@ def recheck(world, sets, got) -> None:
     """The certificate alone decides as the search did (the checker, on its beliefs)."""
     dyn = Dynamics(world)
     if isinstance(got, Win):
-        keep = _plan_walk(*walk_of_win(dyn, got, sets, frozenset()), beliefs=True)[0]
-        graph = BeliefGraph(world, cover=sets, dynamics=dyn, plan=keep)
-        assert check(graph, sets).sufficient
+        keep, _, _, inside = _plan_walk(*walk_of_win(dyn, got, sets, frozenset()), beliefs=True)
+        graph = BeliefGraph(world, cover=sets, dynamics=dyn, plan=keep, inside=inside)
+        res = check(graph, sets)
+        assert res.sufficient
+        assert simulate(res.plan) is None  # every execution of the plan reaches the goal
         return
     trap = set(got.beliefs) | set(got.holds)
     graph = BeliefGraph(world, cover=sets, dynamics=dyn, trap=trap, holds=got.holds)

@@ -259,6 +259,8 @@ def plan_dot(
     for b, step in plan.steps.items():
         if step[0] == "action":
             g.edge(str(b), str(step[2]), label="do " + "+".join(step[1]), style="dashed")
+        elif step[0] == "inside":  # it lies inside that belief and plays its plan
+            g.edge(str(b), str(step[1]), label="inside: as there", style="dotted")
         elif step[0] == "observation":
             for s, t, idx in step[1]:
                 which = ",".join(map(str, idx)) if len(idx) <= 4 else f"{len(idx)} readings"

@@ -133,8 +133,13 @@ class Belief:
     ymask: int = 0
     readings: dict[int, int] = field(default_factory=dict)
     actions: list[tuple[tuple[str, ...], int]] = field(default_factory=list)
+    #: a plan certificate's belief that wins by playing the plan of a belief it lies
+    #: inside (that belief's id; SPEC section 10: knowing more never hurts)
+    within: int | None = None
 
     def successors(self) -> set[int]:
+        if self.within is not None:
+            return {self.within}
         if self.is_obs:
             return set(self.readings.values())
         return {t for _, t in self.actions}
@@ -411,6 +416,7 @@ class BeliefGraph:
         plan: set[int] | frozenset[int] | None = None,
         trap: set[int] | frozenset[int] | None = None,
         holds: dict[int, int] | None = None,
+        inside: dict[int, int] | None = None,
     ) -> None:
         self.world = world
         # a certificate's own beliefs (with ``cover``): ``plan`` keeps the actions into
@@ -422,6 +428,9 @@ class BeliefGraph:
         self._plan = plan
         self._trap = trap
         self._holds = holds or {}
+        # ``inside``: plan beliefs that win by playing the plan of a larger plan belief
+        # (the subsumed wins of the plan search): leaves here, resting on that one
+        self._inside = inside or {}
         max_beliefs = MAX_BELIEFS if max_beliefs is None else max_beliefs
         self.dyn = dyn = dynamics or Dynamics(world)
         self.cover = None if cover is None else tuple(cover)
@@ -471,7 +480,9 @@ class BeliefGraph:
                     if not len(self.beliefs) & 0x3FF and deadline is not None:
                         if time.monotonic() > deadline:
                             raise TimeLimit("belief-graph construction")
-            if b.is_obs:
+            if b.mask in self._inside:
+                b.within = self.index[self._inside[b.mask]]
+            elif b.is_obs:
                 b.readings = {s: self.index[t] for s, t in b.readings.items()}
             else:
                 b.actions = [(a, self.index[t]) for a, t in b.actions]
@@ -497,6 +508,8 @@ class BeliefGraph:
     def _expand(self, b: Belief) -> list[int]:
         """Fill ``b``'s transitions with successor *masks*; return them."""
         dyn = self.dyn
+        if b.mask in self._inside:
+            return [self._inside[b.mask]]
         if not b.is_obs:
             b.actions = list(dyn.actions(b.mask))  # the graph rewrites it with ids
             if self._plan is not None:

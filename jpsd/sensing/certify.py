@@ -57,7 +57,7 @@ def certified_check(
         oracle = Oracle(world, dynamics)
         oracle.deadline = deadline
         verdict = oracle.decide(cover)
-        keep = oracle.plan_beliefs() if verdict.sufficient else None
+        keep, inside = oracle.plan_beliefs() if verdict.sufficient else (None, None)
         trap = None if verdict.sufficient else oracle.trap_beliefs()
         holds = None if verdict.sufficient else dict(oracle._last_via)
         graph = BeliefGraph(
@@ -71,6 +71,7 @@ def certified_check(
             plan=keep,
             trap=trap,
             holds=holds,
+            inside=inside,
         )
     res = check(graph, cover)
     held = [] if verdict is None or verdict.sufficient else list(oracle._last_via.values())

@@ -40,10 +40,12 @@ from .covers import MAX_LISTED_READINGS, Cover, adjacency_of, is_contiguous, max
 class Plan:
     """A witness plan: for each reached belief, what the robot does there.
 
-    ``steps[b]`` is ``("goal",)``, ``("action", actions, next)`` or
+    ``steps[b]`` is ``("goal",)``, ``("action", actions, next)``,
     ``("observation", [(projection mask, next, reading indices), ...])`` — one
     branch per distinct projection S = G ∩ Y(B), listing the readings (1-based
-    positions in the cover) that show S.
+    positions in the cover) that show S — or ``("inside", larger)``: the robot's
+    belief lies inside ``larger`` and it plays that belief's plan from here (its
+    vertices are among that belief's, so every execution follows that plan).
     """
 
     graph: BeliefGraph
@@ -66,6 +68,8 @@ class Plan:
             key = g.label(b)
             if step[0] == "goal":
                 beliefs[key] = {"kind": "goal"}
+            elif step[0] == "inside":
+                beliefs[key] = {"kind": "inside", "plays": g.label(step[1])}
             elif step[0] == "action":
                 beliefs[key] = {"kind": "action", "action": list(step[1]), "next": g.label(step[2])}
             else:
@@ -105,6 +109,9 @@ class Plan:
             seen.add(b)
             if step[0] == "goal":
                 out.append(f"{head}  goal")
+            elif step[0] == "inside":
+                out.append(f"{head}  inside the next belief: play its plan")
+                todo.append((step[1], depth + 1, "-> "))
             elif step[0] == "action":
                 out.append(f"{head}  do {'+'.join(step[1])}")
                 todo.append((step[2], depth + 1, "-> "))
@@ -149,7 +156,10 @@ def winning_region(graph: BeliefGraph, cover: Sequence[int]) -> tuple[list[int],
     for b in graph.beliefs:
         if b.status != OPEN:
             continue
-        if b.is_obs:
+        if b.within is not None:  # wins once the belief it lies inside wins
+            missing[b.id] = 1
+            preds[b.within].append(b.id)
+        elif b.is_obs:
             succ = req[b.id]
             missing[b.id] = len(succ)
             for t in succ:
@@ -170,7 +180,7 @@ def winning_region(graph: BeliefGraph, cover: Sequence[int]) -> tuple[list[int],
             if rank[p] >= 0:
                 continue
             pb = graph.beliefs[p]
-            if pb.is_obs:
+            if pb.is_obs or pb.within is not None:
                 missing[p] -= 1
                 if missing[p]:
                     continue
@@ -220,6 +230,11 @@ def certified_plan(graph: BeliefGraph, cover: Sequence[int], rank: Sequence[int]
             plan.steps[b] = ("goal",)
         elif node.status != OPEN:
             return None
+        elif node.within is not None:
+            if not 0 <= rank[node.within] < r:
+                return None
+            plan.steps[b] = ("inside", node.within)
+            todo.append(node.within)
         elif not node.is_obs:
             step = min(
                 ((rank[t], i) for i, (_, t) in enumerate(node.actions) if 0 <= rank[t] < r),

@@ -456,7 +456,7 @@ class Oracle:
             if wvia:
 
                 def walked(walk=walk) -> tuple[int, ...] | None:
-                    _, plan, leaned = _plan_walk(*walk)
+                    _, plan, leaned, _ = _plan_walk(*walk)
                     return None if leaned else plan
 
                 self.held_wins += len(wvia)
@@ -502,7 +502,7 @@ class Oracle:
             self.held_wins += len(got.holder)
 
             def walked() -> tuple[int, ...] | None:
-                _, plan, leaned = _plan_walk(*walk)
+                _, plan, leaned, _ = _plan_walk(*walk)
                 return None if leaned else plan
 
             return Verdict(True, got.won, set(), walked, None, n_nodes)
@@ -576,11 +576,11 @@ class Oracle:
         observation belief keeps one losing reading, each action belief every action."""
         return set(self._last_trap)
 
-    def plan_beliefs(self) -> set[int]:
-        """The beliefs (masks) of the plan of the last winning :meth:`decide` (past the
-        oracle's deadline, TimeLimit: a plan played inside larger beliefs can be far
-        larger than its proof)."""
-        return _plan_walk(*self._last_walk, beliefs=True, deadline=self.deadline)[0]
+    def plan_beliefs(self) -> tuple[set[int], dict[int, int]]:
+        """The beliefs (masks) of the plan of the last winning :meth:`decide`, and those
+        of them that play the plan of a larger one (mask -> that one's mask)."""
+        out, _, _, inside = _plan_walk(*self._last_walk, beliefs=True, deadline=self.deadline)
+        return out, inside
 
 
 def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tuple:
@@ -623,55 +623,52 @@ def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tup
 def _plan_walk(dyn, sets, root, masks, kind, succ, order, state, ids, held, assume_win,
                beliefs: bool = False, deadline: float | None = None):  # fmt: skip
     """The plan below a won root: (its beliefs if ``beliefs``, else an empty set; the Y(B) of
-    its observation beliefs; whether it ends at an assumed winner).
+    its observation beliefs; whether it ends at an assumed winner; the beliefs that play
+    the plan of a larger one, each with that one).
 
     An expanded winner plays its own choice: every reading (observation belief), the
-    successor that won before it (action belief). A belief won by subsumption
-    (``held``: it lies inside a winner) plays the holder's choice on its own vertices:
-    the same readings, the same action label, each successor inside the holder's. The
-    holders' win order strictly falls along every step, so the walk ends, and the plan
-    is acyclic (the certificate re-checks it, solver-free)."""
+    successor that won before it (action belief). A belief won by subsumption (``held``:
+    it lies inside a winner) plays the holder's plan: its vertices are among the
+    holder's, so every execution from it follows that plan (the certificate's ``inside``
+    leaves). The holders' win order strictly falls along every step, so the walk ends,
+    and the plan is acyclic (the certificate re-checks it, solver-free). Each node is
+    walked once: the certificate is no larger than the search that proved it (playing
+    the holder's plan on the smaller belief's own vertices could be far larger)."""
     out: set[int] = set()
     ys: set[int] = set()
+    inside: dict[int, int] = {}
     leaned = False
-    seen: set = set()  # node ids where a belief plays its own node, (mask, holder) else
-    work = [(masks[root], root)]
+    seen = {root}
+    work = [root]
     while work:
         if deadline is not None and not len(seen) & 0xFFF and time.monotonic() > deadline:
             raise TimeLimit("the plan's beliefs")
-        m, j = work.pop()
-        while j in held:
-            j = held[j]
-        own = m == masks[j]
-        key = j if own else (m, j)
-        if key in seen:
-            continue
-        seen.add(key)
+        j = work.pop()
+        m = masks[j]
         if beliefs:
             out.add(m)
-        k = kind[j]
-        if not own and dyn.classify(m)[0] == GOAL:
-            continue
-        if k == _OBS:
-            ym = dyn.ymask(m)
-            ys.add(ym)
-            if own:
-                work.extend((masks[t], t) for t in succ[j])
-            else:
-                yj = dyn.ymask(masks[j])
-                work.extend(
-                    (dyn.after(m, g & ym), ids[dyn.after(masks[j], g & yj)]) for g in sets if g & ym
-                )
-        elif k == _ACT:
-            t = next(t for t in succ[j] if state[t] == 1 and order[t] < order[j])
-            if own:
-                work.append((masks[t], t))
-            else:
-                label = next(labels for labels, to in dyn.actions(masks[j]) if to == masks[t])[0]
-                work.append((next(to for labels, to in dyn.actions(m) if label in labels), t))
+        if j in held:
+            h = j
+            while h in held:
+                h = held[h]
+            if masks[h] != m:
+                inside[m] = masks[h]
+            if dyn.is_obs(m):
+                ys.add(dyn.ymask(m))
+            nxt = [h]
+        elif kind[j] == _OBS:
+            ys.add(dyn.ymask(m))
+            nxt = succ[j]
+        elif kind[j] == _ACT:
+            nxt = [next(t for t in succ[j] if state[t] == 1 and order[t] < order[j])]
         else:
-            leaned = leaned or masks[j] in assume_win
-    return out, tuple(ys), leaned
+            leaned = leaned or m in assume_win
+            continue
+        for t in nxt:
+            if t not in seen:
+                seen.add(t)
+                work.append(t)
+    return out, tuple(ys), leaned, inside
 
 
 def trap_of(root, kind, succ, proj, masks, assume_lose, losing, via=None):
