@@ -1,6 +1,6 @@
 """The per-sensor check from the adversary's side against the plan search alone.
 
-    python scripts/bench_adversary.py [--colours 32] [--time-limit 30] [--out docs/bench_adversary.md]
+    python scripts/bench_adversary.py [--colours 32] [--time-limit 30] [--out FILE]
 
 On a global-localisation world (``scripts/bench_global.py``'s family: every free cell
 a start), every check the oracle is asked is recorded while ``jpsd enumerate`` lists
