@@ -54,6 +54,9 @@ MAX_READINGS = 4096
 #: one check's plan search past this many beliefs is undecided: a near-blind noisy
 #: sensor at a 39-start root can take seconds each, and one seed must not hold the run
 CHECK_BELIEFS = 50_000
+#: ... and the adversary's search, which goes first, past this many (a belief costs it
+#: several times less; a 330-reading sensor at 32 colours needs 113 000)
+ADVERSARY_BELIEFS = 200_000
 
 
 def maximal_sets(
@@ -172,6 +175,7 @@ class LazyUpperCovers:
         self.dyn = dynamics or Dynamics(world)
         self.oracle = Oracle(world, self.dyn)
         self.oracle.bound = CHECK_BELIEFS
+        self.oracle.adversary_budget = ADVERSARY_BELIEFS
         self.deadline = Deadline()
         self.formula = Formula(IDPool())
         self.map = make_backend(backend, self.formula)

@@ -30,8 +30,9 @@ Invariants
   holds the one here.
 
 Depth first, the adversary's choice at an observation belief goes first to a
-closed successor, then to the largest one (the robot knows least there), then to
-the one farthest from the goal. The search is bounded (``budget`` beliefs
+successor already in the trap, then to the largest one (the robot knows least
+there); at an action belief the smallest successor goes first (the likeliest to
+escape: the search learns soonest that this belief wins). The search is bounded (``budget`` beliefs
 touched): it refutes or gives up, never decides "sufficient".
 """
 
@@ -72,6 +73,8 @@ class Win:
     holder: dict[int, int]
     won: set[int]
     touched: int = 0
+    #: beliefs proved lost on the way (trap parts that rest on nothing still open)
+    lost: set[int] = field(default_factory=set)
 
 
 def adversary_search(
@@ -118,11 +121,15 @@ def adversary_search(
     holder: dict[int, int] = {}
     touched = 0
 
+    lows = [0]  # the lowest vertices with trap beliefs (a stale one only costs a look)
+
     def add(m: int, is_sure: bool = False) -> None:
         if m not in in_trap:
             in_trap.add(m)
             order.append(m)
-            by_low.setdefault(m & -m, []).append(m)
+            low = m & -m
+            by_low.setdefault(low, []).append(m)
+            lows[0] |= low
             if is_sure:
                 sure.add(m)
 
@@ -151,7 +158,7 @@ def adversary_search(
 
     def holds_one(m: int) -> int:
         """A trap belief inside ``m`` (0: none found), a sure one if met first."""
-        cand, tried, found = m, 0, 0
+        cand, tried, found = m & lows[0], 0, 0
         while cand and tried < _TRIES:
             low = cand & -cand
             cand ^= low
@@ -164,7 +171,14 @@ def adversary_search(
         return found
 
     def inside_won(m: int) -> bool:
-        for j in reversed(won_by_bit.get(m & -m, [])[-_TRIES:]):
+        # a win holding m holds its lowest and its highest vertex: the shorter list
+        a = won_by_bit.get(m & -m)
+        if not a:
+            return False
+        b = won_by_bit.get(1 << (m.bit_length() - 1))
+        if not b:
+            return False
+        for j in reversed((a if len(a) <= len(b) else b)[-_TRIES:]):
             if not m & ~j:
                 # the first holder only: it won before the first belief resting on m, so
                 # the plan stays acyclic (a later, higher-ranked holder could lead back)
@@ -210,7 +224,7 @@ def adversary_search(
             # per successor here cost more than the search saved)
             ranked = sorted(
                 succ.items(),
-                key=lambda st: (st[1] not in in_trap, -st[1].bit_count(), -dyn.farthest(st[1])),
+                key=lambda st: (st[1] not in in_trap, -st[1].bit_count()),
             )
             chosen_of[m] = [s for s, _ in ranked]
             return [t for _, t in ranked]
@@ -280,7 +294,7 @@ def adversary_search(
         if res is None:
             push(opts[i])
     if res < 0:
-        return Win(rank, why, holder, won, touched)
+        return Win(rank, why, holder, won, touched, sure)
     # the trap the root needs (sure parts of searches that failed stay in ``order``)
     holds: dict[int, int] = {}
     keep = [root]

@@ -116,13 +116,16 @@ class Oracle:
         self.held_wins = 0  # beliefs won inside a won one, whose plan followed its holder's
         self.by_adversary = 0  # checks decided by the adversary's search (jpsd.sensing.adversary)
         self.sizes: list[int] = []  # beliefs built, per call
-        self._last_walk: tuple = ()
+        self._last_walk: tuple | Callable[[], tuple] = ()
         self._last_trap: set[int] = set()
         self._last_via: dict[int, int] = {}
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
         self.deadline: float | None = None
         #: a plan search past this many beliefs is Undecided (None: --max-beliefs)
         self.bound: int | None = None
+        #: the adversary's first search, this many beliefs (None: _ADVERSARY_FIRST, within
+        #: ``bound``); a caller may give it more than the plan search, being cheaper
+        self.adversary_budget: int | None = None
 
     def decide(
         self,
@@ -346,7 +349,7 @@ class Oracle:
             push(root)
         given = 0  # the adversary's largest budget so far
         if not state[root] and _ADVERSARY_FIRST:
-            given = min(_ADVERSARY_FIRST, bound)
+            given = self.adversary_budget or min(_ADVERSARY_FIRST, bound)
             other = adversary_search(dyn, sets, given, assume_lose=assume_lose,
                                      assume_win=assume_win, deadline=deadline)  # fmt: skip
             if other is not None:
@@ -498,14 +501,21 @@ class Oracle:
         self.sizes.append(n_nodes)
         self.by_adversary += 1
         if isinstance(got, Win):
-            walk = self._last_walk = walk_of_win(self.dyn, got, sets, assume_win)
             self.held_wins += len(got.holder)
+            memo: list[tuple] = []
+
+            def walk() -> tuple:  # the plan's node arrays, made only if asked (growth asks)
+                if not memo:
+                    memo.append(walk_of_win(self.dyn, got, sets, assume_win))
+                return memo[0]
+
+            self._last_walk = walk
 
             def walked() -> tuple[int, ...] | None:
-                _, plan, leaned, _ = _plan_walk(*walk)
+                _, plan, leaned, _ = _plan_walk(*walk())
                 return None if leaned else plan
 
-            return Verdict(True, got.won, set(), walked, None, n_nodes)
+            return Verdict(True, got.won, got.lost, walked, None, n_nodes)
         self._last_trap = set(got.beliefs) | set(got.holds)
         self._last_via = dict(got.holds)
         return Verdict(False, got.won, set(self._last_trap), None,
@@ -579,7 +589,8 @@ class Oracle:
     def plan_beliefs(self) -> tuple[set[int], dict[int, int]]:
         """The beliefs (masks) of the plan of the last winning :meth:`decide`, and those
         of them that play the plan of a larger one (mask -> that one's mask)."""
-        out, _, _, inside = _plan_walk(*self._last_walk, beliefs=True, deadline=self.deadline)
+        walk = self._last_walk() if callable(self._last_walk) else self._last_walk
+        out, _, _, inside = _plan_walk(*walk, beliefs=True, deadline=self.deadline)
         return out, inside
 
 
