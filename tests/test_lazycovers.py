@@ -6,6 +6,7 @@ import json
 import pytest
 from helpers import brute_force, canon, jpsd_cli, random_worlds, reference_worlds
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from jpsd.search.engine import Enumeration
 from jpsd.search.lazycovers import LazyEnumeration, join, maximal_sets, verify_upper
@@ -132,3 +133,18 @@ def test_the_numbers_of_an_upper_cover_mean_one_thing():
     _, got = _lazy(world)
     local = list(Enumeration(world))
     assert got[0].properties["outputs"] == local[0].properties["outputs"]
+
+
+@settings(max_examples=200)
+@given(st.lists(st.integers(1, 31), max_size=4), st.lists(st.integers(1, 31), max_size=4))
+def test_coarser_than_a_failed_family_means_every_set_of_it(a, b):
+    """Growth skips a trial coarser than a family that failed: the test on conflicts is
+    exactly "every set the failed family allows, this one allows" (|Y| = 5, all sets)."""
+    from jpsd.search.lazycovers import LazyUpperCovers
+
+    def family(conflicts):
+        return {g for g in range(1, 32) if not any(not k & ~g for k in conflicts)}
+
+    setting = LazyUpperCovers.__new__(LazyUpperCovers)
+    setting.failed = [tuple(a)]
+    assert setting._above_failed(b) == (family(a) <= family(b))

@@ -181,6 +181,7 @@ class LazyUpperCovers:
         self.map = make_backend(backend, self.formula)
         self.known: list[int] = []  # the sets with a variable, in order of arrival
         self.cores: list[tuple[int, ...]] = []  # readings whose presence fails, each set
+        self.failed: list[tuple[int, ...]] = []  # growth trials that failed (their conflicts)
         self.stats: dict[str, Any] = {
             "engine": "oracle (upper covers, lazy local sets)",
             "backend": self.map.name,
@@ -271,6 +272,8 @@ class LazyUpperCovers:
             self.deadline.check("growth")
             if self._holds_core(trial):  # it holds every set of a known core: it fails
                 return False
+            if self._above_failed(trial):  # it is coarser than a family that failed
+                return False
             try:
                 v = self.oracle.decide(self.sensor(trial), assume_lose=lost)
             except Undecided:
@@ -282,6 +285,9 @@ class LazyUpperCovers:
                 lost.update(v.lose)
             else:
                 self._learn(v)
+                # it fails outright (its assumed losers lose under it: it is coarser
+                # than the family they lost under), whatever its trap rests on
+                self.failed.append(tuple(trial))
             return bool(v.sufficient)
 
         def settle(chunk: list[int]) -> None:
@@ -311,6 +317,11 @@ class LazyUpperCovers:
             settle(todo)
         conflicts = state["conflicts"]
         return conflicts, LazyCover(conflicts, not unproved)
+
+    def _above_failed(self, conflicts: Sequence[int]) -> bool:
+        """Is the family of ``conflicts`` coarser than one that failed? (Every set of that
+        family is in this one: each of these conflicts holds one of its conflicts.)"""
+        return any(all(any(not c & ~k for c in ff) for k in conflicts) for ff in self.failed)
 
     def _holds_core(self, conflicts: Sequence[int]) -> bool:
         """Does the family of ``conflicts`` hold every set of some core met so far?"""
