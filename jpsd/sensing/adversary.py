@@ -22,9 +22,13 @@ Invariants
   for any belief inside it). Either way a belief of T wins below the least rank.
 - Closure on a belief still being searched is what makes T small (the adversary
   may keep the robot going round forever), and it is undone with it: a belief the
-  search proves winning takes back every belief added to T after it.
+  search proves winning takes back every belief added to T after it, except the
+  parts that rest on nothing still being searched (numbered search frames, as in
+  Tarjan's algorithm and the local fixpoint checkers of Liu and Smolka): those are
+  traps alone, kept for good.
 - A belief the search gives up on wins, proved bottom-up from goals and from other
-  such wins, never from a belief of T: the ``won`` set is exact.
+  such wins, never from a belief of T: the ``won`` set is exact, and each win rests
+  on earlier ones only (its rank), so the wins read as an acyclic plan.
 - A sensor that keeps each of the trap's merged readings inside one reading fails
   too: there the same beliefs see a reading at least as large, whose successor
   holds the one here.
@@ -32,8 +36,9 @@ Invariants
 Depth first, the adversary's choice at an observation belief goes first to a
 successor already in the trap, then to the largest one (the robot knows least
 there); at an action belief the smallest successor goes first (the likeliest to
-escape: the search learns soonest that this belief wins). The search is bounded (``budget`` beliefs
-touched): it refutes or gives up, never decides "sufficient".
+escape: the search learns soonest that this belief wins). It decides either way: a
+trap, or, when the initial belief itself is proved winning, a plan. It is bounded
+(``budget`` beliefs touched), and past that gives up.
 """
 
 from __future__ import annotations

@@ -82,8 +82,8 @@ class Verdict:
     sufficient: bool
     win: set[int] = field(default_factory=set)
     lose: set[int] = field(default_factory=set)
-    #: the plan masks, or a function giving them (a noisy sensor's plan walk is worked
-    #: out only when asked: shrinking asks thousands of checks and reads none)
+    #: the plan masks, or a function giving them (the plan is walked only when asked:
+    #: shrinking asks thousands of checks and reads none)
     plan: tuple[int, ...] | None | Callable[[], tuple[int, ...] | None] = None
     trap: tuple[int, ...] | None = None
     beliefs: int = 0
@@ -456,36 +456,8 @@ class Oracle:
         if state[root] == 1:
             walk = (dyn, sets, root, masks, kind, succ, order, state, ids, wvia, assume_win)
             self._last_walk = walk  # the plan's beliefs, walked again only if asked
-            if wvia:
-
-                def walked(walk=walk) -> tuple[int, ...] | None:
-                    _, plan, leaned, _ = _plan_walk(*walk)
-                    return None if leaned else plan
-
-                self.held_wins += len(wvia)
-                return Verdict(True, win, lose, walked, None, n_nodes)
-            # every plan belief plays its own node (partitions): the plain walk
-            ys: set[int] = set()
-            leaned = False
-            seen_nodes = {root}
-            work = [root]
-            while work:
-                i = work.pop()
-                if kind[i] == _OBS:
-                    ys.add(dyn.ymask(masks[i]))
-                    nxt = succ[i]
-                elif kind[i] == _ACT:
-                    r = order[i]
-                    nxt = [next(t for t in succ[i] if state[t] == 1 and order[t] < r)]
-                else:
-                    leaned = leaned or masks[i] in assume_win
-                    continue
-                for t in nxt:
-                    if t not in seen_nodes:
-                        seen_nodes.add(t)
-                        work.append(t)
-            plan = tuple(ys)
-            return Verdict(True, win, lose, None if leaned else tuple(plan), None, n_nodes)
+            self.held_wins += len(wvia)
+            return Verdict(True, win, lose, _plan_masks(lambda: walk), None, n_nodes)
         par = {i: step[i] if kind[i] == _OBS else out for i, out in succ.items()}
         trap, assumed, self._last_trap = trap_of(
             root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2, via
@@ -510,12 +482,7 @@ class Oracle:
                 return memo[0]
 
             self._last_walk = walk
-
-            def walked() -> tuple[int, ...] | None:
-                _, plan, leaned, _ = _plan_walk(*walk())
-                return None if leaned else plan
-
-            return Verdict(True, got.won, got.lost, walked, None, n_nodes)
+            return Verdict(True, got.won, got.lost, _plan_masks(walk), None, n_nodes)
         self._last_trap = set(got.beliefs) | set(got.holds)
         self._last_via = dict(got.holds)
         return Verdict(False, got.won, set(self._last_trap), None,
@@ -592,6 +559,17 @@ class Oracle:
         walk = self._last_walk() if callable(self._last_walk) else self._last_walk
         out, _, _, inside = _plan_walk(*walk, beliefs=True, deadline=self.deadline)
         return out, inside
+
+
+def _plan_masks(walk: Callable[[], tuple]) -> Callable[[], tuple[int, ...] | None]:
+    """A verdict's plan masks, walked when first asked (None: the plan leans on an
+    assumed winner)."""
+
+    def masks() -> tuple[int, ...] | None:
+        _, plan, leaned, _ = _plan_walk(*walk())
+        return None if leaned else plan
+
+    return masks
 
 
 def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tuple:
