@@ -267,11 +267,14 @@ class LazyUpperCovers:
         state = {"conflicts": tuple(point)}
         tried: set[int] = set()  # conflicts whose joining failed: they fail for good
         unproved: list[int] = []  # growth checks left undecided (the belief bound)
+        # the merged readings of this growth's failed trials, their traps resting on
+        # beliefs assumed lost: cores for every later trial (coarser, so those lose too)
+        here: list[tuple[int, ...]] = []
 
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
-            if self._holds_core(trial):  # it holds every set of a known core: it fails
-                return False
+            if _holds_any(trial, self.cores) or _holds_any(trial, here):
+                return False  # it holds every set of a core met: it fails
             if self._above_failed(trial):  # it is coarser than a family that failed
                 return False
             try:
@@ -285,6 +288,8 @@ class LazyUpperCovers:
                 lost.update(v.lose)
             else:
                 self._learn(v)
+                if v.readings is not None:
+                    here.append(tuple(v.readings))
                 # it fails outright (its assumed losers lose under it: it is coarser
                 # than the family they lost under), whatever its trap rests on
                 self.failed.append(tuple(trial))
@@ -322,10 +327,6 @@ class LazyUpperCovers:
         """Is the family of ``conflicts`` coarser than one that failed? (Every set of that
         family is in this one: each of these conflicts holds one of its conflicts.)"""
         return any(all(any(not c & ~k for c in ff) for k in conflicts) for ff in self.failed)
-
-    def _holds_core(self, conflicts: Sequence[int]) -> bool:
-        """Does the family of ``conflicts`` hold every set of some core met so far?"""
-        return any(all(not any(not k & ~r for k in conflicts) for r in core) for core in self.cores)
 
     def _learn(self, verdict: Verdict) -> None:
         """Keep (and block) the core a failed trial's trap names, when it stands alone: every
@@ -377,6 +378,11 @@ class LazyUpperCovers:
             i += 1
         core = sorted(set(core))
         return tuple(shrink_by_deletion(core, fails, tick=lambda: self.deadline.check("growth")))
+
+
+def _holds_any(conflicts: Sequence[int], cores: Sequence[Sequence[int]]) -> bool:
+    """Does the family of ``conflicts`` hold every set of one of ``cores``?"""
+    return any(all(not any(not k & ~r for k in conflicts) for r in core) for core in cores)
 
 
 class LazyResult(CoverResult):

@@ -87,6 +87,9 @@ class Verdict:
     plan: tuple[int, ...] | None | Callable[[], tuple[int, ...] | None] = None
     trap: tuple[int, ...] | None = None
     beliefs: int = 0
+    #: the trap's merged readings even where it rests on an assumed loser (``trap`` is
+    #: then None): a core for families where the assumption holds too
+    readings: tuple[int, ...] | None = None
 
     @property
     def plan_masks(self) -> tuple[int, ...] | None:
@@ -463,7 +466,7 @@ class Oracle:
             root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2, via
         )
         self._last_via = {masks[i]: masks[j] for i, j in via.items() if masks[i] in self._last_trap}
-        return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
+        return Verdict(False, win, lose, None, None if assumed else trap, n_nodes, trap)
 
     def _adversary(self, got: Trap | Win, sets, built: int, assume_win) -> Verdict:
         """The verdict of :func:`~jpsd.sensing.adversary.adversary_search`."""
@@ -486,7 +489,7 @@ class Oracle:
         self._last_trap = set(got.beliefs) | set(got.holds)
         self._last_via = dict(got.holds)
         return Verdict(False, got.won, set(self._last_trap), None,
-                       None if got.assumed else got.merged, n_nodes)  # fmt: skip
+                       None if got.assumed else got.merged, n_nodes, got.merged)  # fmt: skip
 
     def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
         """Probability one on the sensor's own graph, stopped as soon as the root is out.
