@@ -300,6 +300,17 @@ def adversary_search(
             push(opts[i])
     if res < 0:
         return Win(rank, why, holder, won, touched, sure)
+    # each observation belief keeps, of its readings that stay closed, the one showing
+    # fewest observations (the search took the largest): the merged readings are the
+    # core a failure hands on, and the fewer and smaller they are, the more it blocks
+    for m in chosen:
+        ym = dyn.ymask(m)
+        for g in sets:
+            p = g & ym
+            if p and p.bit_count() < chosen[m].bit_count():
+                t = dyn.after(m, p)
+                if t in in_trap or dyn.classify(t)[0] == LOSE or t & hopeless or holds_one(t):
+                    chosen[m] = p
     # the trap the root needs (sure parts of searches that failed stay in ``order``)
     holds: dict[int, int] = {}
     keep = [root]
@@ -312,9 +323,8 @@ def adversary_search(
         else:
             nxt = list(dyn.targets(m))
         for t in nxt:
-            if t not in in_trap:
-                if dyn.classify(t)[0] == LOSE or t & hopeless or t in assume_lose:
-                    continue
+            lost = dyn.classify(t)[0] == LOSE or t & hopeless or t in assume_lose
+            if t not in in_trap and not lost:  # (a belief lost outright is a leaf of it)
                 # an unbounded look: the search's bounded one met a smaller trap
                 inside = next(h for h in order if not h & ~t)
                 holds[t] = inside

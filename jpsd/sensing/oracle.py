@@ -54,9 +54,14 @@ _SUBSUME_TRIES = 256
 #: one expansion in this many takes the largest frontier belief instead of the smallest:
 #: the small ones find plans, the large ones the traps that refute a sensor (0: never)
 _REFUTE_EVERY = 0
-#: the adversary's search (jpsd.sensing.adversary) first, this many beliefs deep (0: the
-#: plan search first); measured on every check of the 32-colour world's upper-cover
-#: search and its coarsest partitions, it decided each one faster than the plan search
+#: under a noisy sensor (overlapping readings) the adversary's search
+#: (jpsd.sensing.adversary) first, this many beliefs deep (0: the plan search first). On
+#: every check of the 32-colour world's upper-cover search it decided each one, 40x
+#: faster than the plan search. Partitions keep the plan search alone: its traps choose,
+#: at each belief, the smallest of all the losing readings it has met, so the cores the
+#: partition search and optimize learn from them are stronger (on a harmful-walls random
+#: 32x32 map optimize needed 408 cores with the adversary's traps, 315 without, and took
+#: twice as long; on the maze it was 4x faster, docs/benchmarks.md)
 _ADVERSARY_FIRST = 200_000
 #: where it gives up, the plan search, which lets it try again, with more, once it has
 #: built this many beliefs (then at 4x, 16x, ...) ...
@@ -138,13 +143,14 @@ class Oracle:
     ) -> Verdict:
         """Does the sensor with these preimages (Y-bitmasks covering Y) suffice?
 
-        First the adversary's depth-first search (:mod:`jpsd.sensing.adversary`), up
-        to ``_ADVERSARY_FIRST`` beliefs: it closes a trap on any belief it already
-        holds, or one inside, so a near-blind sensor fails in a few hundred beliefs
-        where the plan search below needed 0.9 M; it decides either way. If it gives
-        up, a best-first AND-OR search for one plan over the sensor's lazy belief
-        graph (SPEC section 10), not an exploration of all of it, with the
-        adversary's turn again each time it has built 4x as many beliefs:
+        Under a noisy sensor, first the adversary's depth-first search
+        (:mod:`jpsd.sensing.adversary`), up to ``_ADVERSARY_FIRST`` beliefs: it closes a
+        trap on any belief it already holds, or one inside, so a near-blind sensor fails
+        in a few hundred beliefs where the plan search below needed 0.9 M; it decides
+        either way. If it gives up (and for partitions, always), a best-first AND-OR
+        search for one plan over the sensor's lazy belief graph (SPEC section 10), not
+        an exploration of all of it (a noisy sensor's adversary has another turn each
+        time it has built 4x as many beliefs):
 
         - the frontier is ordered by belief size, then by the largest world
           distance to the goal of a vertex in it (smaller first, newest first
@@ -351,7 +357,7 @@ class Oracle:
         if not state[root]:
             push(root)
         given = 0  # the adversary's largest budget so far
-        if not state[root] and _ADVERSARY_FIRST:
+        if not state[root] and _ADVERSARY_FIRST and noisy:
             given = self.adversary_budget or min(_ADVERSARY_FIRST, bound)
             other = adversary_search(dyn, sets, given, assume_lose=assume_lose,
                                      assume_win=assume_win, deadline=deadline)  # fmt: skip
@@ -363,7 +369,7 @@ class Oracle:
             if not steps & 63:  # one sensor's graph can be huge: bounded like any build
                 if deadline is not None and time.monotonic() > deadline:
                     raise TimeLimit("one sensor's check")
-                if len(masks) >= refute_at:
+                if noisy and len(masks) >= refute_at:
                     # the adversary's turn again, with more than it had before
                     refute_at *= 4
                     share = min(_ADVERSARY_SHARE * len(masks), bound)
