@@ -365,6 +365,9 @@ class LazyUpperCovers:
             trap = set(v.trap or ())
             return sorted(trap) if v.trap is not None and len(trap) <= len(rest) else rest
 
+        def size(c: list[int]) -> int:
+            return sum(m.bit_count() for m in c)
+
         i = 0
         while i < len(core):
             r = core[i]
@@ -373,8 +376,14 @@ class LazyUpperCovers:
                 if smaller.bit_count() < 2 or r not in core:
                     continue
                 trial = [smaller if c == r else c for c in core]
-                if fails(trial) is not None:
-                    core, r = trial, smaller
+                got = fails(trial)
+                if got is None:
+                    continue
+                if got != trial and size(got) < size(trial):
+                    core = got  # the trial's own trap, smaller still: cut it from the start
+                    i = -1
+                    break
+                core, r = trial, smaller
             i += 1
         core = sorted(set(core))
         return tuple(shrink_by_deletion(core, fails, tick=lambda: self.deadline.check("growth")))
