@@ -287,8 +287,8 @@ class LazyUpperCovers:
             if v.sufficient:
                 lost.update(v.lose)
             else:
-                self._learn(v)
-                if v.readings is not None:
+                self._learn(v)  # a trap resting on nothing assumed: a core for good
+                if v.trap is None and v.readings is not None:
                     here.append(tuple(v.readings))
                 # it fails outright (its assumed losers lose under it: it is coarser
                 # than the family they lost under), whatever its trap rests on
@@ -379,7 +379,7 @@ class LazyUpperCovers:
                 got = fails(trial)
                 if got is None:
                     continue
-                if got != trial and size(got) < size(trial):
+                if size(got) < size(trial):
                     core = got  # the trial's own trap, smaller still: cut it from the start
                     i = -1
                     break

@@ -309,7 +309,8 @@ def adversary_search(
             p = g & ym
             if p and p.bit_count() < chosen[m].bit_count():
                 t = dyn.after(m, p)
-                if t in in_trap or dyn.classify(t)[0] == LOSE or t & hopeless or holds_one(t):
+                lost = dyn.classify(t)[0] == LOSE or t & hopeless or t in assume_lose
+                if t in in_trap or lost or holds_one(t):
                     chosen[m] = p
     # the trap the root needs (sure parts of searches that failed stay in ``order``)
     holds: dict[int, int] = {}
