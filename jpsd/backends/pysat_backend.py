@@ -1,8 +1,21 @@
-"""python-sat adapter: CNF, cardinalities via pysat.card, ranks as bit comparators."""
+"""python-sat adapter: CNF, cardinalities via pysat.card, ranks as bit comparators.
+
+A call to an interruptible solver (Glucose, the default) that runs past
+:data:`RACE_AFTER` seconds is raced against CaDiCaL in a forked child process
+on the same clauses and assumptions: whichever answers first is the answer,
+and the loser is interrupted (Glucose) or killed (the child). CaDiCaL proves
+the enumeration's last, hard UNSAT several times faster, but cannot be
+interrupted inside python-sat; in a child it can be killed, so time limits
+and Ctrl-C still hold. Invariant: no child outlives the call that forked it.
+"""
 
 from __future__ import annotations
 
+import os
+import signal
+import sys
 import threading
+from array import array
 from collections.abc import Sequence
 
 from .base import Backend, Status
@@ -10,6 +23,11 @@ from .base import Backend, Status
 # measured on the grid family (docs/benchmarks.md): Glucose 3 was fastest and,
 # unlike CaDiCaL, can be interrupted, so time limits hold inside a call
 DEFAULT_SOLVER = "glucose3"
+#: a call still running after this many seconds is raced (the loop's calls take ~0.01 s:
+#: only the rare hard ones, above all the final completeness proof, are raced)
+RACE_AFTER = 0.25
+#: the racer: on the |Y| = 32 scale world's final UNSAT, 1.6 s against Glucose's 7.0 s
+RACE_SOLVER = "cadical195"
 
 
 def _rank_bits(size: int) -> int:
@@ -92,14 +110,27 @@ class PysatBackend(Backend):
         self.user = enc.user_vars
         self.calls = 0
         self.interruptible = not self.solver_name.startswith(("cadical", "cd", "lingeling", "lgl"))
+        # the racer needs every clause the solver holds; fork is POSIX (Linux, macOS)
+        self.race_after: float | None = (
+            RACE_AFTER if self.interruptible and hasattr(os, "fork") else None
+        )
+        self.races = 0  # calls raced
+        self.race_wins = 0  # calls the racer answered first
+        self._clauses: list[list[int]] = cnf.clauses
+        self._model: list[int] | None = None  # the racer's model, when it won the last call
+        self.last_race: _Race | None = None
 
     def add_clause(self, lits: Sequence[int]) -> None:
-        self.s.add_clause(list(lits))
+        lits = list(lits)
+        self._clauses.append(lits)
+        self.s.add_clause(lits)
 
     def solve(self, assumptions=(), time_limit=None):
         from ..runtime import interrupts
 
         self.calls += 1
+        self._model = None
+        won = None
         if time_limit is not None and time_limit <= 0:
             return Status.UNKNOWN, set()
         assumptions = list(assumptions)
@@ -120,9 +151,14 @@ class PysatBackend(Backend):
                     # not leave a live timer the interpreter waits for at exit
                     timer.daemon = True
                     timer.start()
+                race = _Race(self, assumptions) if self.race_after is not None else None
+                self.last_race = race
                 # always the interruptible call: Ctrl-C reaches it through the watchdog
                 with interrupts.solving(self.s.interrupt):
-                    ok = self.s.solve_limited(assumptions=assumptions, expect_interrupt=True)
+                    try:
+                        ok = self.s.solve_limited(assumptions=assumptions, expect_interrupt=True)
+                    finally:
+                        won = race.finish() if race is not None else None
             except NotImplementedError:  # this solver cannot be interrupted
                 self.interruptible = False
                 ok = self.s.solve(assumptions=assumptions)
@@ -131,13 +167,15 @@ class PysatBackend(Backend):
                     timer.cancel()
                 if self.interruptible:
                     self.s.clear_interrupt()
-            if ok is None and not fired.is_set():
+            if won is not None:
+                ok, self._model = won
+            elif ok is None and not fired.is_set():
                 raise KeyboardInterrupt  # stopped by Ctrl-C, not by the clock
         if ok is None:
             return Status.UNKNOWN, set()
         if not ok:
             return Status.UNSAT, set()
-        model = self.s.get_model()
+        model = self._model if self._model is not None else self.s.get_model()
         true = {v for v in self.user if v <= len(model) and model[v - 1] > 0}
         return Status.SAT, true
 
@@ -148,7 +186,91 @@ class PysatBackend(Backend):
             pass
 
     def model(self) -> set[int]:
-        return {v for v in self.s.get_model() or () if v > 0}
+        model = self._model if self._model is not None else self.s.get_model()
+        return {v for v in model or () if v > 0}
 
     def close(self) -> None:
         self.s.delete()
+
+
+class _Race:
+    """One call's race: after ``backend.race_after`` s, CaDiCaL in a forked child.
+
+    A thread waits out the head start, forks, and reads the child's answer from
+    a pipe; if it comes first, it interrupts Glucose. :meth:`finish`, called as
+    soon as Glucose returns (answer, interrupt or error), kills the child, joins
+    the thread and returns the racer's ``(sat, model)`` if it won, else None.
+    """
+
+    def __init__(self, backend: PysatBackend, assumptions: list[int]) -> None:
+        self.be = backend
+        self.assumptions = assumptions
+        self.lock = threading.Lock()
+        self.done = threading.Event()
+        self.pid: int | None = None
+        self.won: tuple[bool, list[int]] | None = None
+        self.thread = threading.Thread(target=self._run, name="jpsd-race", daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        if self.done.wait(self.be.race_after):
+            return
+        r, w = os.pipe()
+        with self.lock:
+            if self.done.is_set():
+                os.close(r)
+                os.close(w)
+                return
+            self.pid = os.fork()
+            if self.pid == 0:  # the child: answer, write, and leave without cleanup
+                os.close(r)
+                _child(self.be._clauses, self.assumptions, w)
+            self.be.races += 1
+        os.close(w)
+        data = bytearray()
+        with os.fdopen(r, "rb") as pipe:
+            data = pipe.read()  # EOF when the child exits or is killed
+        if data[-1:] != b".":
+            return  # killed, or failed: Glucose answers alone
+        answer = (data[:1] == b"S", list(array("i", data[1:-1])))
+        with self.lock:
+            if not self.done.is_set():
+                self.won = answer
+                self.be.s.interrupt()
+
+    def finish(self) -> tuple[bool, list[int]] | None:
+        with self.lock:
+            self.done.set()
+            pid = self.pid
+        if pid is not None:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            os.waitpid(pid, 0)
+        self.thread.join()
+        if self.won is not None:
+            self.be.race_wins += 1
+        return self.won
+
+
+def _child(clauses: list[list[int]], assumptions: list[int], out: int) -> None:
+    """The racer's process: never returns, never runs the parent's handlers or atexit."""
+    code = 1
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+        if sys.platform.startswith("linux"):  # die with the parent, whatever kills it
+            import ctypes
+
+            ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        from pysat.solvers import Solver
+
+        with Solver(name=RACE_SOLVER, bootstrap_with=clauses) as s:
+            ok = s.solve(assumptions=assumptions)
+            body = array("i", s.get_model() or ()).tobytes() if ok else b""
+        data = (b"S" if ok else b"U") + body + b"."  # the last byte: the answer is whole
+        while data:
+            data = data[os.write(out, data) :]
+        code = 0
+    finally:
+        os._exit(code)

@@ -1,0 +1,117 @@
+"""The pysat backend's race: a long Glucose call against CaDiCaL in a forked child.
+
+Answers never depend on who wins; time limits and Ctrl-C stop both; no child
+outlives its call.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+import types
+
+import pytest
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="the race forks (POSIX only)")
+
+
+def _pigeons(n: int) -> list[list[int]]:
+    """n+1 pigeons in n holes: unsatisfiable, and hard for every CDCL solver."""
+
+    def v(p: int, h: int) -> int:
+        return p * n + h + 1
+
+    cl = [[v(p, h) for h in range(n)] for p in range(n + 1)]
+    cl += [[-v(p, h), -v(q, h)] for h in range(n) for p in range(n + 1) for q in range(p)]
+    return cl
+
+
+def _backend(clauses: list[list[int]], top: int):
+    from pysat.formula import IDPool
+
+    from jpsd.backends.pysat_backend import PysatBackend
+
+    enc = types.SimpleNamespace(
+        clauses=clauses, cards=[], orders=[], pool=IDPool(start_from=top + 1), user_vars=set()
+    )
+    return PysatBackend(enc)
+
+
+def _gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def test_every_call_raced_gives_the_same_covers(monkeypatch):
+    from helpers import REF
+
+    from jpsd.backends import pysat_backend
+    from jpsd.search.engine import enumerate_covers
+    from jpsd.world.model import load_world
+
+    races = []
+    close = pysat_backend.PysatBackend.close
+    monkeypatch.setattr(
+        pysat_backend.PysatBackend, "close", lambda be: (races.append(be.races), close(be))
+    )
+    for name in ("door", "privacy", "two-routes", "waiting"):
+        world = load_world(REF / f"{name}.json")
+        monkeypatch.setattr(pysat_backend, "RACE_AFTER", None)
+        alone = sorted(c.cover for c in enumerate_covers(world))
+        monkeypatch.setattr(pysat_backend, "RACE_AFTER", 0.0)
+        raced = sorted(c.cover for c in enumerate_covers(world))
+        assert raced == alone and alone
+    assert sum(races) > 0  # some calls were raced (tiny ones mostly end before the fork)
+
+
+def test_the_racer_answer_is_taken_when_it_comes_first():
+    from jpsd.backends.pysat_backend import _Race
+
+    clauses = [[1, 2], [-1, 3], [-2, -3], [-3, 4]]
+    stopped = threading.Event()
+    be = types.SimpleNamespace(
+        race_after=0.0, _clauses=clauses, races=0, race_wins=0,
+        s=types.SimpleNamespace(interrupt=stopped.set),
+    )  # fmt: skip
+    race = _Race(be, [-4])  # Glucose "runs" until the racer interrupts it
+    assert stopped.wait(30)
+    won = race.finish()
+    assert won is not None and be.race_wins == 1 and _gone(race.pid)
+    sat, model = won
+    true = {v for v in model if v > 0}
+    assert sat and all(any((x > 0) == (abs(x) in true) for x in c) for c in clauses + [[-4]])
+    stopped.clear()
+    race = _Race(be, [4, -1, -2])  # unsatisfiable under these assumptions
+    assert stopped.wait(30)
+    assert race.finish()[0] is False
+
+
+def test_time_limit_stops_both_and_kills_the_child():
+    from jpsd.backends.base import Status
+
+    be = _backend(_pigeons(11), 11 * 12)
+    be.race_after = 0.05
+    t0 = time.monotonic()
+    st, _ = be.solve(time_limit=0.6)
+    assert st is Status.UNKNOWN and time.monotonic() - t0 < 5
+    assert be.races == 1 and be.race_wins == 0
+    assert be.last_race is not None and _gone(be.last_race.pid)
+    be.race_after = None
+    assert be.solve([1, -1])[0] is Status.UNSAT  # the solver is usable after the race
+    be.close()
+
+
+def test_ctrl_c_stops_both_and_kills_the_child():
+    from jpsd.runtime import interrupts
+
+    be = _backend(_pigeons(11), 11 * 12)
+    be.race_after = 0.05
+    threading.Timer(0.5, lambda: interrupts._stop and interrupts._stop()).start()  # the watchdog
+    with pytest.raises(KeyboardInterrupt):
+        be.solve()
+    assert be.races == 1 and _gone(be.last_race.pid)
+    be.close()
