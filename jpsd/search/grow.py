@@ -56,6 +56,8 @@ class Grower:
         self.masks_with_bit = [
             frozenset(mk for mk in self.by_mask if mk >> i & 1) for i in range(nbits)
         ]
+        self._proj: dict[tuple[int, bool], list[tuple[int, int, list]]] = {}
+        self._forced: dict[tuple[int, int], list[tuple[int, int]]] = {}
 
     def _wins(self, req_len: list[int], obs_preds: list[list[int]]) -> list[int] | None:
         """A winning certificate for the initial belief, or None if it loses.
@@ -92,6 +94,34 @@ class Grower:
                     stack.append(p)
         return rank if rank[init] >= 0 else None
 
+    def _projections(self, m: int, every_mask: bool) -> list[tuple[int, int, list]]:
+        """(mask, m & mask, the (belief, successor) pairs that reading forces) for the masks
+        m may change: set-independent, so kept across covers (the loop grows ~1 000)."""
+        key = (m, every_mask or not self.only_supersets)
+        out = self._proj.get(key)
+        if out is not None:
+            return out
+        if key[1]:
+            masks = list(self.by_mask)
+        else:
+            found = None
+            for i in bits(m):
+                found = self.masks_with_bit[i] if found is None else found & self.masks_with_bit[i]
+                if not found:
+                    break
+            masks = sorted(found or ())
+        out = []
+        for mask in masks:
+            s = m & mask
+            if s:
+                pairs = self._forced.get((mask, s))
+                if pairs is None:
+                    pairs = [(b.id, b.readings[s]) for b in self.by_mask[mask]]
+                    self._forced[(mask, s)] = pairs
+                out.append((mask, s, pairs))
+        self._proj[key] = out
+        return out
+
     def _compatible(self, cover: list[int], m: int) -> bool:
         k = self.pair_bound
         return k is None or all((m & h).bit_count() <= k for h in cover)
@@ -112,30 +142,18 @@ class Grower:
         def add(m: int, every_mask: bool = False) -> tuple[list, list]:
             """Record set m; return the (belief, successor) and (mask, projection) it adds."""
             pairs, marked = [], []
-            if self.only_supersets and not every_mask:
-                masks = None
-                for i in bits(m):
-                    masks = (
-                        self.masks_with_bit[i] if masks is None else masks & self.masks_with_bit[i]
-                    )
-                    if not masks:
-                        break
-                todo = [(mk, self.by_mask[mk]) for mk in masks or ()]
-            else:
-                todo = list(self.by_mask.items())
-            for mask, beliefs in todo:
-                s = m & mask
-                if not s or s in seen[mask]:
+            for mask, s, forced in self._projections(m, every_mask):
+                if s in seen[mask]:
                     continue  # the same projection forces the same successors
                 seen[mask].add(s)
                 marked.append((mask, s))
-                for b in beliefs:
-                    t = b.readings[s]
-                    if t not in req[b.id]:
-                        req[b.id].add(t)
-                        req_len[b.id] += 1
-                        obs_preds[t].append(b.id)
-                        pairs.append((b.id, t))
+                for b, t in forced:
+                    rb = req[b]
+                    if t not in rb:
+                        rb.add(t)
+                        req_len[b] += 1
+                        obs_preds[t].append(b)
+                        pairs.append((b, t))
             return pairs, marked
 
         for m in cover:
