@@ -25,7 +25,7 @@ from .base import Backend, Status
 DEFAULT_SOLVER = "glucose3"
 #: a call still running after this many seconds is raced (the loop's calls take ~0.01 s:
 #: only the rare hard ones, above all the final completeness proof, are raced)
-RACE_AFTER = 0.25
+RACE_AFTER = 0.1
 #: the racer: on the |Y| = 32 scale world's final UNSAT, 1.6 s against Glucose's 7.0 s
 RACE_SOLVER = "cadical195"
 

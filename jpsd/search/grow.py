@@ -1,12 +1,14 @@
 """Growth without a solver: a sufficient cover made maximal, one candidate set at a time.
 
 The grower keeps, per open observation belief, the successors the current
-cover already forces, so trying one more set costs one attractor pass (often
-none: the fast path keeps the current certificate) instead of rebuilding
-every requirement. Invariant: after :meth:`Grower.grow`, ``last_rank``
-certifies the returned cover (:func:`jpsd.sensing.checker.certified_plan` re-checks
-it), and every candidate left out fails once added (or breaks the pairwise
-overlap bound).
+cover already forces, and ranks the whole winning region once per cover. Trying
+one more set then costs a mend of those ranks (:meth:`Grower._repair`: only the
+beliefs whose certificate rested on a broken requirement are ranked again;
+often none, and the certificate is kept as it is) instead of an attractor pass
+over the graph. Invariants: the ranks cover exactly the winning region of the
+current cover; after :meth:`Grower.grow`, ``last_rank`` certifies the returned
+cover (:func:`jpsd.sensing.checker.certified_plan` re-checks it), and every
+candidate left out fails once added (or breaks the pairwise overlap bound).
 """
 
 from __future__ import annotations
@@ -39,11 +41,14 @@ class Grower:
         for b in self.obs:
             self.by_mask.setdefault(b.ymask, []).append(b)
         self.act_preds: list[list[int]] = [[] for _ in graph.beliefs]
+        self.act_succ: list[list[int]] = [[] for _ in graph.beliefs]
         for b in graph.beliefs:
             if not b.is_obs and b.status == OPEN:
-                for t in {t for _, t in b.actions}:
+                self.act_succ[b.id] = sorted({t for _, t in b.actions})
+                for t in self.act_succ[b.id]:
                     self.act_preds[t].append(b.id)
         self.goals = [b.id for b in graph.beliefs if b.status == GOAL]
+        self.is_obs = [b.is_obs for b in graph.beliefs]
         self.order = sorted(enc.candidates, key=lambda x: (x.bit_count(), x))  # small sets first
         self.monotone = not graph.world.stipulations
         self.pair_bound = enc.constraints.pairwise_overlap
@@ -59,8 +64,13 @@ class Grower:
         self._proj: dict[tuple[int, bool], list[tuple[int, int, list]]] = {}
         self._forced: dict[tuple[int, int], list[tuple[int, int]]] = {}
 
-    def _wins(self, req_len: list[int], obs_preds: list[list[int]]) -> list[int] | None:
+    def _wins(
+        self, req_len: list[int], obs_preds: list[list[int]], whole: bool = False
+    ) -> list[int] | None:
         """A winning certificate for the initial belief, or None if it loses.
+
+        ``whole``: rank the whole winning region, not just up to the initial belief
+        (unranked then means losing, which :meth:`_repair` relies on).
 
         The certificate ranks beliefs in the order they were won (−1: not
         needed): every ranked belief's requirements are met by lower ranks, so
@@ -78,7 +88,7 @@ class Grower:
         act_preds = self.act_preds
         while stack:
             t = stack.pop()
-            if t == init:
+            if t == init and not whole:
                 return rank
             for p in obs_preds[t]:
                 if rank[p] < 0:
@@ -122,6 +132,70 @@ class Grower:
         self._proj[key] = out
         return out
 
+    def _repair(
+        self,
+        rank: list[int],
+        extra: list[tuple[int, int]],
+        req: list[set[int]],
+        obs_preds: list[list[int]],
+    ) -> list[int] | None:
+        """The whole winning region's ranks after the requirements ``extra`` were added to
+        those ``rank`` ranks wholly, or None if the initial belief now loses.
+
+        Only the beliefs whose certificate rested on a broken requirement lose their
+        rank (upwards, through the beliefs that relied on them); the rest keep theirs,
+        which stay valid. The unranked ones are then won again where they can be, above
+        every kept rank. Complete because requirements were only added: the winning
+        region can only shrink, so a belief ``rank`` left unranked still loses.
+        """
+        new = rank.copy()
+        act_succ = self.act_succ
+        lost: list[int] = []
+        for b, t in extra:
+            if new[b] >= 0 and not 0 <= new[t] < new[b]:
+                new[b] = -1
+                lost.append(b)
+        k = 0
+        while k < len(lost):
+            x = lost[k]
+            k += 1
+            for p in obs_preds[x]:
+                if new[p] >= 0:
+                    new[p] = -1
+                    lost.append(p)
+            for p in self.act_preds[x]:
+                r = new[p]
+                if r >= 0 and not any(0 <= new[t] < r for t in act_succ[p]):
+                    new[p] = -1
+                    lost.append(p)
+        out = set(lost)
+        is_obs = self.is_obs
+        # every count first: a belief ranked below is then counted once, when it is popped
+        missing = {u: sum(1 for t in req[u] if new[t] < 0) for u in out if is_obs[u]}
+        clock = max(rank)
+        stack = []
+        for u in out:
+            if missing[u] == 0 if is_obs[u] else any(new[t] >= 0 for t in act_succ[u]):
+                clock += 1
+                new[u] = clock
+                stack.append(u)
+        init = self.g.initial
+        while stack:
+            t = stack.pop()
+            for p in obs_preds[t]:
+                if new[p] < 0 and p in out:
+                    missing[p] -= 1
+                    if missing[p] == 0:
+                        clock += 1
+                        new[p] = clock
+                        stack.append(p)
+            for p in self.act_preds[t]:
+                if new[p] < 0 and p in out:
+                    clock += 1
+                    new[p] = clock
+                    stack.append(p)
+        return new if new[init] >= 0 else None
+
     def _compatible(self, cover: list[int], m: int) -> bool:
         k = self.pair_bound
         return k is None or all((m & h).bit_count() <= k for h in cover)
@@ -158,7 +232,7 @@ class Grower:
 
         for m in cover:
             add(m, every_mask=True)  # the model's sets: their subsets need not be inside
-        rank = self._wins(req_len, obs_preds)
+        rank = self._wins(req_len, obs_preds, whole=True)
         if rank is None:
             raise RuntimeError(f"encoding bug: insufficient cover {normalize(cover)} from backend")
         failed: set[int] = set()
@@ -181,7 +255,7 @@ class Grower:
             if all(rank[b] < 0 or 0 <= rank[t] < rank[b] for b, t in extra):
                 ok = True
             else:
-                new_rank = self._wins(req_len, obs_preds)
+                new_rank = self._repair(rank, extra, req, obs_preds)
                 ok = new_rank is not None
                 if ok:
                     state["rank"] = new_rank
