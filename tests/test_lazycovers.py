@@ -146,5 +146,32 @@ def test_coarser_than_a_failed_family_means_every_set_of_it(a, b):
         return {g for g in range(1, 32) if not any(not k & ~g for k in conflicts)}
 
     setting = LazyUpperCovers.__new__(LazyUpperCovers)
-    setting.failed = [tuple(a)]
+    setting.failed = [(tuple(a), frozenset(a))]
     assert setting._above_failed(b) == (family(a) <= family(b))
+
+
+_conflict_lists = st.lists(st.integers(1, 127).filter(lambda k: k.bit_count() >= 2), max_size=9)
+
+
+@settings(max_examples=300)
+@given(_conflict_lists)
+def test_maximal_sets_are_the_largest_sets_holding_no_conflict(conflicts):
+    """Brute force over every subset of |Y| = 7 (wide conflicts mixed with pairs)."""
+    full = 127
+    free = [g for g in range(1, full + 1) if not any(not k & ~g for k in conflicts)]
+    want = {g for g in free if not any(h != g and not g & ~h for h in free)}
+    assert set(maximal_sets(conflicts, full)) == want
+
+
+@settings(max_examples=300)
+@given(_conflict_lists)
+def test_the_partition_below_a_family_lies_below_it(conflicts):
+    """Its blocks cover Y, are disjoint and hold no conflict; its conflicts are the pairs
+    across blocks (so its family is every subset of a block)."""
+    from jpsd.search.lazycovers import partition_below
+
+    full = 127
+    pairs = partition_below(conflicts, full)
+    blocks = maximal_sets(pairs, full)
+    assert sum(blocks) == full and all(not a & b for a in blocks for b in blocks if a != b)
+    assert not any(not k & ~b for k in conflicts for b in blocks)

@@ -90,9 +90,10 @@ def maximal_sets(
         starts = [full]
     out: set[int] = set()
     seen: set[int] = set()
-    todo = list(starts)
+    # each set to split goes with the wide conflicts inside it (a subset's are among them)
+    todo = [(p, [k for k in wide if not k & ~p]) for p in starts]
     while todo:
-        p = todo.pop()
+        p, held = todo.pop()
         if p in seen:
             continue
         seen.add(p)
@@ -101,14 +102,15 @@ def maximal_sets(
                 raise Undecided(f"a sensor whose readings take more than {50 * cap} steps")
             if tick is not None:
                 tick()
-        bad = next((k for k in wide if not k & ~p), None)
-        if bad is None:
+        if not held:
             out.add(p)
             if len(out) > cap:
                 raise Undecided(f"a sensor of more than {cap} readings")
             continue
-        for y in bits(bad):
-            todo.append(p & ~(1 << y))
+        for y in bits(held[0]):
+            q = p & ~(1 << y)
+            if q not in seen:
+                todo.append((q, [k for k in held if not k >> y & 1]))
     # maximal: every observation left out would complete a conflict (a test per set, not
     # a comparison of every two sets)
     with_y: list[list[int]] = [[] for _ in range(full.bit_length())]
@@ -181,7 +183,10 @@ class LazyUpperCovers:
         self.map = make_backend(backend, self.formula)
         self.known: list[int] = []  # the sets with a variable, in order of arrival
         self.cores: list[tuple[int, ...]] = []  # readings whose presence fails, each set
-        self.failed: list[tuple[int, ...]] = []  # growth trials that failed (their conflicts)
+        #: growth trials that failed: their conflicts, as a tuple and as a set
+        self.failed: list[tuple[tuple[int, ...], frozenset[int]]] = []
+        # an undecided seed and the partition below it that was decided instead
+        self._instead: tuple[tuple[int, ...], tuple[int, ...]] | None = None
         self.stats: dict[str, Any] = {
             "engine": "oracle (upper covers, lazy local sets)",
             "backend": self.map.name,
@@ -249,14 +254,40 @@ class LazyUpperCovers:
         return self.oracle.decide(self.sensor(conflicts))
 
     def check(self, point: tuple[int, ...]) -> Verdict:
+        self._instead = None
         try:
             return self.decide(point)
         except Undecided:
-            und = self.stats.setdefault("undecided", {})
-            und["seeds"] = und.get("seeds", 0) + 1
-            return Verdict(None)  # type: ignore[arg-type]
+            pass
+        # Too many readings to decide: decide a partition below it instead (few readings).
+        # If that fails, so does the seed (it is coarser), by the same trap; if it holds,
+        # growth starts from it, and the seed itself is blocked alone.
+        finer = partition_below(point, self.full)
+        try:
+            v = self.decide(finer)
+        except Undecided:
+            v = None
+        if v is not None and v.sufficient is False:
+            return v
+        if v is not None and v.sufficient:
+            self._instead = (point, finer)
+            return v
+        und = self.stats.setdefault("undecided", {})
+        und["seeds"] = und.get("seeds", 0) + 1
+        return Verdict(None)  # type: ignore[arg-type]
 
     def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Any]:
+        if self._instead is not None and self._instead[0] == point:
+            seed, point = self._instead
+            self._instead = None
+            grown, found = self._grow(point, verdict)
+            # the seed stays undecided; unless the cover found lies above it, not again
+            if not all(any(not c & ~k for c in seed) for k in grown):
+                self.block_point(seed)
+            return grown, found
+        return self._grow(point, verdict)
+
+    def _grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Any]:
         """Coarsen while the check holds. Conflicts are dropped outright in halves (most
         of a fine seed's conflicts are free to go: one check can drop hundreds), down to
         single conflicts; a single conflict that cannot go joins alone instead (k ∪ {y}
@@ -292,7 +323,7 @@ class LazyUpperCovers:
                     here.append(tuple(v.readings))
                 # it fails outright (its assumed losers lose under it: it is coarser
                 # than the family they lost under), whatever its trap rests on
-                self.failed.append(tuple(trial))
+                self.failed.append((tuple(trial), frozenset(trial)))
             return bool(v.sufficient)
 
         def settle(chunk: list[int]) -> None:
@@ -326,7 +357,10 @@ class LazyUpperCovers:
     def _above_failed(self, conflicts: Sequence[int]) -> bool:
         """Is the family of ``conflicts`` coarser than one that failed? (Every set of that
         family is in this one: each of these conflicts holds one of its conflicts.)"""
-        return any(all(any(not c & ~k for c in ff) for k in conflicts) for ff in self.failed)
+        # a conflict both share holds itself: the set test first (trials share most)
+        return any(
+            all(k in fs or any(not c & ~k for c in ff) for k in conflicts) for ff, fs in self.failed
+        )
 
     def _learn(self, verdict: Verdict) -> None:
         """Keep (and block) the core a failed trial's trap names, when it stands alone: every
@@ -387,6 +421,32 @@ class LazyUpperCovers:
             i += 1
         core = sorted(set(core))
         return tuple(shrink_by_deletion(core, fails, tick=lambda: self.deadline.check("growth")))
+
+
+def partition_below(conflicts: Sequence[int], full: int) -> tuple[int, ...]:
+    """The conflicts of a partition whose blocks hold no conflict of ``conflicts`` (so its
+    family lies below theirs), with few blocks: observations most in conflict first, each
+    into the first block it completes no conflict in (greedy colouring).
+
+    >>> partition_below([0b011, 0b110], 0b111)  # 0-1 and 1-2 apart: blocks {1}, {0, 2}
+    (3, 6)
+    """
+    ys = list(bits(full))
+    degree = {y: sum(1 for k in conflicts if k >> y & 1) for y in ys}
+    blocks: list[int] = []
+    for y in sorted(ys, key=lambda y: (-degree[y], y)):
+        for i, b in enumerate(blocks):
+            grown = b | 1 << y
+            if not any(k >> y & 1 and not k & ~grown for k in conflicts):
+                blocks[i] = grown
+                break
+        else:
+            blocks.append(1 << y)
+    # a partition's conflicts: the pairs across its blocks
+    block_of = {y: i for i, b in enumerate(blocks) for y in bits(b)}
+    return tuple(
+        sorted(1 << a | 1 << b for a in ys for b in ys if a < b and block_of[a] != block_of[b])
+    )
 
 
 def _holds_any(conflicts: Sequence[int], cores: Sequence[Sequence[int]]) -> bool:
