@@ -10,6 +10,10 @@ engine, since no all-sensors graph fits) and another ``enumerate --partition
 the stream as it arrives), answers, complete, total seconds, peak MiB. Every upper
 cover is then re-checked here: it suffices on its own lazy graph, and adding any one
 of its conflicts breaks it (``jpsd.search.lazycovers.verify_upper``).
+
+``--seeds 0-5 --colours 32 --grid 7x6`` sweeps the family's seeds at one size instead
+(upper covers only; ``--harmful-walls`` for maps whose walls hurt), to show how much
+one size's members differ.
 """
 
 from __future__ import annotations
@@ -61,12 +65,30 @@ def stream(cmd: list[str]) -> dict:
     }
 
 
+def recheck(world, covers: list[list[int]]) -> str:
+    """How many of ``covers`` pass ``verify_upper``; a cover some of whose checks have too
+    many readings to build is counted apart (its answer said "maximal unproved")."""
+    from jpsd.search.lazycovers import verify_upper
+    from jpsd.sensing.oracle import Undecided
+
+    ok = too_big = 0
+    for k in covers:
+        try:
+            ok += verify_upper(world, k)
+        except Undecided:
+            too_big += 1
+    return f"{ok} of {len(covers)}" + (f" ({too_big} too many readings)" if too_big else "")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time-limit", default="30")
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--seeds", help="sweep these seeds (e.g. 0-5) at --colours / --grid")
+    ap.add_argument("--colours", type=int, default=32)
+    ap.add_argument("--grid", default="7x6", help="WIDTHxHEIGHT for --seeds")
+    ap.add_argument("--harmful-walls", action="store_true")
     args = ap.parse_args()
-    from jpsd.search.lazycovers import verify_upper
     from jpsd.world.generators import global_localisation
     from jpsd.world.model import world_from_dict
 
@@ -78,25 +100,36 @@ def main() -> None:
         "| peak MiB | re-checked |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
+    family, runs = FAMILY, RUNS
+    if args.seeds:
+        lo, _, hi = args.seeds.partition("-")
+        w, h = map(int, args.grid.split("x"))
+        family = [(args.colours, w, h, s) for s in range(int(lo), int(hi or lo) + 1)]
+        runs = RUNS[:1]
+        lines[-2] = lines[-2].replace("| starts |", "| seed | starts |")
+        lines[-1] += "---|"
     with tempfile.TemporaryDirectory() as tmp:
-        for n, w, h, seed in FAMILY:
-            doc = global_localisation(n, seed=seed, width=w, height=h)
+        for n, w, h, seed in family:
+            doc = global_localisation(
+                n, seed=seed, width=w, height=h, harmful_walls=args.harmful_walls
+            )
             path = Path(tmp) / f"g{n}.json"
             path.write_text(json.dumps(doc))
             world = world_from_dict(doc)
             ys = doc["observations"]
             base = ["jpsd", "enumerate", str(path), "--quiet", "--format", "jsonl"]
             base += ["--time-limit", args.time_limit]
-            for label, extra in RUNS:
+            for label, extra in runs:
                 r = stream([*base, *extra])
                 ok = ""
                 if not extra:
                     masks = [[sum(1 << ys.index(y) for y in k) for k in a["conflicts"]]
                              for a in r["answers"]]  # fmt: skip
-                    ok = f"{sum(verify_upper(world, k) for k in masks)} of {len(masks)}"
-                row = [str(n), f"{w}x{h}", str(len(doc["initial"])), label, str(r["first"]),
-                       str(len(r["answers"])), str(r["complete"]), str(r["total"]),
-                       str(r["mib"]), ok]  # fmt: skip
+                    ok = recheck(world, masks)
+                seed_col = [str(seed)] if args.seeds else []
+                row = [str(n), f"{w}x{h}", *seed_col, str(len(doc["initial"])), label,
+                       str(r["first"]), str(len(r["answers"])), str(r["complete"]),
+                       str(r["total"]), str(r["mib"]), ok]  # fmt: skip
                 lines.append("| " + " | ".join(row) + " |")
                 print(lines[-1], flush=True)
     write_table(lines, args.out)

@@ -69,7 +69,7 @@ def test_every_call_raced_gives_the_same_covers(monkeypatch):
 
 
 def test_the_racer_answer_is_taken_when_it_comes_first():
-    from jpsd.backends.pysat_backend import _Race
+    from jpsd.backends.pysat_backend import _Watch
 
     clauses = [[1, 2], [-1, 3], [-2, -3], [-3, 4]]
     stopped = threading.Event()
@@ -77,17 +77,19 @@ def test_the_racer_answer_is_taken_when_it_comes_first():
         race_after=0.0, _clauses=clauses, races=0, race_wins=0,
         s=types.SimpleNamespace(interrupt=stopped.set),
     )  # fmt: skip
-    race = _Race(be, [-4])  # Glucose "runs" until the racer interrupts it
+    watch = _Watch(be)
+    call = watch.begin([-4], None)  # Glucose "runs" until the racer interrupts it
     assert stopped.wait(30)
-    won = race.finish()
-    assert won is not None and be.race_wins == 1 and _gone(race.pid)
-    sat, model = won
+    watch.end(call)
+    assert call.won is not None and be.race_wins == 1 and _gone(call.pid)
+    sat, model = call.won
     true = {v for v in model if v > 0}
     assert sat and all(any((x > 0) == (abs(x) in true) for x in c) for c in clauses + [[-4]])
     stopped.clear()
-    race = _Race(be, [4, -1, -2])  # unsatisfiable under these assumptions
+    call = watch.begin([4, -1, -2], None)  # unsatisfiable under these assumptions
     assert stopped.wait(30)
-    assert race.finish()[0] is False
+    watch.end(call)
+    assert call.won is not None and call.won[0] is False and be.races == 2
 
 
 def test_time_limit_stops_both_and_kills_the_child():
@@ -99,7 +101,7 @@ def test_time_limit_stops_both_and_kills_the_child():
     st, _ = be.solve(time_limit=0.6)
     assert st is Status.UNKNOWN and time.monotonic() - t0 < 5
     assert be.races == 1 and be.race_wins == 0
-    assert be.last_race is not None and _gone(be.last_race.pid)
+    assert be.last_race is not None and be.last_race.fired and _gone(be.last_race.pid)
     be.race_after = None
     assert be.solve([1, -1])[0] is Status.UNSAT  # the solver is usable after the race
     be.close()

@@ -11,10 +11,13 @@ and Ctrl-C still hold. Invariant: no child outlives the call that forked it.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import select
 import signal
 import sys
 import threading
+import time
 from array import array
 from collections.abc import Sequence
 
@@ -28,6 +31,8 @@ DEFAULT_SOLVER = "glucose3"
 RACE_AFTER = 0.1
 #: the racer: on the |Y| = 32 scale world's final UNSAT, 1.6 s against Glucose's 7.0 s
 RACE_SOLVER = "cadical195"
+#: a backend's watch thread ends after this many seconds without a call
+_IDLE = 5.0
 
 
 def _rank_bits(size: int) -> int:
@@ -118,7 +123,8 @@ class PysatBackend(Backend):
         self.race_wins = 0  # calls the racer answered first
         self._clauses: list[list[int]] = cnf.clauses
         self._model: list[int] | None = None  # the racer's model, when it won the last call
-        self.last_race: _Race | None = None
+        self._watch: _Watch | None = None
+        self.last_race: _Call | None = None
 
     def add_clause(self, lits: Sequence[int]) -> None:
         lits = list(lits)
@@ -130,7 +136,6 @@ class PysatBackend(Backend):
 
         self.calls += 1
         self._model = None
-        won = None
         if time_limit is not None and time_limit <= 0:
             return Status.UNKNOWN, set()
         assumptions = list(assumptions)
@@ -138,38 +143,26 @@ class PysatBackend(Backend):
             # CaDiCaL cannot be interrupted: the limit is then checked between calls
             ok = self.s.solve(assumptions=assumptions)
         else:
-            fired = threading.Event()
-
-            def on_time() -> None:
-                fired.set()
-                self.s.interrupt()
-
-            timer = threading.Timer(time_limit, on_time) if time_limit is not None else None
+            if self._watch is None:
+                self._watch = _Watch(self)
+            call = self._watch.begin(assumptions, time_limit)
+            self.last_race = call
             try:
-                if timer is not None:
-                    # a daemon started inside the try: a Ctrl-C that lands in start() must
-                    # not leave a live timer the interpreter waits for at exit
-                    timer.daemon = True
-                    timer.start()
-                race = _Race(self, assumptions) if self.race_after is not None else None
-                self.last_race = race
                 # always the interruptible call: Ctrl-C reaches it through the watchdog
                 with interrupts.solving(self.s.interrupt):
                     try:
                         ok = self.s.solve_limited(assumptions=assumptions, expect_interrupt=True)
                     finally:
-                        won = race.finish() if race is not None else None
+                        self._watch.end(call)
             except NotImplementedError:  # this solver cannot be interrupted
                 self.interruptible = False
                 ok = self.s.solve(assumptions=assumptions)
             finally:
-                if timer is not None:
-                    timer.cancel()
                 if self.interruptible:
                     self.s.clear_interrupt()
-            if won is not None:
-                ok, self._model = won
-            elif ok is None and not fired.is_set():
+            if call.won is not None:
+                ok, self._model = call.won
+            elif ok is None and not call.fired:
                 raise KeyboardInterrupt  # stopped by Ctrl-C, not by the clock
         if ok is None:
             return Status.UNKNOWN, set()
@@ -193,65 +186,125 @@ class PysatBackend(Backend):
         self.s.delete()
 
 
-class _Race:
-    """One call's race: after ``backend.race_after`` s, CaDiCaL in a forked child.
+class _Call:
+    """One solver call as the watch sees it (every field is guarded by the watch's lock)."""
 
-    A thread waits out the head start, forks, and reads the child's answer from
-    a pipe; if it comes first, it interrupts Glucose. :meth:`finish`, called as
-    soon as Glucose returns (answer, interrupt or error), kills the child, joins
-    the thread and returns the racer's ``(sat, model)`` if it won, else None.
+    def __init__(self, assumptions: list[int], limit: float | None) -> None:
+        self.assumptions = assumptions
+        self.t0 = time.monotonic()
+        self.limit = limit
+        self.seen = False  # the watch took it up (or the call ended first)
+        self.over = False  # the solver returned: no interrupt for this call any more
+        self.fired = False  # the time limit interrupted it
+        self.pid: int | None = None  # the racer's process
+        self.won: tuple[bool, list[int]] | None = None  # the racer's (sat, model)
+        self.done = threading.Event()  # the watch let go of it (its child reaped)
+
+
+class _Watch:
+    """One thread per backend for every call's clock: the time limit, and the race.
+
+    Started with the first call and gone after :data:`_IDLE` s without one, so no
+    thread is made per call (the loop makes thousands of 5 ms calls). For a call
+    still running at ``race_after`` it forks CaDiCaL on the same clauses and reads
+    the child's answer from a pipe; if that comes first, it interrupts Glucose.
+    :meth:`end`, called as soon as Glucose returns (answer, interrupt or error),
+    kills the child; after it no interrupt of that call can come.
     """
 
-    def __init__(self, backend: PysatBackend, assumptions: list[int]) -> None:
+    def __init__(self, backend: PysatBackend) -> None:
         self.be = backend
-        self.assumptions = assumptions
-        self.lock = threading.Lock()
-        self.done = threading.Event()
-        self.pid: int | None = None
-        self.won: tuple[bool, list[int]] | None = None
-        self.thread = threading.Thread(target=self._run, name="jpsd-race", daemon=True)
-        self.thread.start()
+        self.cond = threading.Condition()
+        self.call: _Call | None = None
+        self.thread: threading.Thread | None = None
+
+    def begin(self, assumptions: list[int], limit: float | None) -> _Call:
+        call = _Call(assumptions, limit)
+        with self.cond:
+            self.call = call
+            if self.thread is None:
+                self.thread = threading.Thread(target=self._run, name="jpsd-watch", daemon=True)
+                self.thread.start()
+            self.cond.notify()
+        return call
+
+    def end(self, call: _Call) -> None:
+        with self.cond:
+            call.over = True
+            pid = call.pid
+            if not call.seen:
+                call.seen = True  # ended before the watch looked: nothing to undo
+                call.done.set()
+            self.cond.notify()
+        if pid is not None:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+            call.done.wait()
+            if call.won is not None:
+                self.be.race_wins += 1
 
     def _run(self) -> None:
-        if self.done.wait(self.be.race_after):
-            return
-        r, w = os.pipe()
-        with self.lock:
-            if self.done.is_set():
-                os.close(r)
-                os.close(w)
-                return
-            self.pid = os.fork()
-            if self.pid == 0:  # the child: answer, write, and leave without cleanup
-                os.close(r)
-                _child(self.be._clauses, self.assumptions, w)
-            self.be.races += 1
-        os.close(w)
-        data = bytearray()
-        with os.fdopen(r, "rb") as pipe:
-            data = pipe.read()  # EOF when the child exits or is killed
-        if data[-1:] != b".":
-            return  # killed, or failed: Glucose answers alone
-        answer = (data[:1] == b"S", list(array("i", data[1:-1])))
-        with self.lock:
-            if not self.done.is_set():
-                self.won = answer
-                self.be.s.interrupt()
-
-    def finish(self) -> tuple[bool, list[int]] | None:
-        with self.lock:
-            self.done.set()
-            pid = self.pid
-        if pid is not None:
+        while True:
+            with self.cond:
+                call = self.call
+                while call is None or call.seen:
+                    if not self.cond.wait(_IDLE) and (self.call is None or self.call.seen):
+                        self.thread = None  # idle: the next call starts another
+                        return
+                    call = self.call
+                call.seen = True
             try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            os.waitpid(pid, 0)
-        self.thread.join()
-        if self.won is not None:
-            self.be.race_wins += 1
-        return self.won
+                self._watch(call)
+            finally:
+                call.done.set()
+
+    def _watch(self, call: _Call) -> None:
+        be = self.be
+        inf = float("inf")
+        race_at = call.t0 + be.race_after if be.race_after is not None else inf
+        stop_at = call.t0 + call.limit if call.limit is not None else inf
+        with self.cond:
+            while not call.over:
+                now = time.monotonic()
+                if now >= stop_at:
+                    call.fired = True
+                    be.s.interrupt()
+                    return
+                if now >= race_at:
+                    r, w = os.pipe()
+                    call.pid = os.fork()
+                    if call.pid == 0:  # the child: answer, write, and leave without cleanup
+                        os.close(r)
+                        _child(be._clauses, call.assumptions, w)
+                    be.races += 1
+                    os.close(w)
+                    break
+                soon = min(race_at, stop_at)
+                self.cond.wait(None if soon == inf else soon - now)
+            else:
+                return
+        data = b""
+        with os.fdopen(r, "rb", buffering=0) as pipe:
+            while True:
+                left = stop_at - time.monotonic()
+                if left <= 0 or not select.select([pipe], [], [], min(left, 3600))[0]:
+                    if left <= 0:
+                        with self.cond:
+                            if not call.over:
+                                call.fired = True
+                                be.s.interrupt()
+                        stop_at = inf  # the call ends now: read on until the child is gone
+                    continue
+                chunk = pipe.read(1 << 20)
+                if not chunk:
+                    break  # EOF: the child exited or was killed
+                data += chunk
+        os.waitpid(call.pid, 0)
+        if data[-1:] == b".":  # whole: the child wrote its last byte
+            with self.cond:
+                if not call.over and not call.fired:
+                    call.won = (data[:1] == b"S", list(array("i", data[1:-1])))
+                    be.s.interrupt()
 
 
 def _child(clauses: list[list[int]], assumptions: list[int], out: int) -> None:
