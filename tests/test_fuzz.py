@@ -6,6 +6,7 @@ import json
 import resource
 import time
 
+import pytest
 import yaml
 from helpers import REF
 from hypothesis import HealthCheck, given, settings
@@ -138,3 +139,18 @@ def test_a_huge_value_is_quoted_short(tmp_path):
     doc["initial"] = ["p" * 10_000_000]
     rc, err = _run(tmp_path, json.dumps(doc), ".json", "enumerate")
     assert rc == 2 and len(err) < 300
+
+
+@pytest.mark.parametrize("base", range(len(BASES)))
+@pytest.mark.parametrize("cmd", ["enumerate", "distinctions", "optimize", "count"])
+def test_a_world_with_no_edges_gets_a_verdict(tmp_path, base, cmd):
+    """No edges: no observation at all (|Y| = 0), or none reaching the goal. Found by the
+    fuzzer: the empty sensor's stand-in (1,) named an observation that does not exist."""
+    doc = json.loads(json.dumps(BASES[base]))
+    doc["edges"] = []
+    f = tmp_path / "w.json"
+    f.write_text(json.dumps(doc))
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        rc = main([cmd, str(f), "--time-limit", "5"])
+    assert rc in (0, 1, 2, 3) and "internal error" not in err.getvalue(), err.getvalue()

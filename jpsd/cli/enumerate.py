@@ -174,7 +174,7 @@ def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
     if isinstance(run, NoSensor):
         res = run.finest
     else:
-        finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
+        finest = tuple(1 << i for i in range(len(world.observations)))
         try:  # after the run: a few seconds at most
             res = certified_check(world, finest, Deadline.within(3).at)[0]
         except (TimeLimit, GraphTooLarge):

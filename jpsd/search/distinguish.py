@@ -275,7 +275,7 @@ def distinctions(
         }
         return Distinctions(complete=False, stats=stats)
     ls = LocalSets(graph)
-    finest = check(graph, ls.singletons or (1,))
+    finest = check(graph, ls.singletons)
     stats: dict[str, Any] = {"beliefs": len(graph), "local_sets": len(ls)}
     if not finest.sufficient:
         stats["seconds"] = round(time.perf_counter() - t0, 4)

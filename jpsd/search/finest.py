@@ -69,7 +69,7 @@ def finest_first(
     """
     from ..sensing.beliefs import OPEN, GraphTooLarge
 
-    finest = tuple(1 << i for i in range(len(world.observations))) or (1,)
+    finest = tuple(1 << i for i in range(len(world.observations)))
     try:  # the estimate is over the certificate's beliefs: a lower bound, as before
         deadline = Deadline.within(time_limit).share(0.25, at_least=1.0)
         res, g, _ = certified_check(world, finest, deadline.at, dynamics, semantics=semantics)
