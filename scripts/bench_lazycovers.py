@@ -66,18 +66,26 @@ def stream(cmd: list[str]) -> dict:
 
 
 def recheck(world, covers: list[list[int]]) -> str:
-    """How many of ``covers`` pass ``verify_upper``; a cover some of whose checks have too
-    many readings to build is counted apart (its answer said "maximal unproved")."""
-    from jpsd.search.lazycovers import verify_upper
+    """How many of ``covers`` pass ``verify_upper`` (it suffices, and each conflict added
+    breaks it). Where some conflict added gives too many readings to build, the cover is
+    re-checked for sufficiency alone and counted apart (its answer says "maximal
+    unproved")."""
+    from jpsd.search.lazycovers import maximal_sets, verify_upper
+    from jpsd.sensing.certify import certified_check
     from jpsd.sensing.oracle import Undecided
 
-    ok = too_big = 0
+    full = (1 << len(world.observations)) - 1
+    ok = suffices = too_big = 0
     for k in covers:
         try:
             ok += verify_upper(world, k)
         except Undecided:
             too_big += 1
-    return f"{ok} of {len(covers)}" + (f" ({too_big} too many readings)" if too_big else "")
+            # the cap counts conflict-free sets that are not maximal too: no cap here
+            suffices += certified_check(world, maximal_sets(k, full, cap=10**6))[0].sufficient
+    if not too_big:
+        return f"{ok} of {len(covers)}"
+    return f"{ok} of {len(covers)}; of the other {too_big}, {suffices} suffice, maximal unproved"
 
 
 def main() -> None:

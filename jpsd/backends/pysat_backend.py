@@ -217,6 +217,7 @@ class _Watch:
         self.cond = threading.Condition()
         self.call: _Call | None = None
         self.thread: threading.Thread | None = None
+        self.prctl = _prctl() if backend.race_after is not None else None
 
     def begin(self, assumptions: list[int], limit: float | None) -> _Call:
         call = _Call(assumptions, limit)
@@ -275,7 +276,7 @@ class _Watch:
                     call.pid = os.fork()
                     if call.pid == 0:  # the child: answer, write, and leave without cleanup
                         os.close(r)
-                        _child(be._clauses, call.assumptions, w)
+                        _child(be._clauses, call.assumptions, w, self.prctl)
                     be.races += 1
                     os.close(w)
                     break
@@ -307,15 +308,26 @@ class _Watch:
                     be.s.interrupt()
 
 
-def _child(clauses: list[list[int]], assumptions: list[int], out: int) -> None:
+def _prctl():
+    """Linux's prctl, looked up in the parent: a child forked from a threaded process
+    should import nothing."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        import ctypes
+
+        return ctypes.CDLL(None).prctl
+    except (OSError, AttributeError):
+        return None
+
+
+def _child(clauses: list[list[int]], assumptions: list[int], out: int, prctl) -> None:
     """The racer's process: never returns, never runs the parent's handlers or atexit."""
     code = 1
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-        if sys.platform.startswith("linux"):  # die with the parent, whatever kills it
-            import ctypes
-
-            ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        if prctl is not None:  # die with the parent, whatever kills it
+            prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
         from pysat.solvers import Solver
 
         with Solver(name=RACE_SOLVER, bootstrap_with=clauses) as s:
