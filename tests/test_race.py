@@ -10,6 +10,7 @@ import os
 import threading
 import time
 import types
+from array import array
 
 import pytest
 
@@ -74,7 +75,8 @@ def test_the_racer_answer_is_taken_when_it_comes_first():
     clauses = [[1, 2], [-1, 3], [-2, -3], [-3, 4]]
     stopped = threading.Event()
     be = types.SimpleNamespace(
-        race_after=0.0, _clauses=clauses, races=0, race_wins=0,
+        race_after=0.0, _clauses=array("i", [x for c in clauses for x in (*c, 0)]),
+        races=0, race_wins=0,
         s=types.SimpleNamespace(interrupt=stopped.set),
     )  # fmt: skip
     watch = _Watch(be)

@@ -121,14 +121,22 @@ class PysatBackend(Backend):
         )
         self.races = 0  # calls raced
         self.race_wins = 0  # calls the racer answered first
-        self._clauses: list[list[int]] = cnf.clauses
+        # every clause the solver holds, for the racer: flat, each ended by 0 (4 bytes a
+        # literal, where a list of lists would double a large encoding's memory)
+        self._clauses = array("i")
+        if self.race_after is not None:
+            for c in cnf.clauses:
+                self._clauses.extend(c)
+                self._clauses.append(0)
         self._model: list[int] | None = None  # the racer's model, when it won the last call
         self._watch: _Watch | None = None
         self.last_race: _Call | None = None
 
     def add_clause(self, lits: Sequence[int]) -> None:
         lits = list(lits)
-        self._clauses.append(lits)
+        if self.race_after is not None:
+            self._clauses.extend(lits)
+            self._clauses.append(0)
         self.s.add_clause(lits)
 
     def solve(self, assumptions=(), time_limit=None):
@@ -321,7 +329,18 @@ def _prctl():
         return None
 
 
-def _child(clauses: list[list[int]], assumptions: list[int], out: int, prctl) -> None:
+def _split(flat: array) -> list[list[int]]:
+    """Clauses from their flat form (each ended by 0)."""
+    out, start = [], 0
+    lits = flat.tolist()
+    for i, x in enumerate(lits):
+        if x == 0:
+            out.append(lits[start:i])
+            start = i + 1
+    return out
+
+
+def _child(clauses: array, assumptions: list[int], out: int, prctl) -> None:
     """The racer's process: never returns, never runs the parent's handlers or atexit."""
     code = 1
     try:
@@ -330,7 +349,7 @@ def _child(clauses: list[list[int]], assumptions: list[int], out: int, prctl) ->
             prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
         from pysat.solvers import Solver
 
-        with Solver(name=RACE_SOLVER, bootstrap_with=clauses) as s:
+        with Solver(name=RACE_SOLVER, bootstrap_with=_split(clauses)) as s:
             ok = s.solve(assumptions=assumptions)
             body = array("i", s.get_model() or ()).tobytes() if ok else b""
         data = (b"S" if ok else b"U") + body + b"."  # the last byte: the answer is whole
