@@ -7,6 +7,7 @@ outlives its call.
 from __future__ import annotations
 
 import os
+import sys
 import threading
 import time
 import types
@@ -14,7 +15,9 @@ from array import array
 
 import pytest
 
-pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="the race forks (POSIX only)")
+pytestmark = pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="the race forks (Linux only)"
+)
 
 
 def _pigeons(n: int) -> list[list[int]]:

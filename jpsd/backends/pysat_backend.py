@@ -33,6 +33,7 @@ RACE_AFTER = 0.1
 RACE_SOLVER = "cadical195"
 #: a backend's watch thread ends after this many seconds without a call
 _IDLE = 5.0
+_CAN_FORK = hasattr(os, "fork") and sys.platform.startswith("linux")
 
 
 def _rank_bits(size: int) -> int:
@@ -115,10 +116,9 @@ class PysatBackend(Backend):
         self.user = enc.user_vars
         self.calls = 0
         self.interruptible = not self.solver_name.startswith(("cadical", "cd", "lingeling", "lgl"))
-        # the racer needs every clause the solver holds; fork is POSIX (Linux, macOS)
-        self.race_after: float | None = (
-            RACE_AFTER if self.interruptible and hasattr(os, "fork") else None
-        )
+        # Linux only: macOS forks a threaded process badly where system frameworks are
+        # loaded (its multiprocessing spawns for that reason), Windows cannot fork
+        self.race_after: float | None = RACE_AFTER if self.interruptible and _CAN_FORK else None
         self.races = 0  # calls raced
         self.race_wins = 0  # calls the racer answered first
         # every clause the solver holds, for the racer: flat, each ended by 0 (4 bytes a
