@@ -23,7 +23,13 @@ grow
 shrink
     The trap of a failing check names the merged readings it uses: every family
     holding them fails too (SPEC section 10, monotonicity). Deletion makes that
-    core minimal, each trial the finest family holding the rest.
+    core minimal, each trial the finest family holding the rest. A growth trial's
+    standalone trap is shrunk the same way before it is kept as a core.
+too many readings
+    A seed whose sensor has more than MAX_READINGS readings cannot be built; a
+    partition below it (greedy colouring of its conflicts) is decided instead. If
+    that fails the seed fails too (it is coarser); if it holds, growth starts from
+    the partition and the seed is blocked on its own.
 block
     down: every later family holds some conflict of the upper cover found; up:
     every later family misses some set of the core.
