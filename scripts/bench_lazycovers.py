@@ -88,6 +88,14 @@ def recheck(world, covers: list[list[int]]) -> str:
     return f"{ok} of {len(covers)}; of the other {too_big}, {suffices} suffice, maximal unproved"
 
 
+def _flags(args) -> str:
+    """The sweep's flags, as they were given (the table says how it was made)."""
+    if not args.seeds:
+        return ""
+    out = f" --seeds {args.seeds} --colours {args.colours} --grid {args.grid}"
+    return out + (" --harmful-walls" if args.harmful_walls else "")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time-limit", default="30")
@@ -101,8 +109,8 @@ def main() -> None:
     from jpsd.world.model import world_from_dict
 
     lines = [
-        f"`python scripts/bench_lazycovers.py` (time limit {args.time_limit} s, one fresh "
-        "process per run, `--format jsonl`; seconds include the interpreter's start)",
+        f"`python scripts/bench_lazycovers.py{_flags(args)}` (time limit {args.time_limit} s, "
+        "one fresh process per run, `--format jsonl`; seconds include the interpreter's start)",
         "",
         "| colours | grid | starts | run | first (s) | answers | complete | total (s) "
         "| peak MiB | re-checked |",
