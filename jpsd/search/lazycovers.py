@@ -25,11 +25,14 @@ shrink
     holding them fails too (SPEC section 10, monotonicity). Deletion makes that
     core minimal, each trial the finest family holding the rest. A growth trial's
     standalone trap is shrunk the same way before it is kept as a core.
-too many readings
-    A seed whose sensor has more than MAX_READINGS readings cannot be built; a
-    partition below it (greedy colouring of its conflicts) is decided instead. If
-    that fails the seed fails too (it is coarser); if it holds, growth starts from
-    the partition and the seed is blocked on its own.
+readings
+    The oracle reads a family belief by belief (:class:`~jpsd.sensing.families.Family`):
+    at each belief the maximal subsets of Y(B) that hold no conflict, lazily where
+    there are many (the root of a robot that may start anywhere can have 2^k), so a
+    coarse seed fails on the few readings its trap needs. A seed whose check passes
+    the belief bounds is decided by a partition below it (greedy colouring of its
+    conflicts) instead: if that fails the seed fails too (it is coarser); if it holds,
+    growth starts from the partition and the seed is blocked on its own.
 block
     down: every later family holds some conflict of the upper cover found; up:
     every later family misses some set of the core.
@@ -50,86 +53,18 @@ from ..backends import Status, make_backend
 from ..runtime.run import Deadline, RunState
 from ..sensing.beliefs import Dynamics, bits, submasks
 from ..sensing.covers import LISTED_Y, CoverResult
+from ..sensing.families import Family, maximal_sets
 from ..sensing.oracle import Oracle, Undecided, Verdict
 from ..world.model import World, require_plain
 from .lattice import shrink_by_deletion
 from .marco import Formula
 
-#: a family whose sensor would have more readings than this is undecided, not built
-MAX_READINGS = 4096
 #: one check's plan search past this many beliefs is undecided: a near-blind noisy
 #: sensor at a 39-start root can take seconds each, and one seed must not hold the run
 CHECK_BELIEFS = 50_000
 #: ... and the adversary's search, which goes first, past this many (a belief costs it
 #: several times less; a 330-reading sensor at 32 colours needs 113 000)
 ADVERSARY_BELIEFS = 200_000
-
-
-def maximal_sets(
-    conflicts: Sequence[int], full: int, cap: int = MAX_READINGS, tick=None
-) -> list[int]:
-    """The maximal subsets of ``full`` that hold no conflict (each a Y-bitmask).
-
-    The pair conflicts are a graph: its maximal independent sets are the maximal
-    cliques of its complement (networkx ``find_cliques``, Bron–Kerbosch), with the
-    observations in no pair joining each. Larger conflicts then branch on which of
-    their elements to leave out. ``cap``: :class:`Undecided` past it.
-
-    >>> sorted(maximal_sets([0b011], 0b111))  # a conflict {0, 1}: {0, 2} and {1, 2}
-    [5, 6]
-    >>> maximal_sets([0b011, 0b101, 0b110], 0b111) == [1, 2, 4]  # every pair: the finest
-    True
-    """
-    inside = [k for k in conflicts if not k & ~full]
-    pairs = [k for k in inside if k.bit_count() == 2]
-    wide = [k for k in inside if k.bit_count() > 2]
-    in_pairs = 0
-    for k in pairs:
-        in_pairs |= k
-    free = full & ~in_pairs
-    if pairs:
-        import networkx as nx
-
-        g = nx.complement(nx.Graph([tuple(bits(k)) for k in pairs]))
-        starts = [free | sum(1 << y for y in c) for c in nx.find_cliques(g)]
-    else:
-        starts = [full]
-    out: set[int] = set()
-    seen: set[int] = set()
-    # each set to split goes with the wide conflicts inside it (a subset's are among them)
-    todo = [(p, [k for k in wide if not k & ~p]) for p in starts]
-    while todo:
-        p, held = todo.pop()
-        if p in seen:
-            continue
-        seen.add(p)
-        if not len(seen) & 0xFFF:
-            if len(seen) > 50 * cap:  # wide conflicts branch: past this, not worth it
-                raise Undecided(f"a sensor whose readings take more than {50 * cap} steps")
-            if tick is not None:
-                tick()
-        if not held:
-            out.add(p)
-            if len(out) > cap:
-                raise Undecided(f"a sensor of more than {cap} readings")
-            continue
-        for y in bits(held[0]):
-            q = p & ~(1 << y)
-            if q not in seen:
-                todo.append((q, [k for k in held if not k >> y & 1]))
-    # maximal: every observation left out would complete a conflict (a test per set, not
-    # a comparison of every two sets)
-    with_y: list[list[int]] = [[] for _ in range(full.bit_length())]
-    for k in inside:
-        for y in bits(k):
-            with_y[y].append(k)
-    keep = []
-    for i, p in enumerate(out):
-        if tick is not None and not i & 0x3FF:
-            tick()
-        if all(any(not k & ~(p | 1 << y) for k in with_y[y]) for y in bits(full & ~p)):
-            keep.append(p)
-    return keep
 
 
 def members_count(maximal: Sequence[int], most: int = 16) -> int | None:
@@ -187,6 +122,7 @@ class LazyUpperCovers:
         self.deadline = Deadline()
         self.formula = Formula(IDPool())
         self.map = make_backend(backend, self.formula)
+        self.memo: dict = {}  # readings at each Y(B), shared by every family checked
         self.known: list[int] = []  # the sets with a variable, in order of arrival
         self.cores: list[tuple[int, ...]] = []  # readings whose presence fails, each set
         #: growth trials that failed: their conflicts, as a tuple and as a set
@@ -255,9 +191,17 @@ class LazyUpperCovers:
         """The explicit cover of a family: its maximal sets."""
         return maximal_sets(conflicts, self.full, tick=lambda: self.deadline.check("growth"))
 
-    def decide(self, conflicts: Sequence[int]) -> Verdict:
+    def reader(self, conflicts: Sequence[int]) -> Sequence[int] | Family:
+        """What the oracle reads for a family: a partition's blocks (decided by the plan
+        search), else the family itself, its readings found belief by belief."""
+        fam = Family(
+            conflicts, self.full, tick=lambda: self.deadline.check("growth"), memo=self.memo
+        )
+        return fam.blocks() or fam
+
+    def decide(self, conflicts: Sequence[int], **assume) -> Verdict:
         self.deadline.check("growth")
-        return self.oracle.decide(self.sensor(conflicts))
+        return self.oracle.decide(self.reader(conflicts), **assume)
 
     def check(self, point: tuple[int, ...]) -> Verdict:
         self._instead = None
@@ -265,7 +209,7 @@ class LazyUpperCovers:
             return self.decide(point)
         except Undecided:
             pass
-        # Too many readings to decide: decide a partition below it instead (few readings).
+        # Undecided (the belief bounds): decide a partition below it instead (few readings).
         # If that fails, so does the seed (it is coarser), by the same trap; if it holds,
         # growth starts from it, and the seed itself is blocked alone.
         finer = partition_below(point, self.full)
@@ -315,7 +259,7 @@ class LazyUpperCovers:
             if self._above_failed(trial):  # it is coarser than a family that failed
                 return False
             try:
-                v = self.oracle.decide(self.sensor(trial), assume_lose=lost)
+                v = self.decide(trial, assume_lose=lost)
             except Undecided:
                 und = self.stats.setdefault("undecided", {})
                 und["growth"] = und.get("growth", 0) + 1

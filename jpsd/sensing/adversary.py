@@ -44,14 +44,18 @@ trap, or, when the initial belief itself is proved winning, a plan. It is bounde
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 
 from ..errors import TimeLimit
 from .beliefs import GOAL, LOSE, Dynamics
+from .families import Family
 
 #: a subsumption query tries at most this many candidates
 _TRIES = 256
+#: under a :class:`~jpsd.sensing.families.Family`, an observation belief lists this many
+#: readings before its search goes on; the rest come one at a time, as needed
+_FIRST = 32
 
 
 @dataclass
@@ -84,16 +88,16 @@ class Win:
 
 def adversary_search(
     dyn: Dynamics,
-    sets: Sequence[int],
+    sets: Sequence[int] | Family,
     budget: int,
     *,
     assume_lose: set[int] | frozenset[int] = frozenset(),
     assume_win: set[int] | frozenset[int] = frozenset(),
     deadline: float | None = None,
 ) -> Trap | Win | None:
-    """The sensor ``sets`` (Y-bitmasks) decided depth first from the adversary's side: a
-    :class:`Trap` (it fails), a :class:`Win` (the search ran out: it suffices), or None
-    (more than ``budget`` beliefs touched).
+    """The sensor ``sets`` (Y-bitmasks, or a :class:`Family` read lazily) decided depth
+    first from the adversary's side: a :class:`Trap` (it fails), a :class:`Win` (the
+    search ran out: it suffices), or None (more than ``budget`` beliefs touched).
 
     ``assume_lose`` / ``assume_win``: beliefs known to lose / win under this sensor
     (leaves here; a verdict resting on them says so, as :mod:`jpsd.sensing.oracle`'s).
@@ -217,14 +221,24 @@ def adversary_search(
         t = holds_one(m)
         return rest_of(t) if t else None
 
+    family = sets if isinstance(sets, Family) else None
+    lazy: dict[int, Iterator[int]] = {}  # observation belief -> its readings not yet listed
+
+    def projections(m: int) -> list[int]:
+        ym = dyn.ymask(m)
+        if family is not None:
+            return family.cached(ym) or []
+        return list(dict.fromkeys(s for g in sets if (s := g & ym)))  # type: ignore[union-attr]
+
     def options(m: int) -> list[int]:
         if dyn.is_obs(m):
-            ym = dyn.ymask(m)
-            succ: dict[int, int] = {}
-            for g in sets:
-                s = g & ym
-                if s and s not in succ:
-                    succ[s] = dyn.after(m, s)
+            if family is not None:
+                subs, more = family.readings(dyn.ymask(m), _FIRST)
+                if more is not None:
+                    lazy[m] = more
+            else:
+                subs = projections(m)
+            succ = {s: dyn.after(m, s) for s in subs}
             # (a successor holding a trap belief is found when it is visited: a look
             # per successor here cost more than the search saved)
             ranked = sorted(
@@ -256,6 +270,7 @@ def adversary_search(
         m, opts, i, mark, obs, fid, low = f
         stack.pop()
         open_frames.discard(fid)
+        lazy.pop(m, None)
         if not closed:
             rollback(mark)
             win(m, opts if obs else [opts[i - 1]])
@@ -287,8 +302,13 @@ def adversary_search(
                 res = settle(f, False)
                 continue
         if i == len(opts):
-            res = settle(f, not obs)  # observation: every reading won; action: none did
-            continue
+            more = lazy.get(m) if obs else None
+            s = next(more, None) if more is not None else None
+            if s is None:
+                res = settle(f, not obs)  # observation: every reading won; action: none did
+                continue
+            opts.append(dyn.after(m, s))  # a lazy belief's next reading
+            chosen_of[m].append(s)
         f[2] = i + 1
         touched += 1
         if touched > budget:
@@ -304,10 +324,8 @@ def adversary_search(
     # fewest observations (the search took the largest): the merged readings are the
     # core a failure hands on, and the fewer and smaller they are, the more it blocks
     for m in chosen:
-        ym = dyn.ymask(m)
-        for g in sets:
-            p = g & ym
-            if p and p.bit_count() < chosen[m].bit_count():
+        for p in projections(m):
+            if p.bit_count() < chosen[m].bit_count():
                 t = dyn.after(m, p)
                 lost = dyn.classify(t)[0] == LOSE or t & hopeless or t in assume_lose
                 if t in in_trap or lost or holds_one(t):

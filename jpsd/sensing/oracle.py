@@ -45,6 +45,7 @@ from ..world.model import World, require_plain
 from . import beliefs as _beliefs
 from .adversary import Trap, Win, adversary_search
 from .beliefs import GOAL, LOSE, Dynamics, bits
+from .families import Family
 
 # node kinds of one exploration
 _WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
@@ -137,11 +138,13 @@ class Oracle:
 
     def decide(
         self,
-        sets: Sequence[int],
+        sets: Sequence[int] | Family,
         assume_lose: Iterable[int] | set[int] = frozenset(),
         assume_win: Iterable[int] | set[int] = frozenset(),
     ) -> Verdict:
-        """Does the sensor with these preimages (Y-bitmasks covering Y) suffice?
+        """Does the sensor with these preimages (Y-bitmasks covering Y) suffice? ``sets``
+        may be a :class:`~jpsd.sensing.families.Family` instead: its readings are found
+        at each belief as the search meets it (none listed over all of Y).
 
         Under a noisy sensor, first the adversary's depth-first search
         (:mod:`jpsd.sensing.adversary`), up to ``_ADVERSARY_FIRST`` beliefs: it closes a
@@ -181,12 +184,15 @@ class Oracle:
         check_memory("one sensor's check")
         dyn = self.dyn
         dyn.trim()
+        family = sets if isinstance(sets, Family) else None
         if self.semantics == "almost-sure":
-            return self._decide_almost_sure(sets)
+            if family is not None:
+                raise ValueError("probability one needs an explicit cover, not a Family")
+            return self._decide_almost_sure(sets)  # type: ignore[arg-type]
         self.calls += 1
         assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
         assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
-        partition = sum(m.bit_count() for m in sets) == self.n
+        partition = family is None and sum(m.bit_count() for m in sets) == self.n  # type: ignore[union-attr]
         # overlapping readings give nested beliefs (a reading showing less: a subset): there
         # wins are worth indexing; on partitions it measured no gain (bench_plansearch)
         noisy = not partition
@@ -414,6 +420,8 @@ class Oracle:
                         sub = blockof[(rest & -rest).bit_length() - 1] & ym
                         rest &= ~sub
                         ps.append(sub)
+                elif family is not None:
+                    ps.extend(family.every(ym))
                 else:
                     seen = set()
                     for g in sets:

@@ -1,0 +1,197 @@
+"""Down-closed families by their conflicts: a sensor whose readings are found where the
+check needs them, never listed over all of Y (SPEC section 9; issue 32).
+
+A family is every set of observations that holds no *conflict* (a set of two or more
+observations). Its sensor reads, at a belief B, the maximal subsets of Y(B) that hold
+no conflict: a reading that is not maximal gives a belief inside a maximal one's,
+which wins wherever that one does, so it changes no verdict.
+
+Invariants
+----------
+- Readings at Y(B) are the complements in Y(B) of the minimal sets meeting every
+  conflict inside Y(B) (minimal transversals, by MMCS): each is found once, and no
+  set is met that is not maximal. (Splitting the pairs' maximal independent sets on
+  the wider conflicts met 600 000 sets on one run, most not maximal; listing every
+  reading of 12 seeds with 13 to 87 wide conflicts took it 82 s, and MMCS 0.05 s.)
+- :meth:`Family.readings` is lazy: at a belief where every colour is still possible
+  (the robot may start anywhere), scattered pair conflicts give 2^k readings, and a
+  check that fails there needs one of them. The check reads as few as it needs.
+- Nothing here depends on the world: a family is decided by
+  :class:`~jpsd.sensing.oracle.Oracle` like an explicit cover.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from itertools import islice
+
+from ..errors import Undecided
+from .beliefs import bits
+
+#: a family whose sensor would have more readings than this is undecided, not listed
+MAX_READINGS = 4096
+#: a shared memo of readings is cleared past this many entries
+_MEMO = 200_000
+
+
+def _pair_masks(conflicts: Sequence[int], n: int) -> list[int]:
+    """For each observation, the observations it forms a pair conflict with."""
+    conf = [0] * n
+    for k in conflicts:
+        if k.bit_count() == 2:
+            a = (k & -k).bit_length() - 1
+            b = k.bit_length() - 1
+            conf[a] |= 1 << b
+            conf[b] |= 1 << a
+    return conf
+
+
+def _transversals(edges: Sequence[int], tick=None) -> Iterator[int]:
+    """The minimal sets meeting every one of ``edges`` (bitmasks), each once: MMCS
+    (Murakami and Uno, 2014). Depth first; a vertex joins only while every vertex taken
+    still has a *critical* edge (one that no other taken vertex meets), so each set
+    found is minimal, and no branch is ever undone for it."""
+    where: dict[int, int] = {}  # vertex -> the edges holding it (a bitmask of indices)
+    for i, k in enumerate(edges):
+        for v in bits(k):
+            where[v] = where.get(v, 0) | 1 << i
+    crit: dict[int, int] = {}
+    steps = [0]
+
+    def grow(took: int, cand: int, uncov: int) -> Iterator[int]:
+        if not uncov:
+            yield took
+            return
+        steps[0] += 1
+        if tick is not None and not steps[0] & 0xFFF:
+            tick()
+        # the uncovered edge with fewest candidates: the fewest branches
+        best, most = 0, 1 << 30
+        rest = uncov
+        while rest:
+            low = rest & -rest
+            rest ^= low
+            c = (edges[low.bit_length() - 1] & cand).bit_count()
+            if c < most:
+                best, most = edges[low.bit_length() - 1], c
+                if not c:
+                    return  # nothing left can meet it
+        branch = best & cand
+        cand &= ~branch
+        for v in bits(branch):
+            ev = where[v]
+            if all(crit[w] & ~ev for w in bits(took)):
+                saved = [(w, crit[w]) for w in bits(took)]
+                for w, c in saved:
+                    crit[w] = c & ~ev
+                crit[v] = uncov & ev
+                yield from grow(took | 1 << v, cand, uncov & ~ev)
+                del crit[v]
+                for w, c in saved:
+                    crit[w] = c
+            cand |= 1 << v
+
+    every = 0
+    for k in edges:
+        every |= k
+    yield from grow(0, every, (1 << len(edges)) - 1)
+
+
+def iter_maximal(conflicts: Sequence[int], within: int, tick=None) -> Iterator[int]:
+    """The maximal subsets of ``within`` that hold no conflict, lazily, each once: the
+    complements of the minimal sets meeting every conflict inside ``within``."""
+    inside = [k for k in conflicts if not k & ~within]
+    for t in _transversals(inside, tick):
+        yield within & ~t
+
+
+def maximal_sets(
+    conflicts: Sequence[int], full: int, cap: int = MAX_READINGS, tick=None
+) -> list[int]:
+    """The maximal subsets of ``full`` that hold no conflict (each a Y-bitmask), listed;
+    :class:`Undecided` past ``cap`` of them.
+
+    >>> sorted(maximal_sets([0b011], 0b111))  # a conflict {0, 1}: {0, 2} and {1, 2}
+    [5, 6]
+    >>> maximal_sets([0b011, 0b101, 0b110], 0b111) == [1, 2, 4]  # every pair: the finest
+    True
+    """
+    out = list(islice(iter_maximal(conflicts, full, tick), cap + 1))
+    if len(out) > cap:
+        raise Undecided(f"a sensor of more than {cap} readings")
+    return out
+
+
+class Family:
+    """The sensor of a down-closed family, read belief by belief (module docstring).
+
+    ``sets`` for :class:`~jpsd.sensing.oracle.Oracle` and
+    :func:`~jpsd.sensing.adversary.adversary_search` wherever an explicit cover goes.
+    """
+
+    def __init__(
+        self,
+        conflicts: Sequence[int],
+        full: int,
+        tick: Callable[[], None] | None = None,
+        memo: dict | None = None,
+    ) -> None:
+        self.conflicts = tuple(conflicts)
+        self.full = full
+        self.tick = tick
+        self._done: dict[int, list[int]] = {}  # Y(B) -> every reading there
+        #: shared by the families of one search: (Y(B), the conflicts inside) -> readings.
+        #: Families a growth tries differ in a few conflicts; most beliefs see none of them
+        self.memo = memo
+
+    def __repr__(self) -> str:
+        return f"Family({len(self.conflicts)} conflicts)"
+
+    def readings(self, ym: int, first: int) -> tuple[list[int], Iterator[int] | None]:
+        """The readings at Y(B) = ``ym``: up to ``first`` of them, and the rest lazily
+        (None: there are no more)."""
+        done = self._done.get(ym)
+        if done is not None:
+            return done, None
+        inside = tuple(k for k in self.conflicts if not k & ~ym)
+        key = (ym, inside)
+        if self.memo is not None:
+            done = self.memo.get(key)
+            if done is not None:
+                self._done[ym] = done
+                return done, None
+        it = iter_maximal(inside, ym, self.tick)
+        head = list(islice(it, first))
+        if len(head) < first:
+            self._done[ym] = head
+            if self.memo is not None:
+                if len(self.memo) > _MEMO:
+                    self.memo.clear()
+                self.memo[key] = head
+            return head, None
+        return head, it
+
+    def every(self, ym: int, cap: int = 1 << 16) -> list[int]:
+        """Every reading at Y(B) = ``ym``; :class:`Undecided` past ``cap``."""
+        head, rest = self.readings(ym, cap + 1)
+        if rest is not None:
+            raise Undecided(f"a belief with more than {cap} readings")
+        return head
+
+    def blocks(self) -> list[int] | None:
+        """The blocks, if the family is a partition's (every conflict a pair, and "not in
+        conflict" an equivalence); else None."""
+        if any(k.bit_count() != 2 for k in self.conflicts):
+            return None
+        conf = _pair_masks(self.conflicts, self.full.bit_length())
+        out = set()
+        for y in bits(self.full):
+            b = self.full & ~conf[y]
+            if any(self.full & ~conf[z] != b for z in bits(b)):
+                return None
+            out.add(b)
+        return sorted(out)
+
+    def cached(self, ym: int) -> list[int] | None:
+        """The readings at ``ym`` if they were all listed already."""
+        return self._done.get(ym)
