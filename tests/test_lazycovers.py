@@ -175,3 +175,29 @@ def test_the_partition_below_a_family_lies_below_it(conflicts):
     blocks = maximal_sets(pairs, full)
     assert sum(blocks) == full and all(not a & b for a in blocks for b in blocks if a != b)
     assert not any(not k & ~b for k in conflicts for b in blocks)
+
+
+def test_a_partition_below_a_found_cover_is_not_grown_again(monkeypatch):
+    """A seed left undecided is decided by a partition below it; where that partition lies
+    inside an upper cover already found, growth could end there again, so the seed is
+    left undecided instead (blocked alone)."""
+    from jpsd.search.lazycovers import LazyUpperCovers, partition_below
+    from jpsd.sensing.oracle import Undecided
+
+    world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
+    setting = LazyUpperCovers(world)
+    seed = tuple(sorted(1 << a | 1 << b for a in range(8) for b in range(a + 1, 8)))
+    finer = partition_below(seed, setting.full)  # the finest partition: it suffices here
+    real = setting.decide
+    calls: list[int] = []
+
+    def decide(conflicts, **assume):
+        calls.append(1)
+        if len(calls) % 2:  # the seed's own check, each time
+            raise Undecided("as if past the belief bounds")
+        return real(conflicts, **assume)
+
+    monkeypatch.setattr(setting, "decide", decide)
+    assert setting.check(seed).sufficient and setting._instead == (seed, finer)
+    setting.upper.append(())  # the blind sensor found: every partition lies inside it
+    assert setting.check(seed).sufficient is None and setting._instead is None

@@ -123,6 +123,7 @@ class LazyUpperCovers:
         self.formula = Formula(IDPool())
         self.map = make_backend(backend, self.formula)
         self.memo: dict = {}  # readings at each Y(B), shared by every family checked
+        self.upper: list[tuple[int, ...]] = []  # the upper covers found
         self.known: list[int] = []  # the sets with a variable, in order of arrival
         self.cores: list[tuple[int, ...]] = []  # readings whose presence fails, each set
         #: growth trials that failed: their conflicts, as a tuple and as a set
@@ -219,12 +220,18 @@ class LazyUpperCovers:
             v = None
         if v is not None and v.sufficient is False:
             return v
-        if v is not None and v.sufficient:
+        if v is not None and v.sufficient and not self._below_found(finer):
             self._instead = (point, finer)
             return v
         und = self.stats.setdefault("undecided", {})
         und["seeds"] = und.get("seeds", 0) + 1
         return Verdict(None)  # type: ignore[arg-type]
+
+    def _below_found(self, partition: tuple[int, ...]) -> bool:
+        """Does the partition of these conflicts lie inside an upper cover found (no block
+        holds one of its conflicts)? Growth from it could end at that cover again."""
+        blocks = Family(partition, self.full).blocks() or []
+        return any(all(not any(not k & ~b for k in c) for b in blocks) for c in self.upper)
 
     def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Any]:
         if self._instead is not None and self._instead[0] == point:
@@ -234,8 +241,10 @@ class LazyUpperCovers:
             # the seed stays undecided; unless the cover found lies above it, not again
             if not all(any(not c & ~k for c in seed) for k in grown):
                 self.block_point(seed)
-            return grown, found
-        return self._grow(point, verdict)
+        else:
+            grown, found = self._grow(point, verdict)
+        self.upper.append(grown)
+        return grown, found
 
     def _grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Any]:
         """Coarsen while the check holds. Conflicts are dropped outright in halves (most
