@@ -33,6 +33,10 @@ Invariants
   too: there the same beliefs see a reading at least as large, whose successor
   holds the one here.
 
+Under a :class:`~jpsd.sensing.families.Family` an observation belief lists its first
+``_FIRST`` readings, and the rest only once all of those have won: a trap needs one
+losing reading, so a coarse sensor whose first belief has 2^k readings is refuted on few.
+
 Depth first, the adversary's choice at an observation belief goes first to a
 successor already in the trap, then to the largest one (the robot knows least
 there); at an action belief the smallest successor goes first (the likeliest to
