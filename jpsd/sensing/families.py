@@ -113,7 +113,7 @@ def maximal_sets(
 
     >>> sorted(maximal_sets([0b011], 0b111))  # a conflict {0, 1}: {0, 2} and {1, 2}
     [5, 6]
-    >>> maximal_sets([0b011, 0b101, 0b110], 0b111) == [1, 2, 4]  # every pair: the finest
+    >>> sorted(maximal_sets([0b011, 0b101, 0b110], 0b111)) == [1, 2, 4]  # the finest
     True
     """
     out = list(islice(iter_maximal(conflicts, full, tick), cap + 1))
