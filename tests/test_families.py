@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from test_adversary import recheck
 
 from jpsd.sensing import adversary as adversary_mod
+from jpsd.sensing import families
 from jpsd.sensing import oracle as oracle_mod
 from jpsd.sensing.adversary import Trap, Win, adversary_search
 from jpsd.sensing.exhaustive import decide_exhaustive
@@ -34,9 +35,12 @@ def test_readings_are_the_largest_subsets_holding_no_conflict(conflicts, within,
     """At any Y(B), listed at once or a few first and the rest lazily: every maximal
     conflict-free subset of Y(B), each once."""
     want = brute(conflicts, within)
-    head, rest = Family(conflicts, 127).readings(within, first)
-    got = head + (list(rest) if rest is not None else [])
-    assert len(got) == len(set(got)) and set(got) == want
+    for listed in (0, 64):  # transversals inside Y(B); or read off the readings over Y
+        with pytest.MonkeyPatch.context() as m:
+            m.setattr(families, "_LISTED", listed)
+            head, rest = Family(conflicts, 127).readings(within, first)
+        got = head + (list(rest) if rest is not None else [])
+        assert len(got) == len(set(got)) and set(got) == want
     assert set(iter_maximal(conflicts, within)) == want
 
 
@@ -48,7 +52,8 @@ def test_too_many_readings_to_list():
     assert len(head) == 5 and rest is not None  # lazily, none past the ones asked for
 
 
-def test_a_shared_memo_gives_the_same_readings():
+def test_a_shared_memo_gives_the_same_readings(monkeypatch):
+    monkeypatch.setattr(families, "_LISTED", 0)  # (a family of few readings needs none)
     rng = random.Random(0)
     memo: dict = {}
     for _ in range(50):
@@ -69,13 +74,15 @@ def test_blocks_of_a_partition():
     assert Family([0b00111], 0b11111).blocks() is None  # a wide conflict
 
 
+@pytest.mark.parametrize("listed", [0, 64])
 @pytest.mark.parametrize("first", [1, 256])
 @pytest.mark.parametrize("seed", range(3))
-def test_decides_as_the_listed_cover(seed, first, monkeypatch):
+def test_decides_as_the_listed_cover(seed, first, listed, monkeypatch):
     """The oracle and the adversary's search on a Family, readings listed a few at a time
     (``first``): the verdict of the exhaustive check on the listed cover; a trap re-checks
     solver-free on that cover's own beliefs."""
     monkeypatch.setattr(adversary_mod, "_FIRST", first)
+    monkeypatch.setattr(families, "_LISTED", listed)
     world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
     rng = random.Random(seed)
     o = Oracle(world)

@@ -13,6 +13,9 @@ Invariants
   set is met that is not maximal. (Splitting the pairs' maximal independent sets on
   the wider conflicts met 600 000 sets on one run, most not maximal; listing every
   reading of 12 seeds with 13 to 87 wide conflicts took it 82 s, and MMCS 0.05 s.)
+- A family with at most ``_LISTED`` readings over all of Y reads Y(B) off them: the
+  largest of their projections (a few ands per belief, where a transversal search per
+  belief cost 27-58 µs a belief in growth checks).
 - :meth:`Family.readings` is lazy: at a belief where every colour is still possible
   (the robot may start anywhere), scattered pair conflicts give 2^k readings, and a
   check that fails there needs one of them. The check reads as few as it needs.
@@ -30,6 +33,8 @@ from .beliefs import bits
 
 #: a family whose sensor would have more readings than this is undecided, not listed
 MAX_READINGS = 4096
+#: a family with at most this many readings over Y reads Y(B) off them
+_LISTED = 64
 #: a shared memo of readings is cleared past this many entries
 _MEMO = 200_000
 
@@ -140,6 +145,7 @@ class Family:
         self.full = full
         self.tick = tick
         self._done: dict[int, list[int]] = {}  # Y(B) -> every reading there
+        self._listed: list[int] | None = None  # every reading over Y, if there are few
         #: shared by the families of one search: (Y(B), the conflicts inside) -> readings.
         #: Families a growth tries differ in a few conflicts; most beliefs see none of them
         self.memo = memo
@@ -153,6 +159,17 @@ class Family:
         done = self._done.get(ym)
         if done is not None:
             return done, None
+        if self._listed is None:
+            self._listed = list(islice(iter_maximal(self.conflicts, self.full), _LISTED + 1))
+        if len(self._listed) <= _LISTED:
+            # few readings over Y: those at Y(B) are the largest of their projections (a
+            # few ands, where transversals inside Y(B) cost a search per belief)
+            keep: list[int] = []
+            for p in sorted({g & ym for g in self._listed} - {0}, key=int.bit_count, reverse=True):
+                if not any(not p & ~q for q in keep):
+                    keep.append(p)
+            self._done[ym] = keep
+            return keep, None
         inside = tuple(k for k in self.conflicts if not k & ~ym)
         key = (ym, inside)
         if self.memo is not None:
