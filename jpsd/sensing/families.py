@@ -160,7 +160,8 @@ class Family:
         if done is not None:
             return done, None
         if self._listed is None:
-            self._listed = list(islice(iter_maximal(self.conflicts, self.full), _LISTED + 1))
+            listing = iter_maximal(self.conflicts, self.full, self.tick)
+            self._listed = list(islice(listing, _LISTED + 1))
         if len(self._listed) <= _LISTED:
             # few readings over Y: those at Y(B) are the largest of their projections (a
             # few ands, where transversals inside Y(B) cost a search per belief)
