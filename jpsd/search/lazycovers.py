@@ -59,6 +59,9 @@ from ..world.model import World, require_plain
 from .lattice import shrink_by_deletion
 from .marco import Formula
 
+#: a reported upper cover lists at most this many largest readings (MMCS lists 10^5 in
+#: seconds; no check needs them listed)
+REPORTED_READINGS = 1 << 20
 #: one check's plan search past this many beliefs is undecided: a near-blind noisy
 #: sensor at a 39-start root can take seconds each, and one seed must not hold the run
 CHECK_BELIEFS = 50_000
@@ -428,7 +431,9 @@ class LazyResult(CoverResult):
         from ..sensing.certify import certified_check
 
         n = len(world.observations)
-        mx = tuple(sorted(maximal_sets(found.conflicts, (1 << n) - 1)))
+        # (a cover found by reading its family belief by belief may have more readings
+        # over Y than a check would list; they are listed here once, for the report)
+        mx = tuple(sorted(maximal_sets(found.conflicts, (1 << n) - 1, cap=REPORTED_READINGS)))
         if n <= LISTED_Y:
             members = {s for m in mx for s in submasks(m)}
             cover = tuple(sorted(members))
@@ -523,6 +528,7 @@ def verify_upper(world: World, conflicts: Sequence[int]) -> bool:
     dyn = Dynamics(world)
 
     def ok(ks: Sequence[int]) -> bool:
-        return certified_check(world, maximal_sets(ks, full), dynamics=dyn)[0].sufficient
+        sets = maximal_sets(ks, full, cap=REPORTED_READINGS)
+        return certified_check(world, sets, dynamics=dyn)[0].sufficient
 
     return ok(conflicts) and not any(ok(join(conflicts, k, full)) for k in conflicts)

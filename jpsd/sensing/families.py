@@ -55,7 +55,8 @@ def _transversals(edges: Sequence[int], tick=None) -> Iterator[int]:
     """The minimal sets meeting every one of ``edges`` (bitmasks), each once: MMCS
     (Murakami and Uno, 2014). Depth first; a vertex joins only while every vertex taken
     still has a *critical* edge (one that no other taken vertex meets), so each set
-    found is minimal, and no branch is ever undone for it."""
+    found is minimal without a test; a branch ends early where an edge left uncovered
+    has no candidate left."""
     where: dict[int, int] = {}  # vertex -> the edges holding it (a bitmask of indices)
     for i, k in enumerate(edges):
         for v in bits(k):
