@@ -124,3 +124,34 @@ def test_the_oracle_either_way_round(monkeypatch, first):
         sets = maximal_sets(pairs, 0xFF)
         assert o.decide(sets).sufficient == decide_exhaustive(Oracle(world), sets).sufficient
     assert (o.by_adversary > 0) == bool(first)
+
+
+@pytest.mark.parametrize("lemma", [0, 4])
+def test_the_lemma_ignore_this_observation(monkeypatch, lemma):
+    """With and without the lemma (a belief with many readings first tries the successor
+    of ignoring its observation): the exhaustive check's verdicts on random noisy
+    families, read belief by belief and listed, and certificates that re-check solver-free;
+    with it, some observation beliefs are won by the lemma."""
+    from jpsd.sensing import adversary as adversary_mod
+    from jpsd.sensing.families import Family
+
+    monkeypatch.setattr(adversary_mod, "_LEMMA", lemma)
+    won_by_lemma = 0
+    for seed in range(4):
+        world = world_from_dict(global_localisation(8, seed=seed, width=4, height=4))
+        o = Oracle(world)
+        rng = random.Random(seed)
+        for _ in range(20):
+            ks = {sum(1 << y for y in rng.sample(range(8), rng.randint(2, 3)))
+                  for _ in range(rng.randint(1, 8))}  # fmt: skip
+            ks = {k for k in ks if not any(j != k and not j & ~k for j in ks)}
+            sets = maximal_sets(sorted(ks), 0xFF)
+            want = decide_exhaustive(o, sets).sufficient
+            got = adversary_search(o.dyn, Family(sorted(ks), 0xFF), 10**6)
+            assert isinstance(got, Win) == want, (seed, ks)
+            won_by_lemma += getattr(got, "lemmas", 0)
+            got = adversary_search(o.dyn, sets, 10**6)
+            assert isinstance(got, Win) == want, (seed, ks)
+            recheck(world, sets, got)  # (the checker reads a listed cover's beliefs)
+            won_by_lemma += getattr(got, "lemmas", 0)
+    assert (won_by_lemma > 0) == bool(lemma)

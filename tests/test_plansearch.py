@@ -64,7 +64,10 @@ def _same(world, sets, o_plan: Oracle, o_full: Oracle) -> None:
     # stops at the first loss that sinks the root), it knows every fate
     assert not v.win & ex.lose and not v.lose & ex.win, sets
     if ex.sufficient:
-        assert v.win <= ex.win and v.lose <= ex.lose, sets
+        # (the adversary's lemma may decide beliefs outside the sensor's graph: the
+        # successor of ignoring an observation)
+        nodes = set(BeliefGraph(world, cover=sets).index)
+        assert v.win & nodes <= ex.win and v.lose & nodes <= ex.lose, sets
     res, graph, _ = certified_check(world, sets)
     assert res.sufficient == ex.sufficient
     assert len(graph) <= ex.beliefs or not ex.sufficient

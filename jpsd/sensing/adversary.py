@@ -37,6 +37,14 @@ Under a :class:`~jpsd.sensing.families.Family` an observation belief lists its f
 ``_FIRST`` readings, and the rest only once all of those have won: a trap needs one
 losing reading, so a coarse sensor whose first belief has 2^k readings is refuted on few.
 
+An observation belief with many readings (and none whose successor is in the trap
+already) first tries a *lemma*: the successor of ignoring the observation. Every
+reading's successor lies inside it, so if it wins they all win, by subsumption, on one
+plan: the 32-colour world's near-blind sufficient sensors have 200 readings at the start,
+and a plan per reading made their proofs 30 000 beliefs. If it loses, that says nothing
+of this belief (it is not one of its successors); its trap beliefs lose all the same,
+so they stay in the trap like any others, and the readings are searched as before.
+
 Depth first, the adversary's choice at an observation belief goes first to a
 successor already in the trap, then to the largest one (the robot knows least
 there); at an action belief the smallest successor goes first (the likeliest to
@@ -60,6 +68,10 @@ _TRIES = 256
 #: under a :class:`~jpsd.sensing.families.Family`, an observation belief lists this many
 #: readings before its search goes on; the rest come one at a time, as needed
 _FIRST = 32
+#: an observation belief with this many readings (or a family's, listed lazily) first
+#: tries the lemma "ignore this observation" (0: never). On the 32-colour world's upper
+#: covers it halved the run (all 96 in 4.5 s, 8.4 s without); at 8 it gained less
+_LEMMA = 4
 
 
 @dataclass
@@ -88,6 +100,9 @@ class Win:
     touched: int = 0
     #: beliefs proved lost on the way (trap parts that rest on nothing still open)
     lost: set[int] = field(default_factory=set)
+    #: observation beliefs won by the lemma "ignore this observation" (one plan for all
+    #: their readings)
+    lemmas: int = 0
 
 
 def adversary_search(
@@ -235,6 +250,8 @@ def adversary_search(
         return list(dict.fromkeys(s for g in sets if (s := g & ym)))  # type: ignore[union-attr]
 
     def options(m: int) -> list[int]:
+        more = None
+        lemma.discard(m)  # (a belief searched again decides afresh)
         if dyn.is_obs(m):
             if family is not None:
                 subs, more = family.readings(dyn.ymask(m), _FIRST)
@@ -250,11 +267,24 @@ def adversary_search(
                 key=lambda st: (st[1] not in in_trap, -st[1].bit_count()),
             )
             chosen_of[m] = [s for s, _ in ranked]
-            return [t for _, t in ranked]
+            opts = [t for _, t in ranked]
+            if _LEMMA and (len(opts) >= _LEMMA or more is not None) and opts[0] not in in_trap:
+                # the lemma: the robot ignores this observation. Every reading's successor
+                # lies inside that one, so if it wins they all win (by subsumption, one
+                # plan for all); if it loses, nothing follows and the readings go on
+                blind = dyn.after(m, dyn.ymask(m))
+                if blind not in succ.values():
+                    lemma.add(m)
+                    chosen_of[m].insert(0, 0)
+                    opts.insert(0, blind)
+            return opts
         # every action must stay closed: the ones likeliest to escape go first
         return sorted(dyn.targets(m), key=lambda t: (t.bit_count(), dyn.farthest(t)))
 
     chosen_of: dict[int, list[int]] = {}
+    lemma: set[int] = set()  # observation beliefs whose first option is the lemma
+    res_of_lemma: dict[int, bool] = {}  # ... and whether it won
+    lemmas = [0]  # observation beliefs won through the lemma
     # frames: [belief, successors, next index, mark, is observation, number, rests on]
     stack: list[list] = []
     frames = [0]
@@ -277,7 +307,9 @@ def adversary_search(
         lazy.pop(m, None)
         if not closed:
             rollback(mark)
-            win(m, opts if obs else [opts[i - 1]])
+            if m in lemma:
+                lemmas[0] += res_of_lemma.pop(m, False)
+            win(m, (opts[1:] if m in lemma else opts) if obs else [opts[i - 1]])
             return -1
         if low >= fid:  # its part of the trap holds alone
             passes[fid] = never
@@ -295,7 +327,10 @@ def adversary_search(
     while stack:
         f = stack[-1]
         m, opts, i, mark, obs, d, low = f
-        if res is not None and i:  # the answer for opts[i - 1]
+        if res is not None and i == 1 and obs and m in lemma:
+            # the lemma's answer: a win is read by subsumption, a loss says nothing
+            res_of_lemma[m] = res < 0
+        elif res is not None and i:  # the answer for opts[i - 1]
             if res >= 0:
                 f[6] = min(low, res)
                 if obs:
@@ -323,7 +358,7 @@ def adversary_search(
         if res is None:
             push(opts[i])
     if res < 0:
-        return Win(rank, why, holder, won, touched, sure)
+        return Win(rank, why, holder, won, touched, sure, lemmas[0])
     # each observation belief keeps, of its readings that stay closed, the one showing
     # fewest observations (the search took the largest): the merged readings are the
     # core a failure hands on, and the fewer and smaller they are, the more it blocks
