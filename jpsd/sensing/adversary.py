@@ -170,7 +170,11 @@ def adversary_search(
                 kept.append(m)
                 continue
             in_trap.discard(m)
-            by_low[m & -m].remove(m)
+            same = by_low[m & -m]
+            if same[-1] == m:  # (the latest joined last: no scan)
+                same.pop()
+            else:
+                same.remove(m)
             chosen.pop(m, None)
             rests.pop(m, None)
         order.extend(reversed(kept))
@@ -186,16 +190,21 @@ def adversary_search(
 
     def holds_one(m: int) -> int:
         """A trap belief inside ``m`` (0: none found), a sure one if met first."""
-        cand, tried, found = m & lows[0], 0, 0
-        while cand and tried < _TRIES:
+        cand, left, found, out = m & lows[0], _TRIES, 0, ~m
+        while cand and left > 0:
             low = cand & -cand
             cand ^= low
-            for t in by_low.get(low, ()):
-                tried += 1
-                if not t & ~m:
-                    if t in sure:
-                        return t
-                    found = found or t
+            got = by_low.get(low)
+            if not got:
+                continue
+            if len(got) > left:
+                got = got[:left]
+            left -= len(got)
+            # (most queries find nothing: one comprehension over the list, then a look)
+            for t in [t for t in got if not t & out]:
+                if t in sure:
+                    return t
+                found = found or t
         return found
 
     def inside_won(m: int) -> bool:
@@ -206,13 +215,15 @@ def adversary_search(
         b = won_by_bit.get(1 << (m.bit_length() - 1))
         if not b:
             return False
-        for j in reversed((a if len(a) <= len(b) else b)[-_TRIES:]):
-            if not m & ~j:
-                # the first holder only: it won before the first belief resting on m, so
-                # the plan stays acyclic (a later, higher-ranked holder could lead back)
-                holder.setdefault(m, j)
-                return True
-        return False
+        got = a if len(a) <= len(b) else b
+        # the latest wins first (one comprehension: most queries find none)
+        hits = [j for j in (got[-_TRIES:] if len(got) > _TRIES else got) if j & m == m]
+        if not hits:
+            return False
+        # the first holder only: it won before the first belief resting on m, so the
+        # plan stays acyclic (a later, higher-ranked holder could lead back)
+        holder.setdefault(m, hits[-1])
+        return True
 
     def win(m: int, rests_on: list[int]) -> None:
         won.add(m)
