@@ -155,3 +155,20 @@ def test_the_lemma_ignore_this_observation(monkeypatch, lemma):
             recheck(world, sets, got)  # (the checker reads a listed cover's beliefs)
             won_by_lemma += getattr(got, "lemmas", 0)
     assert (won_by_lemma > 0) == bool(lemma)
+
+
+def test_the_lemma_stands_down_where_it_loses(monkeypatch):
+    """A world whose record says the lemma mostly loses tries it once in _LEMMA_PROBE."""
+    from jpsd.sensing import adversary as adversary_mod
+
+    monkeypatch.setattr(adversary_mod, "_LEMMA", 2)
+    world = world_from_dict(global_localisation(8, seed=1, width=4, height=4))
+    sets = maximal_sets([80, 129, 6], 0xFF)  # a family that the lemma helps to win
+    for record, probe in (([8, 1, 0], 16), ([1, 10**6, 0], 10**9)):
+        monkeypatch.setattr(adversary_mod, "_LEMMA_PROBE", probe)
+        dyn = Dynamics(world)
+        dyn.lemma_record = record
+        got = adversary_search(dyn, sets, 10**6)
+        assert isinstance(got, Win)
+        assert (got.lemmas > 0) == (probe == 16), record
+        recheck(world, sets, got)

@@ -44,6 +44,8 @@ plan: the 32-colour world's near-blind sufficient sensors have 200 readings at t
 and a plan per reading made their proofs 30 000 beliefs. If it loses, that says nothing
 of this belief (it is not one of its successors); its trap beliefs lose all the same,
 so they stay in the trap like any others, and the readings are searched as before.
+Each world keeps the lemma's record (``Dynamics.lemma_record``); where it loses more
+than twice per win (harmful walls: 1 win in 5) it is tried once in 16 times only.
 
 Depth first, the adversary's choice at an observation belief goes first to a
 successor already in the trap, then to the largest one (the robot knows least
@@ -72,6 +74,11 @@ _FIRST = 32
 #: tries the lemma "ignore this observation" (0: never). On the 32-colour world's upper
 #: covers it halved the run (all 96 in 4.5 s, 8.4 s without); at 8 it gained less
 _LEMMA = 4
+#: ... while on this world it has lost at most this many times per win (else one in
+#: ``_LEMMA_PROBE`` is tried): with harmful walls it won 1 in 5 and cost a quarter more
+#: time; on the benign-wall maps it wins 1 in 2 to 3 in 4
+_LEMMA_ODDS = 2
+_LEMMA_PROBE = 16
 
 
 @dataclass
@@ -279,7 +286,12 @@ def adversary_search(
             )
             chosen_of[m] = [s for s, _ in ranked]
             opts = [t for _, t in ranked]
-            if _LEMMA and (len(opts) >= _LEMMA or more is not None) and opts[0] not in in_trap:
+            if (
+                _LEMMA
+                and (len(opts) >= _LEMMA or more is not None)
+                and opts[0] not in in_trap
+                and lemma_pays()
+            ):
                 # the lemma: the robot ignores this observation. Every reading's successor
                 # lies inside that one, so if it wins they all win (by subsumption, one
                 # plan for all); if it loses, nothing follows and the readings go on
@@ -293,6 +305,17 @@ def adversary_search(
         return sorted(dyn.targets(m), key=lambda t: (t.bit_count(), dyn.farthest(t)))
 
     chosen_of: dict[int, list[int]] = {}
+    record = dyn.lemma_record
+
+    def lemma_pays() -> bool:
+        """Does the lemma win often enough on this world? (Where it mostly loses, as on
+        maps with harmful walls, each loss is a search of a larger belief for nothing:
+        one in ``_LEMMA_PROBE`` is still tried, so the record keeps up.)"""
+        if record[0] * _LEMMA_ODDS >= record[1]:
+            return True
+        record[2] += 1
+        return not record[2] % _LEMMA_PROBE
+
     lemma: set[int] = set()  # observation beliefs whose first option is the lemma
     res_of_lemma: dict[int, bool] = {}  # ... and whether it won
     lemmas = [0]  # observation beliefs won through the lemma
@@ -341,6 +364,7 @@ def adversary_search(
         if res is not None and i == 1 and obs and m in lemma:
             # the lemma's answer: a win is read by subsumption, a loss says nothing
             res_of_lemma[m] = res < 0
+            record[res >= 0] += 1
         elif res is not None and i:  # the answer for opts[i - 1]
             if res >= 0:
                 f[6] = min(low, res)

@@ -164,6 +164,9 @@ class Dynamics:
         self.obs_mask = sum(1 << self.vindex[v] for v in world.observation_vertices)
         self.goal_mask = sum(1 << self.vindex[v] for v in world.goal)
         self.initial = sum(1 << self.vindex[v] for v in world.initial)
+        #: the adversary's lemma on this world so far: [won, lost, declined]
+        #: (:mod:`jpsd.sensing.adversary`)
+        self.lemma_record = [8, 1, 0]  # (a prior: it wins, until it is seen not to)
         # per vertex: observation -> target mask (observation vertices),
         # action -> target mask (action vertices)
         self.by_label: list[dict[str, int]] = []
