@@ -71,11 +71,11 @@ _TRIES = 256
 #: readings before its search goes on; the rest come one at a time, as needed
 _FIRST = 32
 #: an observation belief with this many readings (or a family's, listed lazily) first
-#: tries the lemma "ignore this observation" (0: never). On the 32-colour world's upper
-#: covers it halved the run (all 96 in 4.5 s, 8.4 s without); at 8 it gained less
+#: tries the lemma "ignore this observation" (0: never). A near-blind sufficient sensor
+#: of a 32-colour map: 35 000 beliefs, 57 000 without; from 8 on it gained less
 _LEMMA = 4
 #: ... while on this world it has lost at most this many times per win (else one in
-#: ``_LEMMA_PROBE`` is tried): with harmful walls it won 1 in 5 and cost a quarter more
+#: ``_LEMMA_PROBE`` is tried): with harmful walls it won 1 in 5 and cost a fifth more
 #: time; on the benign-wall maps it wins 1 in 2 to 3 in 4
 _LEMMA_ODDS = 2
 _LEMMA_PROBE = 16
