@@ -107,8 +107,8 @@ class Win:
     touched: int = 0
     #: beliefs proved lost on the way (trap parts that rest on nothing still open)
     lost: set[int] = field(default_factory=set)
-    #: observation beliefs won by the lemma "ignore this observation" (one plan for all
-    #: their readings)
+    #: lemmas "ignore this observation" won on the way (each one plan for all the readings
+    #: of its observation belief)
     lemmas: int = 0
 
 
@@ -317,8 +317,7 @@ def adversary_search(
         return not record[2] % _LEMMA_PROBE
 
     lemma: set[int] = set()  # observation beliefs whose first option is the lemma
-    res_of_lemma: dict[int, bool] = {}  # ... and whether it won
-    lemmas = [0]  # observation beliefs won through the lemma
+    lemmas = [0]  # lemmas won
     # frames: [belief, successors, next index, mark, is observation, number, rests on]
     stack: list[list] = []
     frames = [0]
@@ -341,8 +340,6 @@ def adversary_search(
         lazy.pop(m, None)
         if not closed:
             rollback(mark)
-            if m in lemma:
-                lemmas[0] += res_of_lemma.pop(m, False)
             win(m, (opts[1:] if m in lemma else opts) if obs else [opts[i - 1]])
             return -1
         if low >= fid:  # its part of the trap holds alone
@@ -363,7 +360,7 @@ def adversary_search(
         m, opts, i, mark, obs, d, low = f
         if res is not None and i == 1 and obs and m in lemma:
             # the lemma's answer: a win is read by subsumption, a loss says nothing
-            res_of_lemma[m] = res < 0
+            lemmas[0] += res < 0
             record[res >= 0] += 1
         elif res is not None and i:  # the answer for opts[i - 1]
             if res >= 0:

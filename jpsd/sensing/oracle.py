@@ -123,7 +123,6 @@ class Oracle:
         self.most_beliefs = 0  # the largest single sensor's graph
         self.undecided = 0  # checks that passed the belief bound undecided
         self.held_wins = 0  # beliefs won inside a won one, whose plan followed its holder's
-        self.lemmas = 0  # observation beliefs the adversary's search won by its lemma
         self.by_adversary = 0  # checks decided by the adversary's search (jpsd.sensing.adversary)
         self.sizes: list[int] = []  # beliefs built, per call
         self._last_walk: tuple | Callable[[], tuple] = ()
@@ -492,7 +491,6 @@ class Oracle:
         self.by_adversary += 1
         if isinstance(got, Win):
             self.held_wins += len(got.holder)
-            self.lemmas += got.lemmas
             memo: list[tuple] = []
 
             def walk() -> tuple:  # the plan's node arrays, made only if asked (growth asks)
