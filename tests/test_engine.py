@@ -184,8 +184,10 @@ def test_encode_dimacs(tmp_path):
 def _slow_world(tmp_path):
     from jpsd.world.generators import grid_localisation
 
-    p = tmp_path / "grid11.json"
-    p.write_text(json.dumps(grid_localisation(11, seed=0, width=7, height=6, n_starts=4)))
+    # (thousands of upper covers, still searching after 15 s; the 11-colour 7x6 map this
+    # was, 737 covers, now ends in 2-3 s)
+    p = tmp_path / "grid16.json"
+    p.write_text(json.dumps(grid_localisation(16, seed=0, width=8, height=7, n_starts=4)))
     return p
 
 

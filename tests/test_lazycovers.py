@@ -215,3 +215,66 @@ def test_a_cover_with_more_readings_than_a_check_lists_is_reported():
     res = LazyResult(world, LazyCover(pairs), Dynamics(world), 0.0)
     assert len(res.cover) == 2**13 and res.maximal() is None
     assert res.conflicts == pairs
+
+
+def _growth_checked_against_the_exhaustive_check(world, monkeypatch):
+    """Run the engine with every growth trial's verdict compared with the exhaustive
+    check's, and every proof kept after it checked to win under the trial's family (the
+    checker on the sensor's own graph; a proof's belief outside that graph, such as a
+    lemma's, by a search with nothing assumed)."""
+    import copy
+
+    from jpsd.search.lazycovers import LazyUpperCovers, Proofs
+    from jpsd.sensing.adversary import Win, adversary_search
+    from jpsd.sensing.beliefs import Dynamics
+    from jpsd.sensing.checker import check
+    from jpsd.sensing.exhaustive import decide_exhaustive
+    from jpsd.sensing.oracle import Oracle
+
+    full = (1 << len(world.observations)) - 1
+    seen = {"trials": 0, "kept": 0, "assumed": 0}
+    revise = LazyUpperCovers._revise
+
+    def checked(self, trial, now, proofs, lost):
+        v, drop, new = revise(self, trial, now, proofs, lost)
+        sets = maximal_sets(trial, full)
+        assert v.sufficient == decide_exhaustive(Oracle(world), sets).sufficient, trial
+        seen["trials"] += 1
+        seen["assumed"] += len(proofs.rests.keys() - drop)
+        if v.sufficient:
+            after = copy.copy(proofs)
+            after.rests, after.ys = dict(proofs.rests), dict(proofs.ys)
+            Proofs.update(after, drop, new)
+            graph = BeliefGraph(world, cover=sets)
+            winning = {graph.beliefs[i].mask for i in check(graph, sets).winning}
+            dyn = Dynamics(world)
+            for m in after.rests:
+                if m in graph.index:
+                    assert m in winning, (trial, m)
+                else:
+                    assert isinstance(adversary_search(dyn, sets, 10**6, root=m), Win)
+                seen["kept"] += 1
+        return v, drop, new
+
+    monkeypatch.setattr(LazyUpperCovers, "_revise", checked)
+    run, got = _lazy(world)
+    assert run.complete
+    for r in got:
+        assert verify_upper(world, r.conflicts)
+    return seen
+
+
+@settings(max_examples=40, deadline=None)
+@given(random_worlds(vertices=(6, 14), labels=(4, 6)))
+def test_growth_trials_read_the_proofs_they_keep(world):
+    with pytest.MonkeyPatch.context() as mp:
+        _growth_checked_against_the_exhaustive_check(world, mp)
+
+
+def test_growth_trials_assume_proofs_on_a_global_localisation_world(monkeypatch):
+    """A robot that may start anywhere, among harmful walls (24 upper covers): growth
+    trials assume kept proofs (so this test can fail), each verdict is the exhaustive
+    check's, each kept proof wins."""
+    world = world_from_dict(global_localisation(12, seed=1, width=5, height=4, harmful_walls=True))
+    seen = _growth_checked_against_the_exhaustive_check(world, monkeypatch)
+    assert seen["trials"] > 10 and seen["kept"] > 0 and seen["assumed"] > 0, seen

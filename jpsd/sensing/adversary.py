@@ -58,8 +58,9 @@ trap, or, when the initial belief itself is proved winning, a plan. It is bounde
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import islice
 
 from ..errors import TimeLimit
 from .beliefs import GOAL, LOSE, Dynamics
@@ -107,9 +108,15 @@ class Win:
     touched: int = 0
     #: beliefs proved lost on the way (trap parts that rest on nothing still open)
     lost: set[int] = field(default_factory=set)
-    #: lemmas "ignore this observation" won on the way (each one plan for all the readings
-    #: of its observation belief)
-    lemmas: int = 0
+    #: observation beliefs won by the lemma "ignore this observation", each with the
+    #: belief that lemma won: every reading's successor lies inside it, under any sensor
+    by_lemma: dict[int, int] = field(default_factory=dict)
+
+    @property
+    def lemmas(self) -> int:
+        """How many lemmas won on the way (each one plan for all the readings of its
+        observation belief)."""
+        return len(self.by_lemma)
 
 
 def adversary_search(
@@ -120,6 +127,8 @@ def adversary_search(
     assume_lose: set[int] | frozenset[int] = frozenset(),
     assume_win: set[int] | frozenset[int] = frozenset(),
     deadline: float | None = None,
+    hints: Mapping[int, Sequence[int]] | None = None,
+    root: int | None = None,
 ) -> Trap | Win | None:
     """The sensor ``sets`` (Y-bitmasks, or a :class:`Family` read lazily) decided depth
     first from the adversary's side: a :class:`Trap` (it fails), a :class:`Win` (the
@@ -127,6 +136,11 @@ def adversary_search(
 
     ``assume_lose`` / ``assume_win``: beliefs known to lose / win under this sensor
     (leaves here; a verdict resting on them says so, as :mod:`jpsd.sensing.oracle`'s).
+    ``hints``: beliefs won under a similar sensor, each with what its proof rested on
+    (:meth:`~jpsd.sensing.oracle.Verdict.proved`); the search tries those choices first
+    (an action belief's winning successor; the lemma only where it won), so a proof that
+    still holds is found again at once. Hints change the order only, never the verdict.
+    ``root``: the belief decided (the initial belief unless given).
     """
     if deadline is not None and time.monotonic() > deadline:
         raise TimeLimit("one sensor's check")
@@ -223,14 +237,14 @@ def adversary_search(
         if not b:
             return False
         got = a if len(a) <= len(b) else b
-        # the latest wins first (one comprehension: most queries find none)
-        hits = [j for j in (got[-_TRIES:] if len(got) > _TRIES else got) if j & m == m]
-        if not hits:
-            return False
-        # the first holder only: it won before the first belief resting on m, so the
-        # plan stays acyclic (a later, higher-ranked holder could lead back)
-        holder.setdefault(m, hits[-1])
-        return True
+        # the latest wins first: most queries are a reading inside the lemma just won
+        for j in reversed(got) if len(got) <= _TRIES else islice(reversed(got), _TRIES):
+            if j & m == m:
+                # the first holder only: it won before the first belief resting on m, so
+                # the plan stays acyclic (a later, higher-ranked holder could lead back)
+                holder.setdefault(m, j)
+                return True
+        return False
 
     def win(m: int, rests_on: list[int]) -> None:
         won.add(m)
@@ -296,13 +310,20 @@ def adversary_search(
                 # lies inside that one, so if it wins they all win (by subsumption, one
                 # plan for all); if it loses, nothing follows and the readings go on
                 blind = dyn.after(m, dyn.ymask(m))
-                if blind not in succ.values():
+                if blind not in succ.values() and (not hints or m not in hints or blind in hints):
                     lemma.add(m)
                     chosen_of[m].insert(0, 0)
                     opts.insert(0, blind)
             return opts
-        # every action must stay closed: the ones likeliest to escape go first
-        return sorted(dyn.targets(m), key=lambda t: (t.bit_count(), dyn.farthest(t)))
+        # every action must stay closed: the ones likeliest to escape go first (the one
+        # that won here before, first of all)
+        out = sorted(dyn.targets(m), key=lambda t: (t.bit_count(), dyn.farthest(t)))
+        if hints:
+            was = hints.get(m)
+            if was and len(was) == 1 and was[0] in out and out[0] != was[0]:
+                out.remove(was[0])
+                out.insert(0, was[0])
+        return out
 
     chosen_of: dict[int, list[int]] = {}
     record = dyn.lemma_record
@@ -317,7 +338,7 @@ def adversary_search(
         return not record[2] % _LEMMA_PROBE
 
     lemma: set[int] = set()  # observation beliefs whose first option is the lemma
-    lemmas = [0]  # lemmas won
+    by_lemma: dict[int, int] = {}  # beliefs whose lemma won -> the belief it won
     # frames: [belief, successors, next index, mark, is observation, number, rests on]
     stack: list[list] = []
     frames = [0]
@@ -351,7 +372,7 @@ def adversary_search(
         passes[fid] = low
         return low
 
-    root = dyn.initial
+    root = dyn.initial if root is None else root
     res = leaf(root)
     if res is None:
         push(root)
@@ -360,7 +381,8 @@ def adversary_search(
         m, opts, i, mark, obs, d, low = f
         if res is not None and i == 1 and obs and m in lemma:
             # the lemma's answer: a win is read by subsumption, a loss says nothing
-            lemmas[0] += res < 0
+            if res < 0:
+                by_lemma[m] = opts[0]
             record[res >= 0] += 1
         elif res is not None and i:  # the answer for opts[i - 1]
             if res >= 0:
@@ -390,7 +412,8 @@ def adversary_search(
         if res is None:
             push(opts[i])
     if res < 0:
-        return Win(rank, why, holder, won, touched, sure, lemmas[0])
+        return Win(rank, why, holder, won, touched, sure,
+                   {m: h for m, h in by_lemma.items() if m in won})  # fmt: skip
     # each observation belief keeps, of its readings that stay closed, the one showing
     # fewest observations (the search took the largest): the merged readings are the
     # core a failure hands on, and the fewer and smaller they are, the more it blocks

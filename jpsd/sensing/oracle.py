@@ -72,6 +72,16 @@ _REFUTE_FROM = 4096
 _ADVERSARY_SHARE = 4
 
 
+#: how one belief was proved won: (whether the proof reads the belief's own readings, the
+#: beliefs it rests on). An observation belief proved reading by reading reads them and
+#: rests on every reading's successor; an action belief rests on the successor that won;
+#: a belief inside a won one, on that one; one won by the lemma "ignore this
+#: observation", on the belief the lemma won (each reading's successor lies inside it,
+#: whatever the readings); a goal rests on nothing. Either way the belief wins under any
+#: sensor under which what it rests on wins and, if it reads them, its readings are the same.
+Proof = tuple[bool, tuple[int, ...]]
+
+
 @dataclass
 class Verdict:
     """One oracle answer.
@@ -96,6 +106,13 @@ class Verdict:
     #: the trap's merged readings even where it rests on an assumed loser (``trap`` is
     #: then None): a core for families where the assumption holds too
     readings: tuple[int, ...] | None = None
+    #: sufficient only: a function giving each belief proved won (assumed winners aside)
+    #: as a :data:`Proof`
+    proofs: Callable[[], dict[int, Proof]] | None = None
+
+    def proved(self) -> dict[int, Proof]:
+        """The won beliefs and how each was proved (``proofs``; empty if none)."""
+        return self.proofs() if self.proofs is not None else {}
 
     @property
     def plan_masks(self) -> tuple[int, ...] | None:
@@ -141,6 +158,7 @@ class Oracle:
         sets: Sequence[int] | Family,
         assume_lose: Iterable[int] | set[int] = frozenset(),
         assume_win: Iterable[int] | set[int] = frozenset(),
+        hints: dict[int, tuple[int, ...]] | None = None,
     ) -> Verdict:
         """Does the sensor with these preimages (Y-bitmasks covering Y) suffice? ``sets``
         may be a :class:`~jpsd.sensing.families.Family` instead: its readings are found
@@ -176,6 +194,9 @@ class Oracle:
         reachable from the root through undecided beliefs form a trap (each
         keeps a successor inside or has every successor lost), so they lose:
         the verdict is exact, as :func:`~jpsd.sensing.exhaustive.decide_exhaustive`'s.
+
+        ``hints`` (beliefs with what their proofs under a similar sensor rested on, as in
+        :meth:`Verdict.proved`) order the adversary's choices, never its verdict.
 
         Under ``semantics="almost-sure"`` (SPEC section 11) the sensor's whole
         lazy graph is built and decided by :mod:`jpsd.sensing.almostsure` (assumptions
@@ -366,7 +387,8 @@ class Oracle:
         if not state[root] and _ADVERSARY_FIRST and noisy:
             given = self.adversary_budget or min(_ADVERSARY_FIRST, bound)
             other = adversary_search(dyn, sets, given, assume_lose=assume_lose,
-                                     assume_win=assume_win, deadline=deadline)  # fmt: skip
+                                     assume_win=assume_win, deadline=deadline,
+                                     hints=hints)  # fmt: skip
             if other is not None:
                 return self._adversary(other, sets, 0, assume_win)
         refute_at = _REFUTE_FROM
@@ -388,6 +410,7 @@ class Oracle:
                             assume_lose=assume_lose,
                             assume_win=assume_win,
                             deadline=deadline,
+                            hints=hints,
                         )
                         if other is not None:
                             return self._adversary(other, sets, len(masks), assume_win)
@@ -474,7 +497,8 @@ class Oracle:
             walk = (dyn, sets, root, masks, kind, succ, order, state, ids, wvia, assume_win)
             self._last_walk = walk  # the plan's beliefs, walked again only if asked
             self.held_wins += len(wvia)
-            return Verdict(True, win, lose, _plan_masks(lambda: walk), None, n_nodes)
+            return Verdict(True, win, lose, _plan_masks(lambda: walk), None, n_nodes,
+                           proofs=lambda: _proofs_of(walk))  # fmt: skip
         par = {i: step[i] if kind[i] == _OBS else out for i, out in succ.items()}
         trap, assumed, self._last_trap = trap_of(
             root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2, via
@@ -499,7 +523,9 @@ class Oracle:
                 return memo[0]
 
             self._last_walk = walk
-            return Verdict(True, got.won, got.lost, _plan_masks(walk), None, n_nodes)
+
+            return Verdict(True, got.won, got.lost, _plan_masks(walk), None, n_nodes,
+                           proofs=lambda: proofs_of_win(self.dyn, got))  # fmt: skip
         self._last_trap = set(got.beliefs) | set(got.holds)
         self._last_via = dict(got.holds)
         return Verdict(False, got.won, set(self._last_trap), None,
@@ -587,6 +613,36 @@ def _plan_masks(walk: Callable[[], tuple]) -> Callable[[], tuple[int, ...] | Non
         return None if leaned else plan
 
     return masks
+
+
+def proofs_of_win(dyn: Dynamics, got: Win) -> dict[int, Proof]:
+    """Every win of an adversary's search as a :data:`Proof`."""
+    lemma = got.by_lemma
+    out = {
+        m: (False, (lemma[m],)) if m in lemma else (dyn.is_obs(m), tuple(got.why[m]))
+        for m in got.won
+    }
+    out.update((m, (False, (h,))) for m, h in got.holder.items())
+    return out
+
+
+def _proofs_of(walk: tuple) -> dict[int, Proof]:
+    """Every won node of a plan search as a :data:`Proof` (assumed winners aside)."""
+    _, _, _, masks, kind, succ, order, state, _, held, assume_win = walk
+    out: dict[int, Proof] = {}
+    for i, m in enumerate(masks):
+        if state[i] != 1 or m in assume_win:
+            continue
+        if i in held:
+            out[m] = (False, (masks[held[i]],))
+        elif i not in succ:
+            out[m] = (False, ())  # a goal
+        elif kind[i] == _OBS:
+            out[m] = (True, tuple(masks[t] for t in succ[i]))
+        else:
+            t = next(t for t in succ[i] if state[t] == 1 and order[t] < order[i])
+            out[m] = (False, (masks[t],))
+    return out
 
 
 def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tuple:
