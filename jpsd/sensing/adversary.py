@@ -109,14 +109,13 @@ class Win:
     #: beliefs proved lost on the way (trap parts that rest on nothing still open)
     lost: set[int] = field(default_factory=set)
     #: observation beliefs won by the lemma "ignore this observation", each with the
-    #: belief that lemma won: every reading's successor lies inside it, under any sensor
+    #: belief that lemma won: every reading's successor lies inside it, under any sensor.
+    #: (Those whose lemma had won already have no ``why``: their readings were never
+    #: listed; :func:`~jpsd.sensing.oracle.walk_of_win` lists them for a plan.)
     by_lemma: dict[int, int] = field(default_factory=dict)
-
-    @property
-    def lemmas(self) -> int:
-        """How many lemmas won on the way (each one plan for all the readings of its
-        observation belief)."""
-        return len(self.by_lemma)
+    #: lemmas searched and won on the way (each one plan for all the readings of its
+    #: observation belief)
+    lemmas: int = 0
 
 
 def adversary_search(
@@ -270,7 +269,22 @@ def adversary_search(
         if m in won or inside_won(m):
             return -1
         t = holds_one(m)
-        return rest_of(t) if t else None
+        if t:
+            return rest_of(t)
+        if _LEMMA and dyn.is_obs(m):
+            # the lemma, free: the successor of ignoring this observation has won already
+            # (every reading's successor lies inside it), so its readings are not listed
+            blind = dyn.after(m, dyn.ymask(m))
+            if blind != m and (
+                blind in won
+                or blind in assume_win
+                or dyn.classify(blind)[0] == GOAL
+                or inside_won(blind)
+            ):
+                win(m, [])
+                by_lemma[m] = blind
+                return -1
+        return None
 
     family = sets if isinstance(sets, Family) else None
     lazy: dict[int, Iterator[int]] = {}  # observation belief -> its readings not yet listed
@@ -339,6 +353,7 @@ def adversary_search(
 
     lemma: set[int] = set()  # observation beliefs whose first option is the lemma
     by_lemma: dict[int, int] = {}  # beliefs whose lemma won -> the belief it won
+    lemmas = [0]  # lemmas searched and won
     # frames: [belief, successors, next index, mark, is observation, number, rests on]
     stack: list[list] = []
     frames = [0]
@@ -361,7 +376,13 @@ def adversary_search(
         lazy.pop(m, None)
         if not closed:
             rollback(mark)
-            win(m, (opts[1:] if m in lemma else opts) if obs else [opts[i - 1]])
+            # (a lemma's win lists no readings: walk_of_win lists them for a plan)
+            win(
+                m,
+                ([] if m in by_lemma else opts[1:] if m in lemma else opts)
+                if obs
+                else [opts[i - 1]],
+            )
             return -1
         if low >= fid:  # its part of the trap holds alone
             passes[fid] = never
@@ -380,10 +401,14 @@ def adversary_search(
         f = stack[-1]
         m, opts, i, mark, obs, d, low = f
         if res is not None and i == 1 and obs and m in lemma:
-            # the lemma's answer: a win is read by subsumption, a loss says nothing
+            # the lemma's answer: a win wins every reading at once (each one's successor
+            # lies inside the lemma's belief: none is looked at), a loss says nothing
+            record[res >= 0] += 1
             if res < 0:
                 by_lemma[m] = opts[0]
-            record[res >= 0] += 1
+                lemmas[0] += 1
+                res = settle(f, False)
+                continue
         elif res is not None and i:  # the answer for opts[i - 1]
             if res >= 0:
                 f[6] = min(low, res)
@@ -413,7 +438,7 @@ def adversary_search(
             push(opts[i])
     if res < 0:
         return Win(rank, why, holder, won, touched, sure,
-                   {m: h for m, h in by_lemma.items() if m in won})  # fmt: skip
+                   {m: h for m, h in by_lemma.items() if m in won}, lemmas[0])  # fmt: skip
     # each observation belief keeps, of its readings that stay closed, the one showing
     # fewest observations (the search took the largest): the merged readings are the
     # core a failure hands on, and the fewer and smaller they are, the more it blocks

@@ -648,7 +648,39 @@ def _proofs_of(walk: tuple) -> dict[int, Proof]:
 def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tuple:
     """The arguments of :func:`_plan_walk` for the plan of an adversary's :class:`Win`:
     node ids for the beliefs its proofs name, each won in rank order (goals first), a
-    belief inside a win playing its holder's choices."""
+    belief inside a win playing its holder's choices.
+
+    A belief won by a lemma that had won already gets its readings listed here, each
+    reading's successor playing the lemma's belief (it lies inside it) unless it won on
+    its own before; the lemma's belief won before the belief, so the plan stays acyclic."""
+    why, holder, rank = got.why, got.holder, got.rank
+    quick = [m for m in got.by_lemma if not why[m]]
+    if quick:
+        why, holder = dict(why), dict(holder)
+        lent: dict[int, int] = {}  # a successor playing a lemma's belief -> its rank
+
+        def settled(t: int) -> int:  # the rank of what t's own proof plays
+            while t in got.holder:
+                t = got.holder[t]
+            return rank.get(t, 0)
+
+        for m in quick:
+            ym = dyn.ymask(m)
+            if isinstance(sets, Family):
+                subs = sets.every(ym)
+            else:
+                subs = list(dict.fromkeys(s for g in sets if (s := g & ym)))
+            why[m] = list(dict.fromkeys(dyn.after(m, s) for s in subs))
+            blind = got.by_lemma[m]
+            for t in why[m]:
+                if t in assume_win or dyn.classify(t)[0] == GOAL:
+                    continue
+                # never met, or won after m: it plays the lemma's belief (of all the
+                # lemmas' beliefs holding it, the one that won first)
+                if (t not in rank and t not in got.holder) or settled(t) > rank[m]:
+                    if t not in lent or settled(blind) < lent[t]:
+                        holder[t] = blind
+                        lent[t] = settled(blind)
     ids: dict[int, int] = {}
     masks: list[int] = []
     todo = [dyn.initial]
@@ -658,23 +690,24 @@ def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tup
             continue
         ids[m] = len(masks)
         masks.append(m)
-        todo.extend(got.why.get(m, ()))
-        if m in got.holder:
-            todo.append(got.holder[m])
+        if m in holder:
+            todo.append(holder[m])
+        else:
+            todo.extend(why.get(m, ()))
     kind: list[int] = []
     order: dict[int, int] = {}
     succ: dict[int, list[int]] = {}
     for i, m in enumerate(masks):
-        if m in got.rank:
+        if m in holder:
             kind.append(_OBS if dyn.is_obs(m) else _ACT)
-            order[i] = got.rank[m]
-            succ[i] = [ids[t] for t in got.why[m]]
-        elif m in got.holder:
+        elif m in rank:
             kind.append(_OBS if dyn.is_obs(m) else _ACT)
+            order[i] = rank[m]
+            succ[i] = [ids[t] for t in why[m]]
         else:  # a goal, or an assumed winner
             kind.append(_WIN)
             order[i] = 0
-    held = {ids[m]: ids[h] for m, h in got.holder.items() if m in ids}
+    held = {ids[m]: ids[h] for m, h in holder.items() if m in ids}
     for i, j in held.items():
         order[i] = order[j]
     state = [1] * len(masks)
