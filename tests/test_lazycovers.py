@@ -218,45 +218,63 @@ def test_a_cover_with_more_readings_than_a_check_lists_is_reported():
 
 
 def _growth_checked_against_the_exhaustive_check(world, monkeypatch):
-    """Run the engine with every growth trial's verdict compared with the exhaustive
-    check's, and every proof kept after it checked to win under the trial's family (the
-    checker on the sensor's own graph; a proof's belief outside that graph, such as a
-    lemma's, by a search with nothing assumed)."""
+    """Run the engine with every seed's and growth trial's verdict compared with the
+    exhaustive check's, and every proof kept after it checked to win under that family
+    (the checker on the sensor's own graph; a proof's belief outside that graph, such as
+    a lemma's, by a search with nothing assumed) and to rest on kept proofs and goals."""
     import copy
 
     from jpsd.search.lazycovers import LazyUpperCovers, Proofs
     from jpsd.sensing.adversary import Win, adversary_search
-    from jpsd.sensing.beliefs import Dynamics
+    from jpsd.sensing.beliefs import GOAL, Dynamics
     from jpsd.sensing.checker import check
     from jpsd.sensing.exhaustive import decide_exhaustive
     from jpsd.sensing.oracle import Oracle
 
     full = (1 << len(world.observations)) - 1
-    seen = {"trials": 0, "kept": 0, "assumed": 0}
-    revise = LazyUpperCovers._revise
+    seen = {"trials": 0, "seeds": 0, "kept": 0, "assumed": 0}
+    dyn = Dynamics(world)
+
+    def all_win(conflicts, proofs):
+        sets = maximal_sets(conflicts, full)
+        graph = BeliefGraph(world, cover=sets)
+        winning = {graph.beliefs[i].mask for i in check(graph, sets).winning}
+        for m, rests in proofs.rests.items():
+            assert all(t in proofs.rests or dyn.classify(t)[0] == GOAL for t in rests)
+            if m in graph.index:
+                assert m in winning, (conflicts, m)
+            else:
+                assert isinstance(adversary_search(dyn, sets, 10**6, root=m), Win)
+            seen["kept"] += 1
+
+    def truth(conflicts):
+        return decide_exhaustive(Oracle(world), maximal_sets(conflicts, full)).sufficient
+
+    revise, decide_seed = LazyUpperCovers._revise, LazyUpperCovers.check
 
     def checked(self, trial, now, proofs, lost):
         v, drop, new = revise(self, trial, now, proofs, lost)
-        sets = maximal_sets(trial, full)
-        assert v.sufficient == decide_exhaustive(Oracle(world), sets).sufficient, trial
+        assert v.sufficient == truth(trial), trial
         seen["trials"] += 1
         seen["assumed"] += len(proofs.rests.keys() - drop)
         if v.sufficient:
             after = copy.copy(proofs)
             after.rests, after.ys = dict(proofs.rests), dict(proofs.ys)
             Proofs.update(after, drop, new)
-            graph = BeliefGraph(world, cover=sets)
-            winning = {graph.beliefs[i].mask for i in check(graph, sets).winning}
-            dyn = Dynamics(world)
-            for m in after.rests:
-                if m in graph.index:
-                    assert m in winning, (trial, m)
-                else:
-                    assert isinstance(adversary_search(dyn, sets, 10**6, root=m), Win)
-                seen["kept"] += 1
+            all_win(trial, after)
         return v, drop, new
 
+    def seed_checked(self, point):
+        v = decide_seed(self, point)
+        if v.sufficient is not None and self._instead is None:
+            assert v.sufficient == truth(point), point
+            seen["seeds"] += 1
+        if self._seeds is not None:
+            all_win(*self._seeds)
+        return v
+
     monkeypatch.setattr(LazyUpperCovers, "_revise", checked)
+    monkeypatch.setattr(LazyUpperCovers, "check", seed_checked)
     run, got = _lazy(world)
     assert run.complete
     for r in got:
@@ -277,4 +295,5 @@ def test_growth_trials_assume_proofs_on_a_global_localisation_world(monkeypatch)
     check's, each kept proof wins."""
     world = world_from_dict(global_localisation(12, seed=1, width=5, height=4, harmful_walls=True))
     seen = _growth_checked_against_the_exhaustive_check(world, monkeypatch)
-    assert seen["trials"] > 10 and seen["kept"] > 0 and seen["assumed"] > 0, seen
+    assert seen["trials"] > 10 and seen["seeds"] > 10, seen
+    assert seen["kept"] > 0 and seen["assumed"] > 0, seen

@@ -56,7 +56,7 @@ from typing import Any
 
 from ..backends import Status, make_backend
 from ..runtime.run import Deadline, RunState
-from ..sensing.beliefs import Dynamics, bits, submasks
+from ..sensing.beliefs import GOAL, Dynamics, bits, submasks
 from ..sensing.covers import LISTED_Y, CoverResult
 from ..sensing.families import Family, maximal_sets
 from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
@@ -73,6 +73,9 @@ CHECK_BELIEFS = 50_000
 #: ... and the adversary's search, which goes first, past this many (a belief costs it
 #: several times less; a 330-reading sensor at 32 colours needs 113 000)
 ADVERSARY_BELIEFS = 200_000
+#: a seed's check assumes the last seeds' kept proofs while they are at most this many
+#: (a failed seed's wins are kept whole: no one plan to keep them to)
+SEED_PROOFS = 200_000
 
 
 def members_count(maximal: Sequence[int], most: int = 16) -> int | None:
@@ -138,6 +141,8 @@ class LazyUpperCovers:
         self.failed: list[tuple[tuple[int, ...], frozenset[int]]] = []
         # an undecided seed and the partition below it that was decided instead
         self._instead: tuple[tuple[int, ...], tuple[int, ...]] | None = None
+        # the last seed checked and the proofs of what won under it
+        self._seeds: tuple[tuple[int, ...], Proofs] | None = None
         self.stats: dict[str, Any] = {
             "engine": "oracle (upper covers, lazy local sets)",
             "backend": self.map.name,
@@ -214,10 +219,27 @@ class LazyUpperCovers:
 
     def check(self, point: tuple[int, ...]) -> Verdict:
         self._instead = None
+        # consecutive seeds differ in a few conflicts: the last seed's proofs that no
+        # change reaches are assumed (Proofs), as in growth
+        prior, self._seeds = self._seeds, None
+        drop: set[int] = set()
+        if prior is not None and len(prior[1].rests) <= SEED_PROOFS:
+            before, proofs = prior
+            drop = proofs.above(proofs.direct(set(before).symmetric_difference(point)))
+            assume, hints = proofs.rests.keys() - drop, proofs.rests
+        else:
+            proofs, assume, hints = None, frozenset(), None
         try:
-            return self.decide(point)
+            v = self.decide(point, assume_win=assume, hints=hints)
         except Undecided:
-            pass
+            v = None
+        if v is not None:
+            if proofs is None:
+                proofs = Proofs(self.dyn, v.proved())
+            else:
+                proofs.update(drop, v.proved())
+            self._seeds = (point, proofs)
+            return v
         # Undecided (the belief bounds): decide a partition below it instead (few readings).
         # If that fails, so does the seed (it is coarser), by the same trap; if it holds,
         # growth starts from it, and the seed itself is blocked alone.
@@ -264,7 +286,11 @@ class LazyUpperCovers:
         lost = set(verdict.lose)
         # and a belief won under it wins under a trial whose changed conflicts no belief
         # of its proof sees: there the proof reads just as it does now
-        proofs = Proofs(self.dyn, verdict.proved())
+        # (the seed's check may have assumed the last seed's proofs: start from its store)
+        if self._seeds is not None and self._seeds[0] == point:
+            proofs = self._seeds[1].copy()
+        else:
+            proofs = Proofs(self.dyn, verdict.proved())
         state = {"conflicts": tuple(point)}
         tried: set[int] = set()  # conflicts whose joining failed: they fail for good
         unproved: list[int] = []  # growth checks left undecided (the belief bound)
@@ -450,9 +476,16 @@ class Proofs:
                     work.append(p)
         return out
 
+    def copy(self) -> Proofs:
+        out = Proofs(self.dyn, {})
+        out.rests, out.ys = dict(self.rests), dict(self.ys)
+        return out
+
     def update(self, drop: set[int], proved: dict[int, Proof]) -> None:
         """The trial's family is now the current one: the proofs it broke go, its new ones
-        come (a belief it assumed won keeps the proof it had)."""
+        come (a belief it assumed won keeps the proof it had). A new proof resting on a
+        belief with no proof here (one its search assumed from elsewhere) goes too, with
+        every proof above it: each kept proof rests on kept proofs and goals only."""
         for m in drop:
             self.rests.pop(m, None)
             self.ys.pop(m, None)
@@ -462,6 +495,18 @@ class Proofs:
             if reads:
                 self.ys[m] = ymask(m)
             else:
+                self.ys.pop(m, None)
+        self._parents = None
+        classify = self.dyn.classify
+        missing = {
+            t
+            for _, rests in proved.values()
+            for t in rests
+            if t not in self.rests and classify(t)[0] != GOAL
+        }
+        if missing:
+            for m in self.above(missing):
+                self.rests.pop(m, None)
                 self.ys.pop(m, None)
         # only the initial belief's proof is kept: a proof nothing rests on is never
         # assumed, and would only be searched again when a trial reaches it

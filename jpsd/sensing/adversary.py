@@ -94,6 +94,10 @@ class Trap:
     assumed: bool
     won: set[int] = field(default_factory=set)
     touched: int = 0
+    #: how each belief of ``won`` won, as in :class:`Win` (its wins are exact too)
+    why: dict[int, list[int]] = field(default_factory=dict)
+    holder: dict[int, int] = field(default_factory=dict)
+    by_lemma: dict[int, int] = field(default_factory=dict)
 
 
 @dataclass
@@ -472,4 +476,5 @@ def adversary_search(
                 keep.append(t)
     merged = tuple(sorted({chosen[m] for m in keep if m in chosen and chosen[m].bit_count() > 1}))
     assumed = any(m in assume_lose for m in keep)
-    return Trap(keep, holds, merged, assumed, won, touched)
+    return Trap(keep, holds, merged, assumed, won, touched, why, holder,
+                {m: h for m, h in by_lemma.items() if m in won})  # fmt: skip

@@ -106,8 +106,9 @@ class Verdict:
     #: the trap's merged readings even where it rests on an assumed loser (``trap`` is
     #: then None): a core for families where the assumption holds too
     readings: tuple[int, ...] | None = None
-    #: sufficient only: a function giving each belief proved won (assumed winners aside)
-    #: as a :data:`Proof`
+    #: a function giving each belief proved won (assumed winners aside) as a
+    #: :data:`Proof` (the adversary's and the plan search's wins; a trap's wins are exact
+    #: too)
     proofs: Callable[[], dict[int, Proof]] | None = None
 
     def proved(self) -> dict[int, Proof]:
@@ -529,7 +530,8 @@ class Oracle:
         self._last_trap = set(got.beliefs) | set(got.holds)
         self._last_via = dict(got.holds)
         return Verdict(False, got.won, set(self._last_trap), None,
-                       None if got.assumed else got.merged, n_nodes, got.merged)  # fmt: skip
+                       None if got.assumed else got.merged, n_nodes, got.merged,
+                       proofs=lambda: proofs_of_win(self.dyn, got))  # fmt: skip
 
     def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
         """Probability one on the sensor's own graph, stopped as soon as the root is out.
@@ -615,7 +617,7 @@ def _plan_masks(walk: Callable[[], tuple]) -> Callable[[], tuple[int, ...] | Non
     return masks
 
 
-def proofs_of_win(dyn: Dynamics, got: Win) -> dict[int, Proof]:
+def proofs_of_win(dyn: Dynamics, got: Win | Trap) -> dict[int, Proof]:
     """Every win of an adversary's search as a :data:`Proof`."""
     lemma = got.by_lemma
     out = {
