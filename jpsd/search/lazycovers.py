@@ -24,7 +24,8 @@ grow
     family's readings at B depend only on its conflicts inside Y(B), so a proof none of
     whose beliefs sees a changed conflict holds unchanged and is assumed; the others'
     choices are tried first. (32 colours, hard seed 3: growth from its first sufficient
-    seed in 25-27 s instead of 36-37 s, half the beliefs.)
+    seed in 23-26 s instead of 36-37 s, a third of the beliefs.) A seed's check keeps
+    the last seed's proofs the same way: consecutive seeds differ in a few conflicts.
 shrink
     The trap of a failing check names the merged readings it uses: every family
     holding them fails too (SPEC section 10, monotonicity). Deletion makes that
@@ -73,8 +74,8 @@ CHECK_BELIEFS = 50_000
 #: ... and the adversary's search, which goes first, past this many (a belief costs it
 #: several times less; a 330-reading sensor at 32 colours needs 113 000)
 ADVERSARY_BELIEFS = 200_000
-#: a seed's check assumes the last seeds' kept proofs while they are at most this many
-#: (a failed seed's wins are kept whole: no one plan to keep them to)
+#: a seed's check assumes the last seed's kept proofs while they are at most this many
+#: (a failed seed's wins are all kept: there is no one plan to keep them to)
 SEED_PROOFS = 200_000
 
 
@@ -285,8 +286,8 @@ class LazyUpperCovers:
         # beliefs lost under the current family lose under every coarser one (monotone)
         lost = set(verdict.lose)
         # and a belief won under it wins under a trial whose changed conflicts no belief
-        # of its proof sees: there the proof reads just as it does now
-        # (the seed's check may have assumed the last seed's proofs: start from its store)
+        # of its proof sees: there the proof reads just as it does now (the seed's check
+        # may have assumed the last seed's proofs: growth starts from that store)
         if self._seeds is not None and self._seeds[0] == point:
             proofs = self._seeds[1].copy()
         else:
@@ -437,14 +438,15 @@ class LazyUpperCovers:
 
 
 class Proofs:
-    """The proofs of the beliefs won under the current family of a growth (each a
-    :data:`~jpsd.sensing.oracle.Proof`), so a trial re-proves only what its change reaches.
+    """The proofs of the beliefs won under one family (a growth's current one, or the
+    last seed checked), each a :data:`~jpsd.sensing.oracle.Proof`, so the next check
+    re-proves only what its change reaches.
 
-    A family's readings at B depend only on its conflicts inside Y(B). So a trial whose
+    A family's readings at B depend only on its conflicts inside Y(B). So a family whose
     changed conflicts (those it adds or removes) lie inside no Y(B) of a proof that reads
-    its readings (:meth:`direct`) reads every proof as the current family does. A proof
-    resting on one that must be found again is *above* it (:meth:`above`): it holds again
-    as soon as those below it do.
+    its readings (:meth:`direct`) reads every proof as this one does. A proof resting on
+    one that must be found again is *above* it (:meth:`above`): it holds again as soon
+    as those below it do. Invariant: each kept proof rests on kept proofs and goals only.
     """
 
     def __init__(self, dyn: Dynamics, proved: dict[int, Proof]) -> None:
