@@ -172,3 +172,24 @@ def test_the_lemma_stands_down_where_it_loses(monkeypatch):
         assert isinstance(got, Win)
         assert (got.lemmas > 0) == (probe == 16), record
         recheck(world, sets, got)
+
+
+def test_a_plan_through_lemmas_inside_wins_re_checks():
+    """The first upper cover of the hard 32-colour map (seed 3): its plan passes through
+    lemmas whose beliefs lie inside other wins (a chain of holders the plan's ranks must
+    follow to its end), and its certificate re-checks solver-free."""
+    world = world_from_dict(global_localisation(32, seed=3, width=7, height=6))
+    cover = [143665666, 143761922, 145850882, 680536066, 682657794, 2156134912, 2157453824,
+             2290090496, 2290680193, 2306871426, 2307392898, 2307461504, 2684954760,
+             2685730944, 2686001280, 2693005312, 2693277704, 2694324224, 2695897128,
+             2695921704, 2701985800, 2752096257, 2752839680, 2753110016, 2826960896,
+             2953119872, 3020228608, 3020259328, 3221586050, 3222175746, 3238887426,
+             3758424192, 3759015938, 3759079424, 3775725568, 3825532928, 3960242178]  # fmt: skip
+    from jpsd.sensing.certify import certified_check
+    from jpsd.sensing.covers import normalize
+
+    sets = normalize(maximal_sets(cover, (1 << 32) - 1))
+    got = adversary_search(Dynamics(world), sets, 10**6)
+    assert isinstance(got, Win)
+    assert any(h in got.holder for h in got.by_lemma.values())
+    assert certified_check(world, sets)[0].sufficient  # (the oracle's own plan, re-checked)

@@ -711,6 +711,8 @@ def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tup
             order[i] = 0
     held = {ids[m]: ids[h] for m, h in holder.items() if m in ids}
     for i, j in held.items():
+        while j in held:  # (a lemma's belief may itself lie inside a win)
+            j = held[j]
         order[i] = order[j]
     state = [1] * len(masks)
     return (dyn, sets, ids[dyn.initial], masks, kind, succ, order, state, ids, held,
