@@ -652,9 +652,11 @@ def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tup
     node ids for the beliefs its proofs name, each won in rank order (goals first), a
     belief inside a win playing its holder's choices.
 
-    A belief won by a lemma that had won already gets its readings listed here, each
+    A belief won by a lemma (its readings never looked at) gets them listed here, each
     reading's successor playing the lemma's belief (it lies inside it) unless it won on
-    its own before; the lemma's belief won before the belief, so the plan stays acyclic."""
+    its own before; the lemma's belief won before the belief, so the plan stays acyclic
+    (a successor held by several lemmas' beliefs plays the earliest; a lemma's belief
+    inside another win passes on that one's rank)."""
     why, holder, rank = got.why, got.holder, got.rank
     quick = [m for m in got.by_lemma if not why[m]]
     if quick:
