@@ -226,7 +226,7 @@ class LazyUpperCovers:
         drop: set[int] = set()
         if prior is not None and len(prior[1].rests) <= SEED_PROOFS:
             before, proofs = prior
-            drop = proofs.above(proofs.direct(set(before).symmetric_difference(point)))
+            drop = proofs.broken(before, point)
             assume, hints = proofs.rests.keys() - drop, proofs.rests
         else:
             proofs, assume, hints = None, frozenset(), None
@@ -360,7 +360,7 @@ class LazyUpperCovers:
         beliefs whose readings the trial changes is assumed (it holds unchanged), and the
         others' choices are tried first (:func:`~jpsd.sensing.adversary.adversary_search`'s
         hints)."""
-        drop = proofs.above(proofs.direct(set(now).symmetric_difference(trial)))
+        drop = proofs.broken(now, trial)
         v = self.decide(trial, assume_lose=lost, assume_win=proofs.rests.keys() - drop,
                         hints=proofs.rests)  # fmt: skip
         return v, drop, v.proved() if v.sufficient else {}
@@ -460,6 +460,11 @@ class Proofs:
         """The proved beliefs whose readings a change of these conflicts may change."""
         ks = list(changed)
         return {m for m, y in self.ys.items() if any(not k & ~y for k in ks)} if ks else set()
+
+    def broken(self, before: Sequence[int], after: Sequence[int]) -> set[int]:
+        """The proofs that going from the family of conflicts ``before`` to ``after`` may
+        break: those above a belief that sees a conflict one has and the other has not."""
+        return self.above(self.direct(set(before).symmetric_difference(after)))
 
     def above(self, beliefs: Iterable[int]) -> set[int]:
         """These beliefs and every proved one whose proof rests on one of them."""
