@@ -193,3 +193,39 @@ def test_a_plan_through_lemmas_inside_wins_re_checks():
     assert isinstance(got, Win)
     assert any(h in got.holder for h in got.by_lemma.values())
     assert certified_check(world, sets)[0].sufficient  # (the oracle's own plan, re-checked)
+
+
+@settings(max_examples=80)
+@given(random_worlds(labels=(2, 5)), st.data())
+def test_replayed_proofs_decide_as_the_exhaustive_check(world, data):
+    """A search handed the proofs of a search under a finer sensor for the beliefs whose
+    readings the two share (``replay``: searched on the successors those proofs list,
+    none of their readings listed) decides as the exhaustive check, and its certificate
+    re-checks; a trap's merged readings (looked up for a replayed belief only when one of
+    its successors closes) fail wherever they stay together."""
+    from jpsd.sensing.oracle import proofs_of_win
+
+    n = len(world.observations)
+    o = Oracle(world)
+    dyn = o.dyn
+    fam = data.draw(st.sets(st.integers(1, (1 << n) - 1), min_size=1, max_size=5))
+    finest = [1 << y for y in range(n)]
+
+    def readings(sets, m):
+        return {g & dyn.ymask(m) for g in sets} - {0}
+
+    first = adversary_search(dyn, finest, 10**6)
+    proofs = proofs_of_win(dyn, first)
+    for sets in [*set_partitions(n), sorted(fam | set(finest))]:
+        replay = {
+            m: on
+            for m, (reads, on) in proofs.items()
+            if reads and readings(sets, m) == readings(finest, m)
+        }
+        got = adversary_search(dyn, sets, 10**6, replay=replay, hints=replay)
+        assert isinstance(got, Win) == decide_exhaustive(o, sets).sufficient, sets
+        recheck(world, sets, got)
+        if isinstance(got, Trap):
+            assert all(any(not r & ~g for g in sets) for r in got.merged)
+            finer = sorted(set(got.merged) | set(finest))
+            assert not decide_exhaustive(o, finer).sufficient, (sets, got.merged)

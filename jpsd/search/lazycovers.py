@@ -26,6 +26,9 @@ grow
     choices are tried first. (32 colours, hard seed 3: growth from its first sufficient
     seed in 23-26 s instead of 36-37 s, a third of the beliefs.) A seed's check keeps
     the last seed's proofs the same way: consecutive seeds differ in a few conflicts.
+    A proof that must be found again only because one below it must, and reads
+    readings no change reaches, is searched on the successors it lists (replayed):
+    its readings are not listed again.
 shrink
     The trap of a failing check names the merged readings it uses: every family
     holding them fails too (SPEC section 10, monotonicity). Deletion makes that
@@ -226,12 +229,12 @@ class LazyUpperCovers:
         drop: set[int] = set()
         if prior is not None and len(prior[1].rests) <= SEED_PROOFS:
             before, proofs = prior
-            drop = proofs.broken(before, point)
+            drop, replay = proofs.broken(before, point)
             assume, hints = proofs.rests.keys() - drop, proofs.rests
         else:
-            proofs, assume, hints = None, frozenset(), None
+            proofs, assume, hints, replay = None, frozenset(), None, None
         try:
-            v = self.decide(point, assume_win=assume, hints=hints)
+            v = self.decide(point, assume_win=assume, hints=hints, replay=replay)
         except Undecided:
             v = None
         if v is not None:
@@ -360,9 +363,9 @@ class LazyUpperCovers:
         beliefs whose readings the trial changes is assumed (it holds unchanged), and the
         others' choices are tried first (:func:`~jpsd.sensing.adversary.adversary_search`'s
         hints)."""
-        drop = proofs.broken(now, trial)
+        drop, replay = proofs.broken(now, trial)
         v = self.decide(trial, assume_lose=lost, assume_win=proofs.rests.keys() - drop,
-                        hints=proofs.rests)  # fmt: skip
+                        hints=proofs.rests, replay=replay)  # fmt: skip
         return v, drop, v.proved() if v.sufficient else {}
 
     def _above_failed(self, conflicts: Sequence[int]) -> bool:
@@ -461,10 +464,19 @@ class Proofs:
         ks = list(changed)
         return {m for m, y in self.ys.items() if any(not k & ~y for k in ks)} if ks else set()
 
-    def broken(self, before: Sequence[int], after: Sequence[int]) -> set[int]:
+    def broken(
+        self, before: Sequence[int], after: Sequence[int]
+    ) -> tuple[set[int], dict[int, tuple[int, ...]]]:
         """The proofs that going from the family of conflicts ``before`` to ``after`` may
-        break: those above a belief that sees a conflict one has and the other has not."""
-        return self.above(self.direct(set(before).symmetric_difference(after)))
+        break: those above a belief that sees a conflict one has and the other has not.
+        And, of those that read their readings, the ones that see none (their readings
+        are the same), each with the successors its proof lists: the search replays them
+        (:func:`~jpsd.sensing.adversary.adversary_search`'s ``replay``) instead of
+        listing the readings again."""
+        direct = self.direct(set(before).symmetric_difference(after))
+        drop = self.above(direct)
+        ys, rests = self.ys, self.rests
+        return drop, {m: rests[m] for m in drop if m in ys and m not in direct}
 
     def above(self, beliefs: Iterable[int]) -> set[int]:
         """These beliefs and every proved one whose proof rests on one of them."""

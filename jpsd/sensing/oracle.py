@@ -160,6 +160,7 @@ class Oracle:
         assume_lose: Iterable[int] | set[int] = frozenset(),
         assume_win: Iterable[int] | set[int] = frozenset(),
         hints: dict[int, tuple[int, ...]] | None = None,
+        replay: dict[int, tuple[int, ...]] | None = None,
     ) -> Verdict:
         """Does the sensor with these preimages (Y-bitmasks covering Y) suffice? ``sets``
         may be a :class:`~jpsd.sensing.families.Family` instead: its readings are found
@@ -197,7 +198,9 @@ class Oracle:
         the verdict is exact, as :func:`~jpsd.sensing.exhaustive.decide_exhaustive`'s.
 
         ``hints`` (beliefs with what their proofs under a similar sensor rested on, as in
-        :meth:`Verdict.proved`) order the adversary's choices, never its verdict.
+        :meth:`Verdict.proved`) order the adversary's choices, never its verdict;
+        ``replay`` hands it beliefs whose readings it need not list (see
+        :func:`~jpsd.sensing.adversary.adversary_search`).
 
         Under ``semantics="almost-sure"`` (SPEC section 11) the sensor's whole
         lazy graph is built and decided by :mod:`jpsd.sensing.almostsure` (assumptions
@@ -389,7 +392,7 @@ class Oracle:
             given = self.adversary_budget or min(_ADVERSARY_FIRST, bound)
             other = adversary_search(dyn, sets, given, assume_lose=assume_lose,
                                      assume_win=assume_win, deadline=deadline,
-                                     hints=hints)  # fmt: skip
+                                     hints=hints, replay=replay)  # fmt: skip
             if other is not None:
                 return self._adversary(other, sets, 0, assume_win)
         refute_at = _REFUTE_FROM
@@ -412,6 +415,7 @@ class Oracle:
                             assume_win=assume_win,
                             deadline=deadline,
                             hints=hints,
+                            replay=replay,
                         )
                         if other is not None:
                             return self._adversary(other, sets, len(masks), assume_win)
