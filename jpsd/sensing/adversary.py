@@ -66,8 +66,12 @@ from ..errors import TimeLimit
 from .beliefs import GOAL, LOSE, Dynamics
 from .families import Family
 
-#: a subsumption query tries at most this many candidates
+#: a subsumption query tries at most this many candidates ...
 _TRIES = 256
+#: ... and one for a win holding a belief, this many (the latest wins first): hard
+#: 32-colour seed 3's growth touched 0.88 M beliefs instead of 0.99 M with 256, in a
+#: sixth less time; 4096 saved almost none more
+_WON_TRIES = 1024
 #: under a :class:`~jpsd.sensing.families.Family`, an observation belief lists this many
 #: readings before its search goes on; the rest come one at a time, as needed
 _FIRST = 32
@@ -246,7 +250,7 @@ def adversary_search(
             return False
         got = a if len(a) <= len(b) else b
         # the latest wins first: most queries are a reading inside the lemma just won
-        for j in reversed(got) if len(got) <= _TRIES else islice(reversed(got), _TRIES):
+        for j in reversed(got) if len(got) <= _WON_TRIES else islice(reversed(got), _WON_TRIES):
             if j & m == m:
                 # the first holder only: it won before the first belief resting on m, so
                 # the plan stays acyclic (a later, higher-ranked holder could lead back)
