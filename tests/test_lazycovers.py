@@ -297,3 +297,65 @@ def test_growth_trials_assume_proofs_on_a_global_localisation_world(monkeypatch)
     seen = _growth_checked_against_the_exhaustive_check(world, monkeypatch)
     assert seen["trials"] > 10 and seen["seeds"] > 10, seen
     assert seen["kept"] > 0 and seen["assumed"] > 0, seen
+
+
+def test_a_growth_stopped_on_the_way_names_the_sufficient_sensor_it_had(monkeypatch, tmp_path):
+    """Stopped in the middle of a growth (here: the time limit at its fourth trial), the
+    run still knows a sufficient sensor: the family coarsened so far. It is given as
+    ``unfinished`` (conflicts in labels, not proved maximal), suffices on the solver-free
+    re-check, lies above the seed growth began from, and is none of the covers found."""
+    import jpsd.search.lazycovers as lc
+    from jpsd.errors import TimeLimit
+    from jpsd.report.reporters import JsonReporter
+    from jpsd.sensing.certify import certified_check
+
+    world = world_from_dict(global_localisation(12, seed=1, width=5, height=4, harmful_walls=True))
+    started: list[tuple[int, ...]] = []
+    trials = [0]
+    grow, revise = lc.LazyUpperCovers._grow, lc.LazyUpperCovers._revise
+
+    def _grow(self, point, verdict):
+        started.append(point)
+        return grow(self, point, verdict)
+
+    def _revise(self, *a, **k):
+        trials[0] += 1
+        if trials[0] == 4:
+            raise TimeLimit("growth")
+        return revise(self, *a, **k)
+
+    monkeypatch.setattr(lc.LazyUpperCovers, "_grow", _grow)
+    monkeypatch.setattr(lc.LazyUpperCovers, "_revise", _revise)
+    run, got = _lazy(world)
+    assert run.stop_reason == "time limit" and started
+    ks = run.setting.unfinished
+    assert ks is not None and ks not in run.covers
+    full = (1 << len(world.observations)) - 1
+    assert certified_check(world, maximal_sets(ks, full))[0].sufficient
+    # coarser than (or the same as) the seed: each of its conflicts holds one of the seed's
+    assert all(any(not c & ~k for c in started[-1]) for k in ks)
+    ys = world.observations
+    assert run.unfinished == {
+        "conflicts": [[ys[y] for y in range(len(ys)) if k >> y & 1] for k in ks],
+        "maximal": False,
+    }
+    out: list[str] = []
+    rep = JsonReporter(out.append, sets=None)
+    rep.head(world, run, "upper", {})
+    for i, item in enumerate(got, 1):
+        rep.cover(i, item)
+    rep.tail(run, len(got), "upper")
+    doc = json.loads("".join(out))
+    assert doc["complete"] is False and doc["unfinished"] == run.unfinished
+    # and the command line says it, in words and in JSON
+    w = tmp_path / "hw.json"
+    w.write_text(json.dumps(global_localisation(12, seed=1, width=5, height=4, harmful_walls=True)))
+    trials[0] = 0
+    p = jpsd_cli("enumerate", w, "--engine", "oracle")
+    assert p.returncode == 3 and "stopped while coarsening a sufficient sensor" in p.stdout
+    assert "must " in p.stdout.split("coarsening")[1], p.stdout
+    trials[0] = 0
+    p = jpsd_cli("enumerate", w, "--engine", "oracle", "--format", "json")
+    doc = json.loads(p.stdout)
+    assert p.returncode == 3 and doc["unfinished"]["maximal"] is False
+    assert doc["unfinished"]["conflicts"] == run.unfinished["conflicts"]

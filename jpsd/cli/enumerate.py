@@ -133,12 +133,25 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     why = _why_empty(world, run, cons, bool(custom)) if n == 0 and run.complete else ""
     from ..search.lazycovers import LazyEnumeration
 
-    if not run.complete and not interrupted and isinstance(run, LazyEnumeration):
-        # the oracle engine's list is open: name the questions that answer at this size
-        why = (
-            "the list is not complete: jpsd optimize gives the cheapest sufficient sensor "
-            "with its proof, and enumerate --partition --coarsest the deterministic ones"
-        )
+    if not run.complete and isinstance(run, LazyEnumeration):
+        # the oracle engine's list is open: name the questions that answer at this size,
+        # and the sufficient sensor it was coarsening when it stopped, if any
+        said = []
+        ks = run.setting.unfinished
+        if ks is not None:
+            from ..sensing.words import conflict_words
+
+            said.append(
+                "stopped while coarsening a sufficient sensor toward an upper cover: it "
+                f"must {conflict_words(ks, world.observations, most=4)} (a coarser one may "
+                'suffice too; --format json gives it as "unfinished")'
+            )
+        if not interrupted:
+            said.append(
+                "the list is not complete: jpsd optimize gives the cheapest sufficient sensor "
+                "with its proof, and enumerate --partition --coarsest the deterministic ones"
+            )
+        why = "\n".join(said)
     rep.tail(run, n, mode, why)
     if interrupted:
         return interrupts.exit_code()

@@ -217,6 +217,8 @@ class JsonReporter:
         tail: dict[str, Any] = {"complete": run.complete, "stats": run.stats}
         if not run.complete:
             tail["stopped_by"] = run.stop_reason
+            if getattr(run, "unfinished", None):
+                tail["unfinished"] = run.unfinished
         notes = self._notes + ([note] if note else [])
         if notes:
             tail["note"] = "; ".join(notes)
@@ -262,6 +264,8 @@ class JsonlReporter(JsonReporter):
         tail["stats"] = run.stats
         if not run.complete:
             tail["stopped_by"] = run.stop_reason
+            if getattr(run, "unfinished", None):
+                tail["unfinished"] = run.unfinished
         notes = self._notes + ([note] if note else [])
         if notes:
             tail["note"] = "; ".join(notes)

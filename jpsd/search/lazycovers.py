@@ -147,6 +147,9 @@ class LazyUpperCovers:
         self._instead: tuple[tuple[int, ...], tuple[int, ...]] | None = None
         # the last seed checked and the proofs of what won under it
         self._seeds: tuple[tuple[int, ...], Proofs] | None = None
+        #: the conflicts of a sufficient family whose growth was stopped (time limit,
+        #: Ctrl-C): coarsened part of the way to an upper cover, and proved sufficient
+        self.unfinished: tuple[int, ...] | None = None
         self.stats: dict[str, Any] = {
             "engine": "oracle (upper covers, lazy local sets)",
             "backend": self.map.name,
@@ -347,11 +350,16 @@ class LazyUpperCovers:
                 else:
                     tried.add(chunk[0])
 
-        while True:
-            todo = [c for c in state["conflicts"] if c not in tried]
-            if not todo:
-                break
-            settle(todo)
+        try:
+            while True:
+                todo = [c for c in state["conflicts"] if c not in tried]
+                if not todo:
+                    break
+                settle(todo)
+        except BaseException:
+            # stopped (time limit, Ctrl-C) on the way: the family so far still suffices
+            self.unfinished = state["conflicts"]
+            raise
         conflicts = state["conflicts"]
         return conflicts, LazyCover(conflicts, not unproved)
 
@@ -671,6 +679,17 @@ class LazyEnumeration(RunState):
             self.stop = self.loop.stop
             self.stats["solver_calls"] = getattr(self.setting.map, "calls", 0)
             self.stats.update(self.setting.oracle.summary())
+
+    @property
+    def unfinished(self) -> dict[str, Any] | None:
+        """A sufficient sensor found on the way to an upper cover whose growth was stopped
+        (None: none): its conflicts in labels, for a list that came out empty or short
+        (a coarser sensor may suffice too)."""
+        ks = self.setting.unfinished
+        if ks is None:
+            return None
+        ys = self.world.observations
+        return {"conflicts": [[ys[y] for y in bits(k)] for k in ks], "maximal": False}
 
 
 def verify_upper(world: World, conflicts: Sequence[int]) -> bool:
