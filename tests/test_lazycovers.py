@@ -359,3 +359,11 @@ def test_a_growth_stopped_on_the_way_names_the_sufficient_sensor_it_had(monkeypa
     doc = json.loads(p.stdout)
     assert p.returncode == 3 and doc["unfinished"]["maximal"] is False
     assert doc["unfinished"]["conflicts"] == run.unfinished["conflicts"]
+    # and a batch run's record of the world
+    import time
+
+    from jpsd.batch.task import _lazy_upper
+
+    trials[0] = 0
+    rec = _lazy_upper(world, {"backend": "sat", "name": "hw.json"}, {}, time.perf_counter(), {})
+    assert rec["status"] == "time-out" and rec["unfinished"] == run.unfinished

@@ -295,6 +295,8 @@ def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) ->
         "stats": run.stats,
         "note": "oracle engine: the all-sensors belief graph is too large",
     }  # fmt: skip
+    if not run.complete and run.unfinished is not None:
+        out["unfinished"] = run.unfinished  # a sufficient sensor whose growth was stopped
     if settings.get("compare"):
         out["baseline"] = {"finished": False, "agree": None,
                            "note": "the explicit search needs the all-sensors graph"}  # fmt: skip
