@@ -62,6 +62,7 @@ def stream(cmd: list[str]) -> dict:
         "total": round(total, 2),
         "complete": tail.get("complete"),
         "mib": kib >> 10,
+        "unfinished": tail.get("unfinished"),
     }
 
 
@@ -86,6 +87,17 @@ def recheck(world, covers: list[list[int]]) -> str:
     if not too_big:
         return f"{ok} of {len(covers)}"
     return f"{ok} of {len(covers)}; of the other {too_big}, {suffices} suffice, maximal unproved"
+
+
+def recheck_unfinished(world, ys: list[str], unfinished: dict) -> str:
+    """The sensor a stopped growth had reached (``"unfinished"``): does it suffice?"""
+    from jpsd.search.lazycovers import maximal_sets
+    from jpsd.sensing.certify import certified_check
+
+    ks = [sum(1 << ys.index(y) for y in k) for k in unfinished["conflicts"]]
+    sets = maximal_sets(ks, (1 << len(ys)) - 1, cap=10**6)
+    ok = certified_check(world, sets)[0].sufficient
+    return f"unfinished sensor ({len(ks)} conflicts) {'suffices' if ok else 'FAILS'}"
 
 
 def _flags(args) -> str:
@@ -142,6 +154,8 @@ def main() -> None:
                     masks = [[sum(1 << ys.index(y) for y in k) for k in a["conflicts"]]
                              for a in r["answers"]]  # fmt: skip
                     ok = recheck(world, masks)
+                    if r["unfinished"] and not r["complete"]:
+                        ok += "; " + recheck_unfinished(world, ys, r["unfinished"])
                 seed_col = [str(seed)] if args.seeds else []
                 row = [str(n), f"{w}x{h}", *seed_col, str(len(doc["initial"])), label,
                        str(r["first"]), str(len(r["answers"])), str(r["complete"]),
