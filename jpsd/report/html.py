@@ -330,12 +330,22 @@ def _oracle_page(world: World, why: str, budget: Budget, limit: int):
         "sensor below answers at this size, and so does jpsd enumerate --partition "
         "--coarsest (the deterministic sensors)."
     )
+    ks = None if run.complete else run.setting.unfinished
+    if ks is not None:
+        from ..sensing.words import conflict_words
+
+        none += (
+            " A sufficient sensor was reached on the way to one, when the time ended: it "
+            f"must {conflict_words(ks, ys, most=6)} (a coarser one may suffice too)."
+        )
     parts.append(_covers_table(covers, ys, "" if run.complete else none))
     data: dict[str, Any] = {
         "instance": world.name, "observations": list(ys), "complete": run.complete,
         "covers": _covers_data(covers, ys),
         "all_sensors": why,
     }  # fmt: skip
+    if ks is not None:
+        data["unfinished"] = run.unfinished
     best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
     parts.append(_cheapest_section(best, ys, data))
     if best.cover is not None:
