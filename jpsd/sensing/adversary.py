@@ -60,7 +60,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from itertools import islice
+from itertools import chain, islice
 
 from ..errors import TimeLimit
 from .beliefs import GOAL, LOSE, Dynamics
@@ -363,16 +363,21 @@ def adversary_search(
 
     chosen_of: dict[int, list[int]] = {}
 
-    def every_reading(m: int) -> list[int]:
-        if family is not None:
-            subs, more = family.readings(dyn.ymask(m), _FIRST)
-            return list(subs) + (list(more) if more is not None else [])
-        return projections(m)
-
     def reading_to(m: int, t: int) -> int:
         """A reading of observation belief ``m`` whose successor is ``t`` (replayed
-        beliefs list none until one closes)."""
-        return next(s for s in every_reading(m) if dyn.after(m, s) == t)
+        beliefs list none until one closes), listed only as far as that one."""
+        if family is None:
+            return next(s for s in projections(m) if dyn.after(m, s) == t)
+        subs, more = family.readings(dyn.ymask(m), _FIRST)
+        return next(s for s in chain(subs, more or ()) if dyn.after(m, s) == t)
+
+    def few_readings(m: int) -> list[int]:
+        """A replayed belief's readings if there are at most ``_FIRST``, as a belief
+        searched on its own readings has them listed (else none)."""
+        if family is None:
+            return projections(m)
+        subs, more = family.readings(dyn.ymask(m), _FIRST)
+        return subs if more is None else []
 
     record = dyn.lemma_record
 
@@ -478,9 +483,9 @@ def adversary_search(
     # fewest observations (the search took the largest): the merged readings are the
     # core a failure hands on, and the fewer and smaller they are, the more it blocks
     for m in chosen:
-        # (a replayed belief's readings were listed by no one: listed here, as they would
-        # have been had it not been replayed)
-        for p in every_reading(m) if replay and m in replay else projections(m):
+        # (a replayed belief's readings were listed by no one: listed here, as far as
+        # they would have been had it not been replayed)
+        for p in few_readings(m) if replay and m in replay else projections(m):
             if p.bit_count() < chosen[m].bit_count():
                 t = dyn.after(m, p)
                 lost = dyn.classify(t)[0] == LOSE or t & hopeless or t in assume_lose
