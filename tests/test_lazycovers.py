@@ -300,8 +300,8 @@ def test_growth_trials_assume_proofs_on_a_global_localisation_world(monkeypatch)
 
 
 def test_a_growth_stopped_on_the_way_names_the_sufficient_sensor_it_had(monkeypatch, tmp_path):
-    """Stopped in the middle of a growth (here: the time limit at its fourth trial), the
-    run still knows a sufficient sensor: the family coarsened so far. It is given as
+    """Stopped in the middle of a growth (here: the time limit at the run's fourth growth
+    trial), the run still knows a sufficient sensor: the family coarsened so far. It is given as
     ``unfinished`` (conflicts in labels, not proved maximal), suffices on the solver-free
     re-check, lies above the seed growth began from, and is none of the covers found."""
     import jpsd.search.lazycovers as lc
