@@ -213,15 +213,22 @@ class JsonReporter:
             self.w(("" if first else ", ") + ", ".join(chunk))
         self.w("], " + json.dumps(d)[1:])
 
-    def tail(self, run, n: int, mode: str, note: str = "") -> None:
-        tail: dict[str, Any] = {"complete": run.complete, "stats": run.stats}
+    def _closing(self, run, note: str) -> dict[str, Any]:
+        """What the summary says beside the counts, in either JSON form: why it stopped,
+        the sufficient sensor a stopped growth had reached, the notes."""
+        out: dict[str, Any] = {}
         if not run.complete:
-            tail["stopped_by"] = run.stop_reason
+            out["stopped_by"] = run.stop_reason
             if getattr(run, "unfinished", None):
-                tail["unfinished"] = run.unfinished
+                out["unfinished"] = run.unfinished
         notes = self._notes + ([note] if note else [])
         if notes:
-            tail["note"] = "; ".join(notes)
+            out["note"] = "; ".join(notes)
+        return out
+
+    def tail(self, run, n: int, mode: str, note: str = "") -> None:
+        tail: dict[str, Any] = {"complete": run.complete, "stats": run.stats}
+        tail.update(self._closing(run, note))
         self.w("], " + json.dumps(tail)[1:] + "\n")
 
 
@@ -262,13 +269,7 @@ class JsonlReporter(JsonReporter):
     def tail(self, run, n: int, mode: str, note: str = "") -> None:
         tail: dict[str, Any] = {"type": "summary", "covers": n, "complete": run.complete}
         tail["stats"] = run.stats
-        if not run.complete:
-            tail["stopped_by"] = run.stop_reason
-            if getattr(run, "unfinished", None):
-                tail["unfinished"] = run.unfinished
-        notes = self._notes + ([note] if note else [])
-        if notes:
-            tail["note"] = "; ".join(notes)
+        tail.update(self._closing(run, note))
         self.w(json.dumps(tail) + "\n")
 
 
