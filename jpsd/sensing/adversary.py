@@ -65,6 +65,7 @@ from itertools import chain, islice
 from ..errors import TimeLimit
 from .beliefs import GOAL, LOSE, Dynamics
 from .families import Family
+from .families import projections as set_projections
 
 #: a subsumption query tries at most this many candidates ...
 _TRIES = 256
@@ -306,7 +307,7 @@ def adversary_search(
         ym = dyn.ymask(m)
         if family is not None:
             return family.cached(ym) or []
-        return list(dict.fromkeys(s for g in sets if (s := g & ym)))  # type: ignore[union-attr]
+        return set_projections(sets, ym)  # type: ignore[arg-type]
 
     def options(m: int) -> list[int]:
         more = None

@@ -103,6 +103,16 @@ def _transversals(edges: Sequence[int], tick=None) -> Iterator[int]:
     yield from grow(0, every, (1 << len(edges)) - 1)
 
 
+def projections(sets: Sequence[int], ym: int) -> list[int]:
+    """The readings of an explicit cover at a belief seeing ``ym``: each set's distinct
+    non-empty projection onto it (SPEC section 4: one transition per G ∩ Y(B) ≠ ∅).
+
+    >>> projections([0b011, 0b110, 0b100], 0b101)
+    [1, 4]
+    """
+    return list(dict.fromkeys(s for g in sets if (s := g & ym)))
+
+
 def iter_maximal(conflicts: Sequence[int], within: int, tick=None) -> Iterator[int]:
     """The maximal subsets of ``within`` that hold no conflict, lazily, each once: the
     complements of the minimal sets meeting every conflict inside ``within``."""

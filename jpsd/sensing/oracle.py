@@ -45,7 +45,7 @@ from ..world.model import World, require_plain
 from . import beliefs as _beliefs
 from .adversary import Trap, Win, adversary_search
 from .beliefs import GOAL, LOSE, Dynamics, bits
-from .families import Family
+from .families import Family, projections
 
 # node kinds of one exploration
 _WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
@@ -674,10 +674,7 @@ def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tup
 
         for m in quick:
             ym = dyn.ymask(m)
-            if isinstance(sets, Family):
-                subs = sets.every(ym)
-            else:
-                subs = list(dict.fromkeys(s for g in sets if (s := g & ym)))
+            subs = sets.every(ym) if isinstance(sets, Family) else projections(sets, ym)
             why[m] = list(dict.fromkeys(dyn.after(m, s) for s in subs))
             blind = got.by_lemma[m]
             for t in why[m]:
