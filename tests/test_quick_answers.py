@@ -123,7 +123,9 @@ def test_a_report_section_that_did_not_fit_says_so(tmp_path, monkeypatch):
 def test_a_failure_trail_shows_the_slip_and_is_printed_whole_and_folded(tmp_path):
     """Issue 33 finding 6: on the slipping two rooms the trail names the move a person
     would try and where a slip may take it (not a move into a wall), and enumerate and
-    optimize print the whole trail folded to a few lines, not its last step alone."""
+    optimize print the whole trail, folded to a few lines where it is long, not its last
+    step alone. (Most starts there are doomed: the trail is the worst case's walk from one,
+    five steps on the two rooms, eleven on the room map.)"""
     world = str(_two_rooms(tmp_path, "--slip"))
     p = jpsd_cli("check", world, "--cover", "finest")
     assert p.returncode == 1
@@ -132,6 +134,19 @@ def test_a_failure_trail_shows_the_slip_and_is_printed_whole_and_folded(tmp_path
     assert any("may end anywhere in" in ln for ln in acts)  # the slip, shown
     for cmd in ("enumerate", "optimize"):
         out = jpsd_cli(cmd, world).stdout.splitlines()
+        at = next(i for i, ln in enumerate(out) if "even the finest sensor fails" in ln)
+        trail = out[at + 1 :]
+        assert 3 <= len(trail) <= 8 and all(ln.startswith("  ") for ln in trail), cmd
+        assert [ln.strip() for ln in trail[1:]] == [ln.strip() for ln in acts] + [
+            trail[-1].strip()
+        ] and trail[-1].strip().endswith("never forcing the goal")
+    rooms = tmp_path / "rooms.json"
+    maps = Path(__file__).resolve().parents[1] / "instances" / "maps"
+    p = jpsd_cli("import", "grid", maps / "rooms.map", "--goal", "11,15", "--starts", "all",
+                 "--slip", "-o", rooms)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    for cmd in ("enumerate", "optimize"):
+        out = jpsd_cli(cmd, rooms).stdout.splitlines()
         at = next(i for i, ln in enumerate(out) if "even the finest sensor fails" in ln)
         trail = out[at + 1 :]
         assert 3 <= len(trail) <= 8 and all(ln.startswith("  ") for ln in trail), cmd

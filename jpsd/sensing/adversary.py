@@ -157,7 +157,7 @@ def adversary_search(
     """
     if deadline is not None and time.monotonic() > deadline:
         raise TimeLimit("one sensor's check")
-    hopeless = dyn.hopeless
+    doomed = dyn.doomed  # every belief holding one loses, whatever the sensor
     never = 1 << 62  # "rests on no belief still being searched"
     # the trap so far, in the order beliefs joined it. Search frames are numbered as they
     # open (an open frame's ancestors have smaller numbers). A trap belief rests on the
@@ -277,7 +277,7 @@ def adversary_search(
         st = dyn.classify(m)[0]
         if st == GOAL or m in assume_win:
             return -1
-        if st == LOSE or m & hopeless or m in assume_lose:
+        if st == LOSE or m & doomed or m in assume_lose:
             add(m, is_sure=True)
             return never
         if m in won or inside_won(m):
@@ -489,7 +489,7 @@ def adversary_search(
         for p in few_readings(m) if replay and m in replay else projections(m):
             if p.bit_count() < chosen[m].bit_count():
                 t = dyn.after(m, p)
-                lost = dyn.classify(t)[0] == LOSE or t & hopeless or t in assume_lose
+                lost = dyn.classify(t)[0] == LOSE or t & doomed or t in assume_lose
                 if t in in_trap or lost or holds_one(t):
                     chosen[m] = p
     # the trap the root needs (sure parts of searches that failed stay in ``order``)
@@ -499,12 +499,12 @@ def adversary_search(
     for m in keep:
         if m in chosen:
             nxt = [dyn.after(m, chosen[m])]
-        elif dyn.classify(m)[0] == LOSE or m & hopeless or m in assume_lose:
+        elif dyn.classify(m)[0] == LOSE or m & doomed or m in assume_lose:
             continue
         else:
             nxt = list(dyn.targets(m))
         for t in nxt:
-            lost = dyn.classify(t)[0] == LOSE or t & hopeless or t in assume_lose
+            lost = dyn.classify(t)[0] == LOSE or t & doomed or t in assume_lose
             if t not in in_trap and not lost:  # (a belief lost outright is a leaf of it)
                 # an unbounded look: the search's bounded one met a smaller trap
                 inside = next(h for h in order if not h & ~t)

@@ -270,6 +270,99 @@ class Dynamics:
             self.goal_distance  # noqa: B018 - computes both
         return self.__dict__["_hopeless"]
 
+    @property
+    def doomed(self) -> int:
+        """Vertices from which even a robot that always knows its vertex cannot force a
+        goal vertex in the worst case (a mask; every hopeless vertex is one).
+
+        The complement of the full-information attractor: a vertex wins if it is a goal
+        vertex, if it is an observation vertex with out-edges all of whose targets win,
+        or an action vertex with an action all of whose targets win. A belief holding a
+        doomed vertex loses under every sensor (SPEC section 4): a plan for it, followed
+        from that vertex, would force the goal there. So the plan search drops it at once
+        instead of proving its loss sensor by sensor (a slippery 154-cell map: the finest
+        sensor's check passed 500 000 beliefs without it). Strong semantics only: with
+        probability one such a vertex may still reach the goal.
+        """
+        got = self.__dict__.get("_doomed")
+        if got is None:
+            n = len(self.vertex_names)
+            into: list[set[int]] = [set() for _ in range(n)]
+            for i, d in enumerate(self.by_label):
+                for t in d.values():
+                    for j in bits(t):
+                        into[j].add(i)
+            win = self.goal_mask
+            queue = list(bits(win))
+            while queue:
+                for i in into[queue.pop()]:
+                    if (win >> i) & 1:
+                        continue
+                    ts = self.by_label[i].values()
+                    if (self.obs_mask >> i) & 1:
+                        ok = all(not t & ~win for t in ts)  # ts is not empty: i has an edge
+                    else:
+                        ok = any(not t & ~win for t in ts)
+                    if ok:
+                        win |= 1 << i
+                        queue.append(i)
+            got = self.__dict__["_doomed"] = ((1 << n) - 1) & ~win
+        return got
+
+    def doomed_reason(self, mask: int) -> str:
+        """Why a belief holding a doomed vertex loses, in words: one vertex named, and
+        (not merely cut off from the goal) the worst case's walk from it."""
+        far = mask & self.hopeless
+        if far:
+            v = self.vertex_names[(far & -far).bit_length() - 1]
+            return f"no path of the world leads from {v!r} to a goal vertex"
+        far = mask & self.doomed
+        i = (far & -far).bit_length() - 1
+        return "\n".join([
+            f"even a robot that knows it is at {self.vertex_names[i]!r} cannot force a goal "
+            "vertex from there (the worst case picks the outcomes):",
+            *self.doomed_walk(i),
+        ])  # fmt: skip
+
+    def doomed_walk(self, v: int, most: int = 200) -> list[str]:
+        """The worst case's answer to a robot that knows it is at doomed vertex ``v``, one
+        line a choice of the robot's: the move a person would try (the one nearest the
+        goal) and the doomed vertex it may end at, until the walk repeats a vertex or
+        meets one cut off from the goal. Each action of a doomed vertex has a doomed
+        target, so the walk never stops short."""
+        names, doomed, dist = self.vertex_names, self.doomed, self.goal_distance
+        lines: list[str] = []
+        seen: set[int] = set()
+        while len(lines) < most:
+            if v in seen:
+                lines.append(f"{names[v]!r} again: the worst case can keep the robot "
+                             "cycling, never forcing the goal")  # fmt: skip
+                break
+            if (self.hopeless >> v) & 1:
+                lines.append(f"no path of the world leads from {names[v]!r} to a goal vertex")
+                break
+            seen.add(v)
+            options = self.by_label[v].items()
+
+            def pick(t: int) -> int:  # a doomed target, a new one first, then the nearest
+                return min(bits(t & doomed), key=lambda j: (j in seen, dist[j], names[j]))
+
+            if (self.obs_mask >> v) & 1:
+                lab, t = min(((lab, t) for lab, t in options if t & doomed), key=lambda lt: lt[0])
+                nxt = pick(t)
+                if len(options) > 1 or t.bit_count() > 1:  # a single edge on needs no line
+                    lines.append(f"at {names[v]!r}, observation {lab} may lead to {names[nxt]!r}")
+            else:
+                a, t = min(options, key=lambda at: (min(dist[j] for j in bits(at[1])), at[0]))
+                nxt = pick(t)
+                ends = (f"may end anywhere in {{{','.join(self.names_of_mask(t))}}}, "
+                        f"{names[nxt]!r} among them" if t.bit_count() > 1
+                        else f"leads to {names[nxt]!r}")  # fmt: skip
+                lines.append(f"at {names[v]!r}, no action forces the goal (even {a}, the "
+                             f"nearest to it, {ends})")  # fmt: skip
+            v = nxt
+        return lines
+
     #: beliefs remembered before :meth:`trim` forgets them all (about 1 KiB each)
     MEMO = 100_000
 
@@ -500,10 +593,8 @@ class BeliefGraph:
                 LOSE,
                 f"it holds {held}, which loses (so does every larger belief)",
             )
-        elif self._trap is not None and status == OPEN and mask & self.dyn.hopeless:
-            far = mask & self.dyn.hopeless
-            v = self.vertex_names[(far & -far).bit_length() - 1]
-            status, reason = LOSE, f"no path of the world leads from {v!r} to a goal vertex"
+        elif self._trap is not None and status == OPEN and mask & self.dyn.doomed:
+            status, reason = LOSE, self.dyn.doomed_reason(mask)
         self.beliefs.append(Belief(bid, mask, self.dyn.is_obs(mask), status, reason))
         self.index[mask] = bid
         return bid

@@ -226,7 +226,7 @@ class Oracle:
             for m in sets:
                 for y in bits(m):
                     blockof[y] = m
-        hopeless = dyn.hopeless
+        doomed = dyn.doomed  # every belief holding one loses, whatever the sensor
         ids: dict[int, int] = {}
         masks: list[int] = []
         kind: list[int] = []
@@ -298,7 +298,7 @@ class Oracle:
                 st = dyn.classify(m)[0]
                 if st == GOAL:
                     k = _WIN
-                elif st == LOSE or m & hopeless:
+                elif st == LOSE or m & doomed:
                     k = _LOSE
                 else:
                     k = _OBS if dyn.is_obs(m) else _ACT
