@@ -87,12 +87,16 @@ def test_a_slippery_map_with_no_plan_is_said_at_once(tmp_path):
     r = jpsd_cli("import", "grid", MAPS / "rooms.map", "--goal", "11,15", "--starts", "all",
                  "--slip", "-o", out)  # fmt: skip
     assert r.returncode == 0, r.stderr
+    assert "note: 118 of 154 starts are doomed in the worst case" in r.stderr  # said at once
     got = json.loads(jpsd_cli("enumerate", out, "--format", "json").stdout)
     assert got["covers"] == [] and got["complete"]
     text = jpsd_cli("enumerate", out).stdout
     assert "118 of 154 start vertices lose whatever the sensor" in text
     r = jpsd_cli("check", out, "--cover", "blind")
     assert r.returncode == 1 and "cannot force a goal vertex" in r.stdout
+    r = jpsd_cli("import", "grid", MAPS / "rooms.map", "--goal", "11,15", "--starts", "all",
+                 "-o", out)  # fmt: skip
+    assert r.returncode == 0 and "doomed" not in r.stderr  # no slides: none is doomed
 
 
 def _partitions(items):

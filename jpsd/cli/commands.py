@@ -537,7 +537,30 @@ def cmd_import(args: argparse.Namespace) -> int:
         f"{len(world.observations)}, {len(world.initial)} initial. {doc['description']}",
         file=sys.stderr,
     )
+    doomed = _doomed_starts(world)
+    if doomed:
+        print(doomed, file=sys.stderr)
     return 0
+
+
+def _doomed_starts(world) -> str:
+    """A line for an import whose starts include doomed vertices ("" if none, or if the
+    world asks for probability one): in the worst case no sensor will suffice."""
+    from ..sensing.beliefs import Dynamics
+
+    if world.semantics == "almost-sure" or world.stipulations:
+        return ""
+    dyn = Dynamics(world)
+    cut = dyn.initial & dyn.doomed
+    if not cut:
+        return ""
+    names = dyn.names_of_mask(cut)
+    return (
+        f"  note: {len(names)} of {dyn.initial.bit_count()} starts are doomed in the worst case "
+        f"(e.g. {names[0]!r}: even knowing where it is, a robot cannot force the goal from "
+        "there), so no sensor suffices while they are starts; --semantics almost-sure reads "
+        "the branching as chance"
+    )
 
 
 def cmd_examples(args: argparse.Namespace) -> int:
