@@ -3,7 +3,7 @@ import subprocess
 import sys
 
 import pytest
-from helpers import REF, brute_force, canon, reference_worlds
+from helpers import REF, brute_force, canon, jpsd_cli, reference_worlds
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_engine import VARIANTS
@@ -115,3 +115,19 @@ def test_compare_cli():
         text=True,
     )
     assert p.returncode == 3 and "NOT FINISHED" in p.stdout
+
+
+def test_compare_says_which_was_faster_even_when_one_took_no_time():
+    """A tiny world's baseline can take 0.1 ms against the engine's 50 ms: the ratio
+    rounded to 0.0, and the text divided by it (found by a command sweep over random
+    worlds). Under a millisecond there is no ratio worth printing."""
+    from jpsd.cli.enumerate import _speed_words
+
+    assert _speed_words(0.0001, 0.05) == "baseline faster (under a millisecond)"
+    assert _speed_words(0.05, 0.0) == "engine faster (under a millisecond)"
+    assert _speed_words(0.0, 0.0) == "level"
+    assert _speed_words(2.0, 1.0) == "engine 2x faster"
+    assert _speed_words(1.0, 4.0) == "baseline 4x faster"
+    assert _speed_words(0.01, 5.0) == "baseline 500x faster"  # rounded to 0.0 before
+    p = jpsd_cli("compare", REF / "door.json")
+    assert p.returncode == 0 and "faster" in p.stdout and "agree" in p.stdout

@@ -408,10 +408,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
                 f"  baseline NOT FINISHED after {bl['seconds']}s "
                 f"({bl['tree_vertices']} tree vertices expanded)"
             ]
+        bword = "upper cover" if bl["upper_covers"] == 1 else "upper covers"
         lines.append(
-            f"  baseline {bl['upper_covers']} {word} in {bl['seconds']}s "
-            f"({bl['tree_vertices']} tree vertices); "
-            + _speed_words(out["ratio_baseline_over_engine"])
+            f"  baseline {bl['upper_covers']} {bword} in {bl['seconds']}s "
+            f"({bl['tree_vertices']} tree vertices); " + _speed_words(base.seconds, t_engine)
         )
         if out["agree"]:
             return lines + ["  the answers agree"]
@@ -428,8 +428,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0 if out["agree"] else 1
 
 
-def _speed_words(ratio: float) -> str:
-    """baseline seconds / engine seconds, said the way round a reader expects."""
+def _speed_words(baseline: float, engine: float) -> str:
+    """Which was faster and by how much, said the way round a reader expects (a run under
+    a millisecond has no ratio worth printing: a tiny world can take 0 s)."""
+    if min(baseline, engine) < 1e-3:
+        faster = "engine" if engine <= baseline else "baseline"
+        return f"{faster} faster (under a millisecond)" if baseline != engine else "level"
+    ratio = baseline / engine
     if ratio >= 1:
-        return f"engine {ratio:g}x faster"
+        return f"engine {round(ratio, 2):g}x faster"
     return f"baseline {1 / ratio:.3g}x faster"
