@@ -83,15 +83,17 @@ def finest_first(
             f"to the goal (e.g. {names[0]!r}): from there no path of the world reaches it"
         )
     elif semantics == "strong" and g.dyn.initial & g.dyn.doomed:
-        names = g.names_of_mask(g.dyn.initial & g.dyn.doomed)
+        doomed = g.dyn.initial & g.dyn.doomed
+        names = g.names_of_mask(doomed)
         res.reason = (
             f"{len(names)} of {g.dyn.initial.bit_count()} start vertices lose whatever the "
             f"sensor (e.g. {names[0]!r}): even a robot that always knows where it is cannot "
             "force a goal vertex from there, the worst case picking the outcomes (with "
             "--semantics almost-sure they are chance, and it may reach the goal with probability 1)"
         )
-        first = (g.dyn.initial & g.dyn.doomed & -(g.dyn.initial & g.dyn.doomed)).bit_length() - 1
-        res.reason = "\n".join([res.reason, *g.dyn.doomed_walk(first)])
+        # the worst case's walk from the one named, as a check's trail would show it
+        walk = g.dyn.doomed_walk(g.dyn.vindex[names[0]])
+        res.reason = "\n".join([res.reason, *walk])
     widths = [b.ymask.bit_count() for b in g.beliefs if b.is_obs and b.status == OPEN]
     estimate = len(g) + sum((1 << w) - 1 for w in widths)
     return Finest(res.sufficient, res.reason, len(g), estimate, max(widths, default=0))

@@ -316,8 +316,7 @@ class Dynamics:
         if far:
             v = self.vertex_names[(far & -far).bit_length() - 1]
             return f"no path of the world leads from {v!r} to a goal vertex"
-        far = mask & self.doomed
-        i = (far & -far).bit_length() - 1
+        i = self.vindex[self.names_of_mask(mask & self.doomed)[0]]  # as the finest check names
         return "\n".join([
             f"even a robot that knows it is at {self.vertex_names[i]!r} cannot force a goal "
             "vertex from there (the worst case picks the outcomes):",
