@@ -319,7 +319,7 @@ class Dynamics:
         i = self.vindex[self.names_of_mask(mask & self.doomed)[0]]  # as the finest check names
         return "\n".join([
             f"even a robot that knows it is at {self.vertex_names[i]!r} cannot force a goal "
-            "vertex from there (the worst case picks the outcomes):",
+            "vertex from there (the worst case picks the outcomes)",
             *self.doomed_walk(i),
         ])  # fmt: skip
 
