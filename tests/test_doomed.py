@@ -138,3 +138,21 @@ def test_the_plan_search_with_doomed_beliefs_decides_as_the_exhaustive_check(tmp
             assert certified_check(w, cover)[0].sufficient == want, p
             verdicts[want] += 1
     assert verdicts[True] and verdicts[False], verdicts
+
+
+@settings(max_examples=60)
+@given(random_worlds(vertices=(3, 14), labels=(2, 5)))
+def test_the_worst_cases_walk_names_only_doomed_vertices_and_ends(world):
+    """From every doomed vertex the walk ends (a vertex again, or one cut off from the
+    goal), each step it names is at a doomed vertex, and the vertex it ends at is doomed."""
+    import re
+
+    dyn = Dynamics(world)
+    doomed = _names(dyn, dyn.doomed)
+    for v in sorted(doomed):
+        lines = dyn.doomed_walk(dyn.vindex[v])
+        assert 1 <= len(lines) <= len(world.vertices) + 1, (v, lines)
+        assert lines[-1].endswith(("never forcing the goal", "to a goal vertex")), lines
+        for ln in lines[:-1]:
+            assert re.match(r"at '([^']+)', ", ln).group(1) in doomed, ln
+        assert re.search(r"'([^']+)'", lines[-1]).group(1) in doomed, lines[-1]
