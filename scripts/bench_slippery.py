@@ -8,7 +8,8 @@ start, and again with only the starts that are not doomed. One fresh process run
 ``jpsd enumerate WORLD --format json`` on each under the time limit. Columns: the doomed
 vertices, the answer (upper covers, or "no sensor suffices"), complete, seconds, peak
 MiB. ``--jpsd`` runs another checkout's command for a before/after table (e.g.
-``--jpsd "env PYTHONPATH=/tmp/before python -m jpsd"``).
+``--jpsd "env PYTHONPATH=OTHER_CHECKOUT python -m jpsd"``, run from outside both
+checkouts: ``python -m`` puts the working folder first on the path).
 """
 
 from __future__ import annotations
