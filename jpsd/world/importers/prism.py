@@ -21,5 +21,5 @@ def read(
     from ...runtime.resources import resolve
 
     path = resolve(path)
-    model, what = build_prism(path, const, max_states)
-    return to_world(model, source=str(path), what=what, **options)
+    model, what, observables = build_prism(path, const, max_states)
+    return to_world(model, source=str(path), what=what, observables=observables, **options)

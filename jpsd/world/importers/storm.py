@@ -7,7 +7,15 @@ extra ``jpsd[storm]``); this module turns the built model into a p-graph (SPEC s
   what it shows is one observation label, chosen by ``observe``:
   ``"observables"`` (the model's own observation function; an MDP's states are all
   observable), ``"state"`` (every state its own observation), or a list of variables
-  (their valuation, ``ax=3/ay=1``);
+  and named observables (their values, ``ax=3/seenx=-1``);
+- under ``"observables"`` a reading *is* Storm's observation id (``model.observations``):
+  two states show the same label exactly when Storm gives them the same id. The label
+  only names the id: the values of the model's observables, evaluated here from the
+  program's own ``observable "x" = ...`` expressions, because Storm 2.0's observation
+  valuations print wrong words for them (every named observable shows the first one's
+  value, so ids that differ print alike). Where that evaluation does not tell Storm's
+  ids apart one to one, Storm's words are kept and ids that print alike get ``#id``
+  (``o7`` where Storm has no words, as in most DRN files);
 - an action vertex per state: each choice is an action named by its labels (``north``;
   ``choice2`` when the model leaves it unlabelled), whose edges go to the successors
   with probability above ``threshold`` (0 by default: exactly the model's support, so
@@ -25,11 +33,13 @@ import contextlib
 import json
 import os
 import re
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 from ...errors import InputError
+from .observables import Observables, read_observables
 from .pomdp import _support
 
 SEPARATOR = "/"
@@ -89,6 +99,15 @@ def _existing(path: str | Path) -> str:
 
 def _storm_error(source: str, err: Exception) -> InputError:
     text = " ".join(str(err).split())
+    clash = re.search(r"label \"(\w+)\" = .*? a variable '(\w+)' is already known", text)
+    if clash:  # Storm 2.0 cannot build an observable named like a state variable
+        name = clash.group(1)
+        return InputError(
+            source,
+            f'observable "{name}"',
+            f"is named like the state variable {name!r} but is another expression, which "
+            f'Storm 2.0 cannot build (NotSupportedException): rename it, e.g. "{name}_seen"',
+        )
     text = re.sub(r"^\w+Exception: ", "", text)
     m = re.search(r"at (\d+):(\d+)", text)
     where = f"line {m.group(1)}" if m else ""
@@ -124,8 +143,9 @@ def _state_bound(prog: Any) -> int:
 
 def build_prism(
     path: str | Path, const: Sequence[str] = (), max_states: int = MAX_STATES
-) -> tuple[Any, str]:
-    """The Storm model of a PRISM program, its constants given (and a description)."""
+) -> tuple[Any, str, Observables | None]:
+    """The Storm model of a PRISM program, its constants given, a description, and the
+    program's observables as its text declares them (None for an MDP or DTMC)."""
     stormpy = stormpy_module("jpsd import prism")
     source = _existing(path)
     prog = _storm(source, stormpy.parse_prism_program, source)
@@ -137,6 +157,15 @@ def build_prism(
     unknown = sorted(set(given) - names)
     if unknown:
         raise InputError(source, "--const", f"the model has no constant {unknown[0]!r}")
+    fixed = [c for c in prog.constants if c.defined and c.name in given]
+    if fixed:
+        c = fixed[0]
+        raise InputError(
+            source,
+            "--const",
+            f"constant {c.name!r} is defined in the model ({c.name} = {c.definition}); --const "
+            "sets only undefined ones: edit the model, or leave its value undefined there",
+        )
     missing = [c.name for c in prog.constants if not c.defined and c.name not in given]
     if missing:
         raise InputError(
@@ -161,7 +190,12 @@ def build_prism(
         opts.set_build_observation_valuations()
     model = _storm(source, stormpy.build_model, prog, options=opts)
     consts = ", ".join(f"{k} = {v}" for k, v in given.items())
-    return model, f"a PRISM {kind}" + (f" with {consts}" if consts else "")
+    observables = None
+    if kind == "POMDP":
+        text = Path(source).read_text(errors="replace")
+        with _quiet():  # a declaration Storm's parser refuses is logged, then skipped
+            observables = read_observables(text, prog)
+    return model, f"a PRISM {kind}" + (f" with {consts}" if consts else ""), observables
 
 
 def build_drn(path: str | Path) -> tuple[Any, str]:
@@ -196,8 +230,10 @@ def to_world(
     observe: str = "observables",
     threshold: float = 0.0,
     name: str | None = None,
+    observables: Observables | None = None,
 ) -> dict[str, Any]:
-    """The p-graph of a built Storm model (see the module docstring for every choice)."""
+    """The p-graph of a built Storm model (see the module docstring for every choice);
+    ``observables`` name the readings, and let ``observe`` list named observables."""
     if not 0 <= threshold < 1:
         raise InputError(source, "--threshold", f"must be in [0, 1), not {threshold}")
     labels = set(model.labeling.get_labels())
@@ -211,29 +247,6 @@ def to_world(
     if len(set(state_names)) < n:
         state_names = [f"s{s}" for s in range(n)]
     variables = list(vals[0]) if vals and vals[0] else []
-    if observe == "observables":
-        if model.is_partially_observable:
-            ov = model.observation_valuations if model.has_observation_valuations() else None
-            obs_names = {}
-            for o in set(model.observations):
-                words = _words(json.loads(str(ov.to_json(o)))) if ov is not None else ""
-                obs_names[o] = words or f"o{o}"
-            shows = [obs_names[model.observations[s]] for s in range(n)]
-        else:
-            shows = list(state_names)  # an MDP: the robot sees its state
-    elif observe == "state":
-        shows = list(state_names)
-    else:
-        keep = [v.strip() for v in observe.split(",") if v.strip()]
-        bad = [v for v in keep if v not in variables]
-        if bad or not keep:
-            raise InputError(
-                source,
-                "--observe",
-                f"no variable {bad[0] if bad else observe!r}; the model's are "
-                + ", ".join(variables),
-            )
-        shows = [_words(vals[s], keep) for s in range(n)]
     goals = set(model.labeling.get_states(goal_label))
     deads = set(model.labeling.get_states(dead_label)) - goals if dead_label else set()
     choice_labels = model.choice_labeling if model.has_choice_labeling() else None
@@ -263,6 +276,31 @@ def to_world(
                     todo.append(t)
         acts[s] = out
     reach = sorted(seen)
+    kept = [s for s in reach if s not in deads]  # the states whose reading the robot sees
+    naming = ""
+    if observe == "observables":
+        if model.is_partially_observable:
+            shows, naming = _readings(model, vals, observables, kept)
+        else:
+            shows = list(state_names)  # an MDP: the robot sees its state
+    elif observe == "state":
+        shows = list(state_names)
+    else:
+        keep = [v.strip() for v in observe.split(",") if v.strip()]
+        known = variables + [o for o in (observables.names if observables else [])
+                             if o not in variables]  # fmt: skip
+        bad = [v for v in keep if v not in known]
+        if bad or not keep:
+            raise InputError(
+                source,
+                "--observe",
+                f"no variable or observable {bad[0] if bad else observe!r}; the model has "
+                + ", ".join(known),
+            )
+        if observables is None:
+            shows = [_words(vals[s], keep) for s in range(n)]
+        else:
+            shows = [_words(observables.values(vals[s], keep)) for s in range(n)]
     every_action = sorted({a for out in acts.values() for a, _ in out}) or ["stay"]
     edges: list[dict[str, Any]] = []
     act_vertices: list[str] = []
@@ -282,7 +320,8 @@ def to_world(
         edges.extend({"from": u, "to": t, "labels": ls} for t, ls in by_target.items())
     words = [
         f"Imported through Storm from {Path(source).name}, {what}: {n} states, "
-        f"{model.nr_choices} choices, {len(set(shows))} observations ({observe}).",
+        f"{model.nr_choices} choices, {len({shows[s] for s in kept})} observations ({observe}).",
+        *([naming] if naming else []),
         f"A probability counts as possible when it is above {threshold:g}"
         + (
             f"; {fallbacks} choices with none above it keep their most likely successors."
@@ -298,7 +337,7 @@ def to_world(
     words.append(
         "Choices: " + ", ".join(every_action[:20]) + (" ..." if len(every_action) > 20 else "")
     )
-    used = sorted({shows[s] for s in reach if s not in deads})
+    used = sorted({shows[s] for s in kept})
     return {
         "name": name or Path(source).stem,
         "description": " ".join(words),
@@ -309,6 +348,56 @@ def to_world(
         "goal": [state_names[s] for s in reach if s in goals],
         "observations": used,
     }
+
+
+def _readings(
+    model: Any, vals: list[dict[str, Any]], observables: Observables | None, kept: list[int]
+) -> tuple[list[str], str]:
+    """Each state's reading under the model's own observation function, and the summary's
+    sentence on them: one label per Storm observation id of the ``kept`` states, one to
+    one (the module docstring says how they are named)."""
+    ids = list(model.observations)
+    storm_words: dict[int, str] = {}
+    order: list[str] | None = None
+    if model.has_observation_valuations():
+        ov = model.observation_valuations
+        for o in {ids[s] for s in kept}:
+            printed = json.loads(str(ov.to_json(o)))
+            storm_words[o] = _words(printed)
+            order = order or list(printed)
+    if observables is not None and order is not None and set(order) != set(observables.names):
+        order = None  # Storm shows other names than the text declares: its order is no guide
+    shows: dict[int, str] = {}
+    named_by = "the values of the model's observables"
+    if observables is not None:
+        by_id: dict[int, set[str]] = {}
+        for s in kept:
+            by_id.setdefault(ids[s], set()).add(_words(observables.values(vals[s], order)))
+        labels = [next(iter(w)) for w in by_id.values()]
+        if all(len(w) == 1 for w in by_id.values()) and len(set(labels)) == len(labels):
+            shows = {o: next(iter(w)) for o, w in by_id.items()}
+    printed_alike = Counter(storm_words.values())
+    alike = sum(1 for w in storm_words.values() if printed_alike[w] > 1)
+    if not shows:  # Storm's own words, ids that print alike told apart by id
+        named_by = "Storm's observation valuations" if storm_words else "Storm's ids"
+        for s in kept:
+            o = ids[s]
+            w = storm_words.get(o, "")
+            shows[o] = f"{w}#{o}" if w and printed_alike[w] > 1 else w or f"o{o}"
+    n_ids = len({ids[s] for s in kept})
+    if len({shows[ids[s]] for s in kept}) != n_ids:  # a guard: never a different problem
+        raise InputError("", "observables", "readings do not match Storm's observation ids")
+    unseen = model.nr_observations - n_ids
+    sentence = (
+        f"{n_ids} reading{'s' if n_ids != 1 else ''}, one per Storm observation id "
+        f"({model.nr_observations} in the model"
+        + (f"; {unseen} seen only at dead ends or unreached states" if unseen else "")
+        + f"), named by {named_by}"
+        + (f"; {alike} of them Storm's observation valuations print alike" if alike else "")
+        + "."
+    )
+    out = [shows.get(ids[s], f"o{ids[s]}") for s in range(len(ids))]
+    return out, sentence
 
 
 def catalogue(doc: dict[str, Any], costs: Sequence[str] = ()) -> dict[str, Any]:
