@@ -41,8 +41,18 @@ def cmd_check(args: argparse.Namespace) -> int:
 
         # one plan (or one trap) searched for, and re-checked on its own beliefs
         res, graph, verdict = certified_check(world, cover, deadline.at, semantics=args.semantics)
-        if args.semantics == "almost-sure":
+        if args.semantics == "almost-sure" and verdict is None and graph.policy:
+            engine = (
+                f"almost-sure, SPEC section 11 (the fixpoint on one greedy policy's "
+                f"{len(graph)} beliefs, not the sensor's whole graph)"
+            )
+        elif args.semantics == "almost-sure" and verdict is None:
             engine = f"almost-sure, SPEC section 11 (this sensor's {len(graph)} beliefs)"
+        elif args.semantics == "almost-sure":
+            engine = (
+                f"almost-sure: a strong plan, which reaches the goal with probability 1 (plan "
+                f"search: {verdict.beliefs} beliefs searched, re-checked on its own {len(graph)})"
+            )
         elif verdict is None:  # stipulations: a finer sensor may reveal too much
             engine = f"lazy (this sensor's {len(graph)} beliefs)"
         else:

@@ -271,6 +271,18 @@ class Dynamics:
         return self.__dict__["_hopeless"]
 
     @property
+    def into(self) -> list[set[int]]:
+        """Per vertex, the vertices with an edge into it (built once per world)."""
+        got = self.__dict__.get("_into")
+        if got is None:
+            got = self.__dict__["_into"] = [set() for _ in self.vertex_names]
+            for i, d in enumerate(self.by_label):
+                for t in d.values():
+                    for j in bits(t):
+                        got[j].add(i)
+        return got
+
+    @property
     def doomed(self) -> int:
         """Vertices from which even a robot that always knows its vertex cannot force a
         goal vertex in the worst case (a mask; every hopeless vertex is one).
@@ -286,12 +298,7 @@ class Dynamics:
         """
         got = self.__dict__.get("_doomed")
         if got is None:
-            n = len(self.vertex_names)
-            into: list[set[int]] = [set() for _ in range(n)]
-            for i, d in enumerate(self.by_label):
-                for t in d.values():
-                    for j in bits(t):
-                        into[j].add(i)
+            n, into = len(self.vertex_names), self.into
             win = self.goal_mask
             queue = list(bits(win))
             while queue:
@@ -308,6 +315,58 @@ class Dynamics:
                         queue.append(i)
             got = self.__dict__["_doomed"] = ((1 << n) - 1) & ~win
         return got
+
+    @property
+    def doomed_surely(self) -> int:
+        """Vertices from which even a robot that always knows its vertex cannot reach a
+        goal vertex with probability 1 when what branches is chance (SPEC section 11): a
+        mask, inside :attr:`doomed`.
+
+        The complement of the full-information MDP's almost-sure region, by the classic
+        nested fixpoint: Z starts as every vertex; W grows back from the goal vertices
+        through observation vertices whose every edge stays in Z and action vertices with
+        an action whose every target stays in Z, each with a target in W; Z becomes W
+        until stable. A belief holding such a vertex loses with probability one under
+        every sensor: a plan for it, followed from that vertex, would be a full-information
+        strategy reaching the goal almost surely. Linear per round, once per world.
+        """
+        got = self.__dict__.get("_doomed_surely")
+        if got is None:
+            n, into = len(self.vertex_names), self.into
+            zone = ((1 << n) - 1) & ~self.hopeless
+            while True:
+                win = self.goal_mask & zone
+                queue = list(bits(win))
+                while queue:
+                    j = queue.pop()
+                    for i in into[j]:
+                        if (win >> i) & 1 or not (zone >> i) & 1:
+                            continue
+                        ts = self.by_label[i].values()
+                        if (self.obs_mask >> i) & 1:
+                            ok = all(not t & ~zone for t in ts)
+                        else:
+                            ok = any(not t & ~zone and t & win for t in ts)
+                        if ok:
+                            win |= 1 << i
+                            queue.append(i)
+                if win == zone:
+                    break
+                zone = win
+            got = self.__dict__["_doomed_surely"] = ((1 << n) - 1) & ~zone
+        return got
+
+    def doomed_surely_reason(self, mask: int) -> str:
+        """Why a belief holding an almost-surely doomed vertex loses, in words."""
+        far = mask & self.hopeless
+        if far:
+            v = self.vertex_names[(far & -far).bit_length() - 1]
+            return f"no path of the world leads from {v!r} to a goal vertex"
+        v = self.names_of_mask(mask & self.doomed_surely)[0]
+        return (
+            f"even a robot that knows it is at {v!r} cannot reach a goal vertex with "
+            "probability 1 from there (whatever it does, chance may keep it away for good)"
+        )
 
     def doomed_reason(self, mask: int) -> str:
         """Why a belief holding a doomed vertex loses, in words: one vertex named, and
@@ -512,8 +571,19 @@ class BeliefGraph:
         trap: set[int] | frozenset[int] | None = None,
         holds: dict[int, int] | None = None,
         inside: dict[int, int] | None = None,
+        surely: bool = False,
+        pick=None,
     ) -> None:
         self.world = world
+        # ``surely``: built for probability one (SPEC section 11), a belief holding an
+        # almost-surely doomed vertex is a losing leaf (the fixpoint would find it lost)
+        self._surely = surely
+        # ``pick(mask, actions)``: the choices kept at an action belief (a policy's graph:
+        # fewer choices for the robot, every outcome and reading kept, so a win here is
+        # a win in the whole graph)
+        self._pick = pick
+        #: built for a policy (``pick``): a belief that loses here may win in the whole graph
+        self.policy = pick is not None
         # a certificate's own beliefs (with ``cover``): ``plan`` keeps the actions into
         # it (all readings stay: winning here wins in the full graph); ``trap`` keeps
         # the readings into it (all actions stay: losing here loses in the full graph)
@@ -594,6 +664,8 @@ class BeliefGraph:
             )
         elif self._trap is not None and status == OPEN and mask & self.dyn.doomed:
             status, reason = LOSE, self.dyn.doomed_reason(mask)
+        elif self._surely and status == OPEN and mask & self.dyn.doomed_surely:
+            status, reason = LOSE, self.dyn.doomed_surely_reason(mask)
         self.beliefs.append(Belief(bid, mask, self.dyn.is_obs(mask), status, reason))
         self.index[mask] = bid
         return bid
@@ -607,6 +679,9 @@ class BeliefGraph:
             b.actions = list(dyn.actions(b.mask))  # the graph rewrites it with ids
             if self._plan is not None:
                 b.actions = [(a, t) for a, t in b.actions if t in self._plan]
+                return list({t for _, t in b.actions})
+            if self._pick is not None:
+                b.actions = self._pick(b.mask, b.actions)
                 return list({t for _, t in b.actions})
             return list(dyn.targets(b.mask))
         per_y = dyn.per_y(b.mask)

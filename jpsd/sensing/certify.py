@@ -4,6 +4,12 @@
 rebuilds only the certificate's beliefs (the plan's, or the trap's) and runs the
 solver-free checker (:mod:`jpsd.sensing.checker`) on them: every answer an engine
 gives is re-decided here by independent code.
+
+With probability one (SPEC section 11) the strong plan search goes first: its plan,
+re-checked the same way, reaches the goal with probability one. Where it finds none,
+the fixpoint decides on the greedy policy's graph, then (where the root loses there) on
+the sensor's whole belief-support graph, with the beliefs holding an almost-surely
+doomed vertex as losing leaves (:func:`~jpsd.sensing.almostsure.policy_then_whole`).
 """
 
 from __future__ import annotations
@@ -43,11 +49,26 @@ def certified_check(
 
     cover = normalize(cover)
     verdict = None
-    if semantics == "almost-sure":  # SPEC section 11: the sensor's whole lazy graph
-        from .almostsure import check_almost_sure
+    if semantics == "almost-sure":  # SPEC section 11
+        from .almostsure import policy_then_whole
+        from .beliefs import GraphTooLarge
 
-        graph = _whole_graph(world, cover, dynamics, deadline)
-        res = check_almost_sure(graph, cover)
+        dyn = dynamics or Dynamics(world)
+        if not world.stipulations and not dyn.initial & dyn.doomed_surely:
+            # a strong plan, re-checked, is a plan with probability one: one plan from the
+            # root instead of the sensor's whole belief-support graph
+            try:
+                res, graph, verdict = certified_check(world, cover, deadline, dyn)
+            except Undecided:
+                res = None
+            if res is not None and res.sufficient:
+                if expect is False:
+                    raise RuntimeError(f"engine bug: a strong plan exists for {cover}")
+                return res, graph, verdict
+        try:
+            res, graph = policy_then_whole(world, cover, dyn, deadline)
+        except GraphTooLarge as err:
+            raise Undecided(f"one sensor's check: {err}") from None
         if expect is not None and res.sufficient != expect:
             raise RuntimeError(f"engine bug: almost-sure verdict differs for {cover}")
         return res, graph, None

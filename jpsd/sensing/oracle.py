@@ -150,6 +150,10 @@ class Oracle:
         self.deadline: float | None = None
         #: a plan search past this many beliefs is Undecided (None: --max-beliefs)
         self.bound: int | None = None
+        #: almost-sure checks answered by a strong plan (no fixpoint needed), and by the
+        #: fixpoint on the greedy policy's graph (not the sensor's whole graph)
+        self.strong_plans = 0
+        self.policy_plans = 0
         #: the adversary's first search, this many beliefs (None: _ADVERSARY_FIRST, within
         #: ``bound``); a caller may give it more than the plan search, being cheaper
         self.adversary_budget: int | None = None
@@ -541,18 +545,22 @@ class Oracle:
         """Probability one on the sensor's own graph, stopped as soon as the root is out.
         The trap is the merged readings a failure rests on: a finer partition that keeps
         each of them together fails too (what the partition search's cores need)."""
-        from .almostsure import check_almost_sure, doomed_readings
-        from .beliefs import BeliefGraph, GraphTooLarge
+        from .almostsure import doomed_readings, policy_then_whole
+        from .beliefs import GraphTooLarge
 
+        root = self.dyn.initial
+        if root & self.dyn.doomed_surely:  # a start no sensor can save: no merge to blame
+            self.calls += 1
+            return Verdict(False, set(), {root}, None, (), 1, ())
+        strong = self._strong_first(sets)
+        if strong is not None:
+            return strong
         self.calls += 1
         try:
-            graph = BeliefGraph(
-                world=self.world, cover=sets, dynamics=self.dyn, deadline=self.deadline
-            )
+            res, graph = policy_then_whole(self.world, sets, self.dyn, self.deadline)
         except GraphTooLarge as err:
             self.undecided += 1
             raise Undecided(f"one sensor's check: {err}") from None
-        res = check_almost_sure(graph, sets, converge=False)
         n_nodes = len(graph)
         self.beliefs += n_nodes
         self.most_beliefs = max(self.most_beliefs, n_nodes)
@@ -560,8 +568,11 @@ class Oracle:
         masks = [b.mask for b in graph.beliefs]
         win = {masks[i] for i in res.winning}
         # an early verdict (almostsure.py stops once the root is out) proves only the root
-        lose = set(masks) - win if win else {masks[graph.initial]}
+        lose = set(masks) - win if win and not graph.policy else {masks[graph.initial]}
         if res.sufficient:
+            if graph.policy:
+                self.policy_plans += 1
+                lose = set()
             return Verdict(True, win, lose, None, None, n_nodes)
         # the merged readings the root's losing part uses: first, where a start vertex can
         # never reach the goal, its futures' readings alone (almostsure.doomed_readings).
@@ -586,6 +597,28 @@ class Oracle:
                         seen.add(t)
                         todo.append(t)
         return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes)
+
+    def _strong_first(self, sets: Sequence[int]) -> Verdict | None:
+        """The strong plan search's verdict where it finds a plan (every strong plan
+        reaches the goal with probability one, SPEC section 11), else None: its losses
+        say nothing here, so only its wins are kept (they are won with probability one
+        too). One plan from the root, not the sensor's whole belief-support graph."""
+        if self.world.stipulations:
+            return None
+        self.semantics = "strong"
+        try:
+            got = self.decide(sets)
+        except Undecided:  # past the bound in the worst case: the fixpoint may still decide
+            self.undecided -= 1
+            self.calls -= 1
+            return None
+        finally:
+            self.semantics = "almost-sure"
+        if not got.sufficient:
+            self.calls -= 1  # one question asked: the fixpoint counts it
+            return None
+        self.strong_plans += 1
+        return Verdict(True, got.win, set(), got.plan, None, got.beliefs)
 
     def summary(self) -> dict[str, int]:
         """What the calls so far cost: the numbers ``stats`` reports."""

@@ -1,0 +1,113 @@
+"""Probability one decided as plan search first (SPEC section 11): the almost-surely
+doomed vertices against an MDP solver written here on the world's edges, and every
+answer of the certified check and of the oracle against the plain fixpoint on the
+sensor's whole belief-support graph, on random worlds and every partition."""
+
+import json
+
+from helpers import jpsd_cli, random_worlds
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from jpsd.sensing.almostsure import check_almost_sure
+from jpsd.sensing.beliefs import BeliefGraph, Dynamics
+from jpsd.sensing.certify import certified_check
+from jpsd.sensing.covers import set_partitions
+from jpsd.sensing.oracle import Oracle
+from jpsd.world.model import world_from_dict
+
+
+def almost_sure_mdp(world) -> set[str]:
+    """The vertices from which a robot that knows its vertex reaches a goal vertex with
+    probability 1: observation vertices are chance over their edges, action vertices pick
+    a label and chance picks among its edges; the textbook nested fixpoint, on names."""
+    obs = set(world.observation_vertices)
+    moves: dict[str, list[set[str]]] = {}
+    for v in world.vertices:
+        edges = world.out_edges[v]
+        if v in obs:
+            moves[v] = [{t for _, t in edges}] if edges else []
+        else:
+            labels = {lab for labs, _ in edges for lab in labs}
+            moves[v] = [{t for labs, t in edges if lab in labs} for lab in sorted(labels)]
+    zone = set(world.vertices)
+    while True:
+        win = set(world.goal) & zone
+        grew = True
+        while grew:
+            grew = False
+            for v in zone - win:
+                if any(m <= zone and m & win for m in moves[v]):
+                    win.add(v)
+                    grew = True
+        if win == zone:
+            return zone
+        zone = win
+
+
+@settings(max_examples=150, deadline=None)
+@given(random_worlds(vertices=(3, 12)))
+def test_doomed_surely_is_the_mdp_losing_region(world):
+    dyn = Dynamics(world)
+    got = set(dyn.names_of_mask(dyn.doomed_surely))
+    assert got == set(world.vertices) - almost_sure_mdp(world)
+    assert not dyn.doomed_surely & ~dyn.doomed  # doomed surely: doomed in the worst case too
+
+
+def _covers(world, noisy):
+    n = len(world.observations)
+    yield from set_partitions(n)
+    yield tuple(sorted(noisy | {1 << i for i in range(n)}))
+
+
+@settings(max_examples=300, deadline=None)
+@given(random_worlds(labels=(2, 4)), st.data())
+def test_plan_search_first_answers_as_the_whole_graph_fixpoint(world, data):
+    """Every partition and a noisy cover: the certified check, and the oracle the lattice
+    searches ask, say what the fixpoint on the whole graph says (no pruning, no strong
+    plan first); a strong answer found first is a plan re-checked by the strong checker."""
+    n = len(world.observations)
+    noisy = data.draw(st.sets(st.integers(1, (1 << n) - 1), min_size=1, max_size=3))
+    oracle = Oracle(world, semantics="almost-sure")
+    for cover in _covers(world, noisy):
+        want = check_almost_sure(BeliefGraph(world, cover=cover), cover).sufficient
+        res, graph, verdict = certified_check(world, cover, semantics="almost-sure")
+        assert res.sufficient == want, cover
+        if verdict is not None:  # the strong plan, re-checked on its own beliefs
+            assert res.sufficient and res.plan is not None
+            assert certified_check(world, cover)[0].sufficient
+        assert oracle.decide(cover).sufficient == want, cover
+
+
+def test_a_strong_plan_answers_at_once_and_says_so(tmp_path):
+    """The finest sensor of a map where sliding is absent: the strong plan is the answer,
+    and the text says that it holds with probability 1."""
+    from jpsd.world.importers import grid
+
+    doc = grid.parse_map("....\n.#..\n..#.\n...C\n", "g.txt", starts="all")
+    path = tmp_path / "g.json"
+    path.write_text(json.dumps(doc))
+    r = jpsd_cli("check", path, "--cover", "finest", "--semantics", "almost-sure")
+    assert r.returncode == 0, r.stderr
+    assert "a strong plan, which reaches the goal with probability 1" in r.stdout
+
+
+def test_a_start_doomed_surely_fails_every_sensor_at_once():
+    """A start from which chance may lead to a dead end for good: no merge is to blame
+    (the verdict's merged readings are none), and the check names the vertex."""
+    world = world_from_dict({
+        "name": "cliff", "observation_vertices": ["s", "G", "D"],
+        "action_vertices": ["a", "aG"],
+        "edges": [{"from": "s", "to": "a", "labels": ["y"]},
+                  {"from": "a", "to": "G", "labels": ["go"]},
+                  {"from": "a", "to": "D", "labels": ["go"]},
+                  {"from": "G", "to": "aG", "labels": ["g"]},
+                  {"from": "aG", "to": "G", "labels": ["go"]}],
+        "initial": ["s"], "goal": ["G"]})  # fmt: skip
+    dyn = Dynamics(world)
+    assert set(dyn.names_of_mask(dyn.doomed_surely)) == {"s", "a", "D"}
+    finest = (0b01, 0b10)
+    got = Oracle(world, semantics="almost-sure").decide(finest)
+    assert not got.sufficient and got.trap == ()
+    res = certified_check(world, finest, semantics="almost-sure")[0]
+    assert not res.sufficient and "probability 1" in res.reason
