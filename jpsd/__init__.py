@@ -57,6 +57,7 @@ __all__ = [
     "World",
     "check",
     "count",
+    "decide",
     "enumerate",
     "load_world",
     "suffices",
@@ -71,7 +72,8 @@ __version__ = "0.2.0"
 _LAZY = {
     "BeliefGraph": ("sensing.beliefs", "BeliefGraph"),
     "CheckResult": ("sensing.checker", "CheckResult"),
-    "check": ("sensing.checker", "check"),
+    "check": ("sensing.decide", "check"),
+    "decide": ("sensing.decide", "decide"),
     "suffices": ("sensing.checker", "suffices"),
     "InputError": ("errors", "InputError"),
     "World": ("world.model", "World"),

@@ -414,8 +414,9 @@ def enumerate_covers(world: World, constraints: Constraints | None = None, **kw)
 
     Examples
     --------
+    >>> import jpsd  # jpsd.enumerate is this function
     >>> from jpsd.world.examples import door
-    >>> run = enumerate_covers(door(), partition=True)
+    >>> run = jpsd.enumerate(door(), partition=True)
     >>> [(c.sets, c.properties["partition"]) for c in run], run.complete
     ([([['a'], ['b']], True)], True)
     """
