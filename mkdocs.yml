@@ -19,6 +19,7 @@ nav:
   - Concepts: concepts.md
   - Worked example (notebook): example.md
   - Importing worlds: import.md
+  - ROS maps and parts: rosmap.md
   - CLI reference: cli.md
   - API reference: api.md
   - File formats: format.md

@@ -61,7 +61,7 @@ HEAD = "states: 3\nactions: a b\nobservations: x y\n"
 
 
 def test_registry_names_a_module_per_format():
-    assert set(REGISTRY) == {"pomdp", "grid", "prism", "drn"}
+    assert set(REGISTRY) == {"pomdp", "grid", "prism", "drn", "rosmap"}
     assert importer("pomdp") is pomdp and importer("grid") is grid
 
 

@@ -510,6 +510,10 @@ def cmd_import(args: argparse.Namespace) -> int:
             harmful_walls=args.harmful_walls,
             seed=args.seed,
         )
+        if args.catalogue_out:
+            opts["parts_range"] = args.range
+        if args.format_name == "rosmap":
+            opts["cell"] = args.cell
     doc = importer(args.format_name).read(args.file, name=args.name, **opts)
     world = world_from_dict(doc, source=args.file)  # what it wrote is a valid world
     catalogue = None
@@ -518,7 +522,12 @@ def cmd_import(args: argparse.Namespace) -> int:
 
         from ..world.importers.storm import catalogue as parts_of
 
-        catalogue = parts_of(doc, args.cost)
+        if args.format_name in ("grid", "rosmap"):
+            from ..world.importers.parts import catalogue as map_parts
+
+            catalogue = map_parts(world.observations, args.cost)
+        else:
+            catalogue = parts_of(doc, args.cost)
         if not catalogue["components"]:
             raise InputError(
                 "", "--catalogue-out", "the observations name no variables: use --observe VAR,..."

@@ -129,11 +129,64 @@ def _add_import(sub: Any) -> None:
         help="walls (the 4-neighbour wall pattern; walls4 is the same), colors:K, or a JSON "
         "file of cell labels",
     )
-    g.add_argument("--slip", action="store_true", help="a move may slide one cell further")
-    g.add_argument(
-        "--harmful-walls", action="store_true", help="moving into a wall crashes (a dead end)"
+    r = fmts.add_parser(
+        "rosmap",
+        help=REGISTRY["rosmap"][1],
+        description="A ROS map_server / map_saver map: the YAML names the image, its "
+        "resolution, origin and thresholds. A cell of --cell metres is free when every "
+        "pixel in it is free; unknown pixels are walls (docs/rosmap.md).",
     )
-    g.add_argument("--seed", type=int, default=0, help="for --sensor colors:K")
+    r.add_argument("file", help="the map's YAML file (map.yaml)")
+    r.add_argument(
+        "--cell",
+        type=float,
+        metavar="METRES",
+        help="the robot's cell size, a whole number of pixels (default 0.5 m)",
+    )
+    r.add_argument(
+        "--goal",
+        nargs="+",
+        default=[],
+        metavar="X,Y",
+        help="goal: metres in the map frame (3.0,1.5 or 3m,1.5m) or a cell x,y",
+    )
+    r.add_argument(
+        "--starts",
+        nargs="+",
+        default=["all"],
+        metavar="X,Y",
+        help="all (every free cell, the default), or metres / cells as --goal",
+    )
+    r.add_argument(
+        "--sensor", default="walls", help="walls (the 4-neighbour wall pattern) or colors:K"
+    )
+    for each in (g, r):  # the moves and the parts of every map world
+        each.add_argument("--slip", action="store_true", help="a move may slide one cell further")
+        each.add_argument(
+            "--harmful-walls", action="store_true", help="moving into a wall crashes (a dead end)"
+        )
+        each.add_argument("--seed", type=int, default=0, help="for --sensor colors:K")
+        each.add_argument(
+            "--catalogue-out",
+            metavar="PARTS.yaml",
+            help="also write a catalogue of real parts (bumpers, range finders, a 4-beam "
+            "lidar, a goal beacon, a camera with colors:K) for jpsd design; each cell then "
+            "observes every part's reading",
+        )
+        each.add_argument(
+            "--range",
+            type=int,
+            default=3,
+            metavar="K",
+            help="with --catalogue-out: range finders read 0..K cells, or beyond (default 3)",
+        )
+        each.add_argument(
+            "--cost",
+            action="append",
+            default=[],
+            metavar="PART=C",
+            help="a part's cost in --catalogue-out (repeatable; defaults in docs/rosmap.md)",
+        )
     storm = []
     for fmt, what in (("prism", "PRISM program (.nm, .prism)"), ("drn", "DRN file")):
         m = fmts.add_parser(fmt, help=REGISTRY[fmt][1] + " (pip install 'jpsd[storm]')")
@@ -186,7 +239,7 @@ def _add_import(sub: Any) -> None:
             help="a part's cost in --catalogue-out (default 1; repeatable)",
         )
         storm.append(m)
-    for each in (q, g, *storm):
+    for each in (q, g, r, *storm):
         each.add_argument(
             "-o", "--output", metavar="WORLD.json", help="write here (default stdout)"
         )

@@ -272,8 +272,32 @@ def plan_dot(
 MAX_SENSOR_ROWS = 64
 
 
+def grid_sensor_dot(world: World, cover: Sequence[int], pos) -> graphviz.Digraph:
+    """A sensor on a grid world, drawn on the map: each cell filled by the reading it
+    gives (the first, where readings overlap), with the reading's number."""
+    c = normalize(cover)
+    ys = world.observations
+    g = graphviz.Digraph(name=world.name, engine="neato")
+    g.attr(
+        label=f"{world.name}: the sensor's {len(c)} readings on the map (fill and number: "
+        "the reading a cell gives; bold: possible starts, green: goal)",
+        labelloc="t", fontname="Helvetica", fontsize="14",
+    )  # fmt: skip
+    g.attr("node", shape="box", fixedsize="true", width="0.6", height="0.6", **_FONT)
+    for v, (x, y) in pos.items():
+        if not v.startswith("c"):
+            continue
+        shows = {lab for labs, _ in world.out_edges[v] for lab in labs if lab in ys}
+        rs = [i for i, m in enumerate(c, start=1) if any(m >> ys.index(lab) & 1 for lab in shows)]
+        fill = _READING_COLOURS[(rs[0] - 1) % len(_READING_COLOURS)] if rs else "white"
+        attrs = _cell(world, v, f"{0.7 * x:.2f},{-0.7 * y:.2f}!", fill)
+        g.node(v, label=",".join(map(str, rs[:2])) + ("…" if len(rs) > 2 else ""), **attrs)
+    return g
+
+
 def sensor_dot(world: World, cover: Sequence[int]) -> graphviz.Digraph:
-    """Readings × observations grid: a filled cell means the reading can show it.
+    """Readings × observations grid: a filled cell means the reading can show it. A
+    partition on a grid world: the map coloured by the readings (:func:`grid_sensor_dot`).
 
     Past :data:`MAX_SENSOR_ROWS` readings the grid shows the largest readings
     (every subset of one is a reading too, for a down-closed sensor) and the
@@ -283,6 +307,9 @@ def sensor_dot(world: World, cover: Sequence[int]) -> graphviz.Digraph:
     from .reporters import conflict_words
 
     c = normalize(cover)
+    pos = grid_cells(world)
+    if pos is not None and sum(g.bit_count() for g in c) == len(world.observations):
+        return grid_sensor_dot(world, c, pos)  # a partition: one colour per cell says it all
     ys = world.observations
     overlap = any(a & b for i, a in enumerate(c) for b in c[i + 1 :])
     kind = "an overlapping cover" if overlap else "a partition"

@@ -6,7 +6,7 @@ reads its choices from there. A reader raises :class:`jpsd.errors.InputError` na
 file, line and token of the first thing it cannot read.
 
 >>> sorted(REGISTRY)
-['drn', 'grid', 'pomdp', 'prism']
+['drn', 'grid', 'pomdp', 'prism', 'rosmap']
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from types import ModuleType
 REGISTRY: dict[str, tuple[str, str]] = {
     "pomdp": ("jpsd.world.importers.pomdp", "Cassandra's .POMDP text format (pomdp-solve, SARSOP)"),
     "grid": ("jpsd.world.importers.grid", "ASCII floor plans and MovingAI .map grid maps"),
+    "rosmap": ("jpsd.world.importers.rosmap", "ROS occupancy grids (map_server YAML + PGM/PNG)"),
     "prism": ("jpsd.world.importers.prism", "PRISM programs (POMDP, MDP), through Storm"),
     "drn": ("jpsd.world.importers.drn", "Storm's explicit DRN files, through Storm"),
 }

@@ -173,8 +173,14 @@ def parse_map(
     harmful_walls: bool = False,
     seed: int = 0,
     name: str | None = None,
+    parts_range: int | None = None,
+    form: str | None = None,
 ) -> dict[str, Any]:
-    """The p-graph of a map's text (see the module docstring for the forms and sensors)."""
+    """The p-graph of a map's text (see the module docstring for the forms and sensors).
+
+    ``parts_range``: a cell's observation is every real part's reading there, ranges up
+    to that many cells (:mod:`.parts`, for ``--catalogue-out``); ``colors:K`` adds a
+    camera. ``form`` names the map's form in the description."""
     lines = text.splitlines()
     first = next((ln.strip() for ln in lines if ln.strip()), "")
     movingai = first.startswith("type ")
@@ -201,6 +207,25 @@ def parse_map(
         raise InputError(source, "--starts", "every start cell is a goal: nothing to solve")
     free = sorted((c for c, ch in grid.items() if ch != "#"), key=lambda c: (c[1], c[0]))
     label = _labeller(sensor, rows, free, source, seed)
+    if parts_range is not None:
+        from .parts import labeller
+
+        if parts_range < 0:
+            raise InputError(source, "--range", f"must be a whole number >= 0, not {parts_range}")
+        if sensor not in ("walls", "walls4") and not sensor.startswith("colors:"):
+            raise InputError(
+                source,
+                "--sensor",
+                "--catalogue-out writes what real parts read: drop --sensor, or give "
+                "colors:K for a floor-colour camera",
+            )
+        colour = (
+            (lambda x, y, paint=label: paint(x, y, ".")) if sensor.startswith("colors:") else None
+        )
+        label = labeller(rows, goals, parts_range, colour)
+        sensor = f"the parts' readings (ranges up to {parts_range} cells)" + (
+            ", a floor-colour camera" if colour else ""
+        )
     marked = [list(row) for row in rows]
     for x, y in chosen:
         marked[y][x] = "1"
@@ -212,7 +237,7 @@ def parse_map(
                 marked[y][x] = "C"
             elif ch == "C" and goal:
                 marked[y][x] = "."
-    form = "MovingAI map" if movingai else "ASCII map"
+    form = form or ("MovingAI map" if movingai else "ASCII map")
     words = [
         f"Imported from {Path(source).name} ({form}, {len(free)} free cells).",
         f"Sensor: {sensor}.",

@@ -406,17 +406,9 @@ def catalogue(doc: dict[str, Any], costs: Sequence[str] = ()) -> dict[str, Any]:
     ``costs`` (``VAR=c``) says otherwise."""
     first = doc["observations"][0] if doc["observations"] else ""
     names = [w.split("=", 1)[0] for w in first.split(SEPARATOR) if "=" in w]
-    price = {}
-    for item in costs:
-        var, sep, c = item.partition("=")
-        if not sep or var not in names:
-            raise InputError(
-                "", "--cost", f"expected VAR=COST for a variable of {names}, not {item!r}"
-            )
-        try:
-            price[var] = float(c)
-        except ValueError:
-            raise InputError("", "--cost", f"{c!r} is not a number") from None
+    from .parts import parse_costs
+
+    price = parse_costs(costs, names, "VAR")
     return {
         "separator": SEPARATOR,
         "components": {v: {"cost": price.get(v, 1), "field": i} for i, v in enumerate(names)},
