@@ -342,3 +342,25 @@ def test_an_all_sensors_graph_far_past_the_memory_bound_is_refused_up_front(tmp_
     assert sorted(map(sorted, out["covers"][0]["maximal"])) == sorted(
         [sorted(f"y{i}" for i in range(p, n, 2)) for p in (0, 1)]
     )
+
+
+@pytest.mark.parametrize(
+    "name,words",
+    [
+        ("example:maps/rooms", "this is a MovingAI map: jpsd import grid example:maps/rooms"),
+        ("example:maps/two-rooms", "this is a floor plan: jpsd import grid"),
+        ("example:prism/grid", "this is a PRISM program: jpsd import prism"),
+        ("example:rosmap/office", "this is a ROS map: jpsd import rosmap"),
+    ],
+)
+def test_a_file_of_another_format_names_the_import_to_run(name, words):
+    r = jpsd_cli("enumerate", name)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert words in r.stderr and "not valid JSON" not in r.stderr, r.stderr
+
+
+def test_an_empty_file_says_so(tmp_path):
+    for body in ("", "  \n\n"):
+        (tmp_path / "w.json").write_text(body)
+        r = jpsd_cli("check", tmp_path / "w.json", "--cover", "finest")
+        assert r.returncode == 2 and "the file is empty" in r.stderr, r.stderr

@@ -58,7 +58,7 @@ def _add_run_flags(p: argparse.ArgumentParser, jsonl: bool = False) -> None:
         type=float,
         metavar="S",
         default=None,
-        help="stop after S seconds; output is marked incomplete",
+        help="stop after S seconds; output is marked incomplete (default: none)",
     )
     if jsonl:
         p.add_argument(
@@ -296,7 +296,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--format", choices=["text", "json"], default="text")
     p.add_argument(
-        "--time-limit", type=float, metavar="S", default=None, help="stop undecided after S s"
+        "--time-limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="stop undecided after S seconds (exit 3; default: none)",
     )
     _add_semantics(p)
     _add_max_beliefs(p)
@@ -348,7 +352,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p.add_argument("world")
     _add_backend(p, solver=False)
-    p.add_argument("--time-limit", type=float, metavar="S", default=None)
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="stop after S seconds, output marked INCOMPLETE (default: none; listing free "
+        "merges alone stops after 30 s)",
+    )
     p.add_argument(
         "--why",
         type=int,
@@ -398,7 +409,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         metavar="S",
         default=None,
-        help="return the best sensor so far, marked not proved optimal (exit 3)",
+        help="return the best sensor so far, marked not proved optimal (exit 3; default: none)",
     )
     p.add_argument("--format", choices=["text", "json"], default="text")
 
@@ -416,7 +427,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--max-cost", type=float, metavar="C", default=None, help="only sets costing at most C"
     )
     p.add_argument("--plans", action="store_true", help="the witness plan of each minimal set")
-    p.add_argument("--time-limit", type=float, metavar="S", default=None)
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="stop after S seconds; the minimal sets found so far are kept, marked "
+        "incomplete (default: none)",
+    )
     p.add_argument("--format", choices=["text", "json"], default="text")
     _add_semantics(p)
 
@@ -520,7 +538,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--catalogue", metavar="PARTS.yaml", default=None, help="add a 'which parts' section"
     )
-    p.add_argument("--time-limit", type=float, metavar="S", default=None)
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="share S seconds between the page's searches: covers 5/10, distinctions "
+        "2/10, cheapest 2/10, parts 1/10 (default: none)",
+    )
     _add_constraint_flags(p)
     _add_semantics(p, both=True)
 

@@ -295,7 +295,9 @@ def _by_oracle(
         cost = partition_cost(best, minimize, world.observations, weights)
     optimal = setting.proved
     cores = len(setting.cores)
-    if optimal:
+    if optimal and not cores and best is not None and len(best) == 1:
+        proof = "no sensor needed: one reading for everything (a blind robot) suffices"
+    elif optimal:
         from ..sensing.words import plural
 
         proof = (

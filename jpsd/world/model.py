@@ -340,18 +340,45 @@ def read_document(path: str | Path) -> Any:
     refused, not read), YAML aliases are refused (an alias bomb expands to
     gigabytes), and so is nesting deeper than :data:`MAX_DEPTH`.
     """
-    return parse_document(read_bytes(path), str(path))
+    return parse_document(read_bytes(path), str(path), Path(resolve(path)).suffix)
 
 
-def parse_document(raw: bytes, src: str) -> Any:
-    """Parse the bytes of a file named ``src`` (YAML when it ends .yaml/.yml)."""
+#: what to run on a file that is another format than a world file (sniffed by its start)
+_IMPORTS = (
+    ("type octile", "a MovingAI map: jpsd import grid FILE --goal X,Y -o WORLD.json"),
+    ("pomdp", "a PRISM program: jpsd import prism FILE --goal-label L -o WORLD.json"),
+    ("mdp", "a PRISM program: jpsd import prism FILE --goal-label L -o WORLD.json"),
+    ("dtmc", "a PRISM program: jpsd import prism FILE --goal-label L -o WORLD.json"),
+    ("@type:", "a Storm DRN file: jpsd import drn FILE --goal-label L -o WORLD.json"),
+    ("discount:", "a .POMDP file: jpsd import pomdp FILE --goal-reward -o WORLD.json"),
+)
+
+
+def _other_format(text: str, src: str) -> str:
+    """'; this is ...: jpsd import ...' for a file of another format, else ''."""
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    lines = [ln for ln in lines if not ln.startswith("//")]  # PRISM comments
+    first = lines[0].lower() if lines else ""
+    for start, what in _IMPORTS:
+        if first.startswith(start):
+            return f"; this is {what.replace('FILE', src)}"
+    if lines and all(set(ln) <= set(".#SC0123456789@OTWG") for ln in lines):
+        return f"; this is a floor plan: jpsd import grid {src} --goal X,Y -o WORLD.json"
+    return ""
+
+
+def parse_document(raw: bytes, src: str, suffix: str | None = None) -> Any:
+    """Parse the bytes of a file named ``src`` (YAML when it, or ``suffix``, is
+    .yaml/.yml). A file of a format jpsd imports says which import to run."""
     if len(raw) > MAX_BYTES:
         raise InputError(src, "", f"larger than {MAX_BYTES >> 20} MiB; not a world file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
         raise InputError(src, "", f"not UTF-8 text (byte {err.start})") from None
-    yaml_name = Path(src).suffix.lower() in (".yaml", ".yml")
+    if not text.strip():
+        raise InputError(src, "", "the file is empty; a world file is a JSON object (SPEC 1)")
+    yaml_name = (suffix or Path(src).suffix).lower() in (".yaml", ".yml")
     if yaml_name:
         doc = _yaml(text, src)
     else:
@@ -360,11 +387,20 @@ def parse_document(raw: bytes, src: str) -> Any:
         except RecursionError:
             raise InputError(src, "", f"nested more than {MAX_DEPTH} levels deep") from None
         except ValueError as err:  # JSONDecodeError, and ints past Python's digit limit
-            hint = ""
-            if isinstance(err, json.JSONDecodeError) and _looks_like_yaml(text):
+            hint = _other_format(text, src)
+            if not hint and isinstance(err, json.JSONDecodeError) and _looks_like_yaml(text):
                 hint = "; it looks like YAML: name the file .yaml"
             msg = str(err).splitlines()[0][:160]
+            if hint:
+                raise InputError(src, "", f"not a world file{hint}") from None
             raise InputError(src, "", f"not valid JSON: {msg}{hint}") from None
+    if isinstance(doc, dict) and "image" in doc and "resolution" in doc and "edges" not in doc:
+        raise InputError(
+            src,
+            "",
+            f"not a world file; this is a ROS map: jpsd import rosmap {src} --goal X,Y "
+            "-o WORLD.json",
+        )
     _check_depth(doc, src)
     return doc
 
