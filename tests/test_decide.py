@@ -46,3 +46,24 @@ def test_a_bad_sensor_is_one_clear_error(sensor, words):
 def test_the_notebook_view_names_the_verdict():
     html = jpsd.decide(door(), "blind")._repr_html_()
     assert "does not suffice" in html and "<pre>" in html
+
+
+def test_a_map_plan_reads_as_moves_and_counts():
+    """Issue 51: on a map, the answer names moves and counts, not 154-cell sets, and
+    cells come in natural order."""
+    from jpsd.world.importers import grid
+
+    root = __import__("pathlib").Path(__file__).resolve().parent.parent
+    doc = grid.read(root / "instances/maps/rooms.map", goal=["11,15"], starts="all")
+    world = jpsd.world_from_dict(doc)
+    d = jpsd.decide(world, "blind")
+    moves = d.plan.moves()
+    assert moves.startswith("from any of 154 starts: N 4 times, then W 5 times") and "goal" in moves
+    head = d.plan.lines()[0]
+    assert head.startswith("{c0_0,c0_1,c0_2,c0_3,…: 154 in all}")
+    import re
+
+    sets = [m for line in d.plan.lines() for m in re.findall(r"\{([^}]*)\}", line)]
+    cells = [m for m in sets if re.match(r"[ct]\d", m)]  # vertex sets, not the readings'
+    assert cells and all(len(m.split(",")) <= 8 or m.endswith("in all") for m in cells)
+    assert len(d.plan.to_json()["initial"].split(",")) == 154  # JSON keeps the full sets

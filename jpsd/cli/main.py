@@ -28,6 +28,7 @@ def _emit(obj: Any) -> None:
 def cmd_check(args: argparse.Namespace) -> int:
     from ..runtime.run import Deadline
     from ..sensing.covers import sensor_map, to_labels
+    from ..sensing.words import plural
     from ..world.model import load_world, semantics_for
     from .common import read_cover
 
@@ -51,13 +52,14 @@ def cmd_check(args: argparse.Namespace) -> int:
         elif args.semantics == "almost-sure":
             engine = (
                 f"almost-sure: a strong plan, which reaches the goal with probability 1 (plan "
-                f"search: {verdict.beliefs} beliefs searched, re-checked on its own {len(graph)})"
+                f"search: {plural(verdict.beliefs, 'belief')} searched, re-checked on its own "
+                f"{len(graph)})"
             )
         elif verdict is None:  # stipulations: a finer sensor may reveal too much
             engine = f"lazy (this sensor's {len(graph)} beliefs)"
         else:
             engine = (
-                f"plan search: {verdict.beliefs} beliefs searched, the "
+                f"plan search: {plural(verdict.beliefs, 'belief')} searched, the "
                 f"{'plan' if res.sufficient else 'trap'} re-checked on its own {len(graph)}"
             )
         if not res.sufficient and not world.stipulations and args.semantics == "strong":
@@ -99,7 +101,13 @@ def cmd_check(args: argparse.Namespace) -> int:
             )
         out = [f"{world.name}: cover {sets} {verdict} ({engine})"]
         if res.plan:
-            return out + ["plan:"] + ["  " + line for line in res.plan.lines()]
+            moves = res.plan.moves()
+            return (
+                out
+                + ([f"moves {moves}"] if moves else [])
+                + ["plan:"]
+                + ["  " + line for line in res.plan.lines()]
+            )
         head = "plan:" if res.sufficient else "why:"  # sufficient, no fixed plan: at random
         out += [head] + ["  " + line for line in res.reason.splitlines()]
         if merges:

@@ -193,7 +193,7 @@ def beliefs_dot(graph: BeliefGraph) -> graphviz.Digraph:
             attrs.update(_LOSE, tooltip=b.reason)
         if b.id == graph.initial:
             attrs["penwidth"] = "2.5"
-        g.node(str(b.id), label=graph.label(b.id), **attrs)
+        g.node(str(b.id), label=graph.brief(b.id), **attrs)
     for b in graph.beliefs:
         if b.is_obs:
             by_target: dict[int, list[str]] = {}
@@ -255,7 +255,7 @@ def plan_dot(
             attrs.update(_GOAL)
         if b == graph.initial:
             attrs["penwidth"] = "2.5"
-        g.node(str(b), label=graph.label(b), **attrs)
+        g.node(str(b), label=graph.brief(b), **attrs)
     for b, step in plan.steps.items():
         if step[0] == "action":
             g.edge(str(b), str(step[2]), label="do " + "+".join(step[1]), style="dashed")

@@ -197,8 +197,8 @@ def why_conflict(graph: BeliefGraph, local: Sequence[int], k: int) -> list[str]:
             if k & ~node.ymask == 0 and rank_k[node.readings[k]] < 0:
                 t = node.readings[k]
                 lines.append(
-                    f"at {graph.label(b)}, a reading that shows {{{','.join(ys(k))}}} "
-                    f"would lead to {graph.label(t)}"
+                    f"at {graph.brief(b)}, a reading that shows {{{','.join(ys(k))}}} "
+                    f"would lead to {graph.brief(t)}"
                 )
                 rest = explain(graph, (*fam, k), rank_k, start=t, numbered=False)
                 return lines + rest.splitlines()
@@ -207,11 +207,11 @@ def why_conflict(graph: BeliefGraph, local: Sequence[int], k: int) -> list[str]:
             )
             t = node.readings[s]
             lines.append(
-                f"at {graph.label(b)}, seeing {{{','.join(ys(s))}}} leads to {graph.label(t)}"
+                f"at {graph.brief(b)}, seeing {{{','.join(ys(s))}}} leads to {graph.brief(t)}"
             )
         else:
             acts, t = node.actions[choice_f[b]]
-            lines.append(f"at {graph.label(b)}, the plan does {'+'.join(acts)}")
+            lines.append(f"at {graph.brief(b)}, the plan does {'+'.join(acts)}")
         if rank_f[t] >= rank_f[b]:  # cannot happen: the cover's plan descends
             raise RuntimeError("plan does not descend")
         b = t

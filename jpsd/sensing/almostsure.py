@@ -487,7 +487,7 @@ def check_almost_sure(
             # a belief with one vertex is an MDP state: the fixed choice there is fine
             if len(ks) > 1 and graph.beliefs[b_id].mask.bit_count() > 1:
                 acts = " or ".join("+".join(graph.beliefs[b_id].actions[k][0]) for k in ks)
-                names.append(f"at {graph.label(b_id)}: {acts}")
+                names.append(f"at {graph.brief(b_id)}: {acts}")
         return CheckResult(
             True,
             cover,
@@ -529,11 +529,11 @@ def _explain(graph: BeliefGraph, cover: Sequence[int], inz: list[bool], won: lis
     while True:
         node = graph.beliefs[b]
         if node.status == LOSE:
-            lines.append(f"{graph.label(b)} is losing: {node.reason}")
+            lines.append(f"{graph.brief(b)} is losing: {node.reason}")
             break
         if b in on_path:
             lines.append(
-                f"{graph.label(b)} repeats: the robot can be kept among these beliefs, or "
+                f"{graph.brief(b)} repeats: the robot can be kept among these beliefs, or "
                 "sent where it loses, with positive probability whatever it does"
             )
             break
@@ -547,21 +547,21 @@ def _explain(graph: BeliefGraph, cover: Sequence[int], inz: list[bool], won: lis
             if not bad:
                 v = next(v for v in bits(node.mask) if not won[b] >> v & 1)
                 lines.append(
-                    f"at {graph.label(b)}, if the robot is really at {graph.vertex_names[v]!r}, "
+                    f"at {graph.brief(b)}, if the robot is really at {graph.vertex_names[v]!r}, "
                     "no choice the readings allow ever reaches the goal (it may wait forever)"
                 )
                 break
             i, s = bad[0]
             t = node.readings[s]
             lines.append(
-                f"at {graph.label(b)}, reading {i} shows {{{','.join(graph.labels_of(s))}}} "
-                f"(with positive probability) and leads to {graph.label(t)}"
+                f"at {graph.brief(b)}, reading {i} shows {{{','.join(graph.labels_of(s))}}} "
+                f"(with positive probability) and leads to {graph.brief(t)}"
             )
         else:
             a, t = next(((a, t) for a, t in node.actions if t not in on_path), node.actions[0])
             lines.append(
-                f"at {graph.label(b)}, no action reaches the goal with probability 1 "
-                f"(e.g. {'+'.join(a)} leads to {graph.label(t)})"
+                f"at {graph.brief(b)}, no action reaches the goal with probability 1 "
+                f"(e.g. {'+'.join(a)} leads to {graph.brief(t)})"
             )
         b = t
     return "\n".join(lines)

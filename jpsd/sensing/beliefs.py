@@ -19,6 +19,7 @@ Examples
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -413,7 +414,7 @@ class Dynamics:
             else:
                 a, t = min(options, key=lambda at: (min(dist[j] for j in bits(at[1])), at[0]))
                 nxt = pick(t)
-                ends = (f"may end anywhere in {{{','.join(self.names_of_mask(t))}}}, "
+                ends = (f"may end anywhere in {brief_names(self.names_of_mask(t))}, "
                         f"{names[nxt]!r} among them" if t.bit_count() > 1
                         else f"leads to {names[nxt]!r}")  # fmt: skip
                 lines.append(f"at {names[v]!r}, no action forces the goal (even {a}, the "
@@ -546,6 +547,30 @@ class Dynamics:
 
     def names_of_mask(self, mask: int) -> tuple[str, ...]:
         return tuple(sorted(self.vertex_names[i] for i in bits(mask)))
+
+
+#: a belief with more vertices than this is written as the first few and a count in text
+BRIEF = 8
+
+
+def natural(name: str) -> tuple:
+    """A sort key reading the numbers in a name as numbers: ``c2_0`` < ``c10_0``."""
+    return tuple(int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name))
+
+
+def brief_names(names) -> str:
+    """``{a,b,c}`` in natural order; past :data:`BRIEF` names, the first four and the
+    count.
+
+    >>> brief_names(["c10_0", "c2_0", "c1_0"])
+    '{c1_0,c2_0,c10_0}'
+    >>> brief_names([f"c{i}_0" for i in range(12)])
+    '{c0_0,c1_0,c2_0,c3_0,…: 12 in all}'
+    """
+    names = sorted(names, key=natural)
+    if len(names) <= BRIEF:
+        return "{" + ",".join(names) + "}"
+    return "{" + ",".join(names[:4]) + f",…: {len(names)} in all" + "}"
 
 
 class BeliefGraph:
@@ -734,16 +759,21 @@ class BeliefGraph:
         return tuple(sorted(self.vertex_names[i] for i in bits(mask)))
 
     def label_of_mask(self, mask: int) -> str:
-        names = self.names_of_mask(mask)
-        text = ",".join(names[:6]) + (",..." if len(names) > 6 else "")
-        return "{" + text + "}"
+        return brief_names(self.names_of_mask(mask))
 
     def names(self, bid: int) -> tuple[str, ...]:
         """The world vertices of belief ``bid``, sorted."""
         return self.names_of_mask(self.beliefs[bid].mask)
 
+    def brief(self, bid: int) -> str:
+        """A belief as text says it: its vertices in natural order (``c2_0`` before
+        ``c10_0``), and past :data:`BRIEF` of them the first few and the count
+        (``{c0_0,c0_1,c0_2,c0_3,…: 154 in all}``). JSON keeps :meth:`label`."""
+        return brief_names(self.names(bid))
+
     def label(self, bid: int) -> str:
-        """A readable name for a belief, e.g. ``{pL,pR}`` (made once per belief)."""
+        """A belief's full name, e.g. ``{pL,pR}`` (made once per belief): the key of
+        plans in JSON; text uses :meth:`brief`."""
         labels = self.__dict__.setdefault("_labels", {})
         got = labels.get(bid)
         if got is None:

@@ -85,6 +85,41 @@ class Plan:
             out["readings"] = "each branch serves every set G of the cover with G ∩ Y(B) = sees"
         return out
 
+    def moves(self, most: int = 12) -> str:
+        """The plan's opening in words: the actions it takes while what it sees leaves one
+        way on, runs of one action counted ("N 4 times, then W, then E 2 times"), and
+        where the readings first branch. '' when it branches at once."""
+        runs: list[list] = []
+        b, seen = self.initial, set()
+        ending = ""
+        while b not in seen:
+            seen.add(b)
+            step = self.steps[b]
+            if step[0] == "goal":
+                ending = ": at the goal"
+                break
+            if step[0] == "action":
+                act = "+".join(step[1])
+                if runs and runs[-1][0] == act:
+                    runs[-1][1] += 1
+                else:
+                    runs.append([act, 1])
+                b = step[2]
+            elif step[0] == "inside":
+                b = step[1]
+            elif len(step[1]) == 1:
+                b = step[1][0][1]
+            else:
+                ending = f", then by what it sees ({len(step[1])} ways on)"
+                break
+        if not runs:
+            return ""
+        words = [f"{a} {n} times" if n > 1 else a for a, n in runs[:most]]
+        more = f", … ({len(runs) - most} more runs)" if len(runs) > most else ""
+        start = self.graph.beliefs[self.initial].mask.bit_count()
+        where = f"from any of {start} starts" if start > 1 else "from the start"
+        return f"{where}: " + ", then ".join(words) + more + ending
+
     def lines(self, readings: bool = False) -> list[str]:
         """The plan as indented text, depth first from the initial belief.
 
@@ -102,7 +137,7 @@ class Plan:
             b, depth, prefix = todo.pop()
             pad = "  " * depth
             step = self.steps[b]
-            head = f"{pad}{prefix}{g.label(b)}"
+            head = f"{pad}{prefix}{g.brief(b)}"
             if b in seen and step[0] != "goal":
                 out.append(f"{head}  (as above)")
                 continue
@@ -305,18 +340,18 @@ def explain(
         held = graph.held(b)
         if held is not None and held not in on_path:  # the trail goes on inside it
             lines.append(
-                f"{graph.label(b)} holds {graph.label(held)}: it loses wherever that one "
+                f"{graph.brief(b)} holds {graph.brief(held)}: it loses wherever that one "
                 "does (knowing less never helps)"
             )
             on_path.append(b)
             b = held
             continue
         if node.status == LOSE:
-            lines.append(f"{graph.label(b)} is losing: {node.reason}")
+            lines.append(f"{graph.brief(b)} is losing: {node.reason}")
             break
         if b in on_path:
             lines.append(
-                f"{graph.label(b)} repeats: from here the robot can only cycle, "
+                f"{graph.brief(b)} repeats: from here the robot can only cycle, "
                 "never forcing the goal"
             )
             break
@@ -331,8 +366,8 @@ def explain(
             t = node.readings[s]
             what = f"reading {i} shows" if numbered else "a reading that shows"
             lines.append(
-                f"at {graph.label(b)}, {what} {{{','.join(graph.labels_of(s))}}} "
-                f"and leads to {graph.label(t)}"
+                f"at {graph.brief(b)}, {what} {{{','.join(graph.labels_of(s))}}} "
+                f"and leads to {graph.brief(t)}"
             )
             b = t
         else:
@@ -348,9 +383,9 @@ def explain(
             )  # fmt: skip
             spread = len(graph.names(t)) > len(graph.names(b))
             lines.append(
-                f"at {graph.label(b)}, no action forces the goal (even {'+'.join(a)}, "
+                f"at {graph.brief(b)}, no action forces the goal (even {'+'.join(a)}, "
                 f"the nearest to it, {'may end anywhere in' if spread else 'leads to'} "
-                f"{graph.label(t)})"
+                f"{graph.brief(t)})"
             )
             b = t
     return "\n".join(lines)
