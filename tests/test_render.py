@@ -161,3 +161,24 @@ def test_a_plan_on_a_grid_is_drawn_on_the_map():
     arrows = [ln.split()[0] for ln in src.splitlines() if "->" in ln]
     planned = {v for b in res.plan.steps for v in graph.names(b)}
     assert arrows and [a for a in arrows if a.replace("c", "t", 1) not in planned] == []
+
+
+def test_a_world_too_big_to_read_is_written_as_dot_with_a_line(tmp_path):
+    """Issue 51: a 32,767 px picture of a PRISM world helps nobody: past READABLE_NODES
+    vertices the DOT source is written, with a line saying why, and the exit is 0."""
+    import json as _json
+
+    from helpers import jpsd_cli
+
+    n = 200
+    doc = {"name": "line", "observation_vertices": [f"o{i}" for i in range(n)],
+           "action_vertices": [f"a{i}" for i in range(n)], "initial": ["o0"],
+           "goal": [f"o{n - 1}"], "edges": []}  # fmt: skip
+    for i in range(n):
+        doc["edges"].append({"from": f"o{i}", "to": f"a{i}", "labels": ["y"]})
+        doc["edges"].append({"from": f"a{i}", "to": f"o{min(i + 1, n - 1)}", "labels": ["go"]})
+    (tmp_path / "w.json").write_text(_json.dumps(doc))
+    r = jpsd_cli("render", tmp_path / "w.json", "-o", tmp_path / "w.svg")
+    assert r.returncode == 0, r.stderr
+    assert "the world has 400 vertices" in r.stdout + r.stderr
+    assert (tmp_path / "w.dot").exists() and not (tmp_path / "w.svg").exists()

@@ -173,6 +173,8 @@ def world_dot(world: World) -> graphviz.Digraph:
         for labs, t in world.out_edges[v]:
             style = {} if v in obs else {"style": "dashed"}
             g.edge(v, t, label=_labels(sorted(labs)), **style)
+    g.jpsd_nodes = len(world.vertices)  # type: ignore[attr-defined]  # picture()'s bound
+    g.jpsd_kind = "world"  # type: ignore[attr-defined]
     return g
 
 
@@ -494,15 +496,19 @@ def picture(
         return "dot", g.source.encode(), ""
     nodes = getattr(g, "jpsd_nodes", 0)
     if nodes > READABLE_NODES:  # Graphviz takes minutes there, and nobody reads the result
-        return (
-            "dot",
-            g.source.encode(),
-            (
+        if getattr(g, "jpsd_kind", "plan") == "world":
+            why = (
+                f"the world has {nodes} vertices, past the {READABLE_NODES} a picture shows "
+                "readably, so Graphviz is not run (a map world is drawn as its map; "
+                "--what sensor draws what a sensor tells apart)"
+            )
+        else:
+            why = (
                 f"the plan has {nodes} beliefs, past the {READABLE_NODES} a picture shows "
                 "readably, so Graphviz is not run (--cover with a coarser sensor, e.g. the "
                 "cheapest, draws a smaller plan)"
-            ),
-        )
+            )
+        return "dot", g.source.encode(), why
     if not dot_available():
         return "dot", g.source.encode(), "Graphviz 'dot' not found"
     try:
