@@ -532,7 +532,7 @@ def cmd_import(args: argparse.Namespace) -> int:
             raise InputError(
                 "", "--catalogue-out", "the observations name no variables: use --observe VAR,..."
             )
-    text = json.dumps(doc, indent=1) + "\n"
+    text = _world_text(doc)
     if args.output:
         Path(args.output).write_text(text)
     else:
@@ -550,6 +550,21 @@ def cmd_import(args: argparse.Namespace) -> int:
     if doomed:
         print(doomed, file=sys.stderr)
     return 0
+
+
+def _world_text(doc: dict) -> str:
+    """A world document as JSON, one list item a line (an edge, a vertex): readable and
+    diffable, and written by the C encoder item by item (``indent=`` is pure Python: half
+    the import time of a 2,500-state model)."""
+    out = ["{"]
+    for i, (key, value) in enumerate(doc.items()):
+        comma = "," if i < len(doc) - 1 else ""
+        if isinstance(value, list) and value:
+            items = ",\n  ".join(json.dumps(v) for v in value)
+            out.append(f" {json.dumps(key)}: [\n  {items}\n ]{comma}")
+        else:
+            out.append(f" {json.dumps(key)}: {json.dumps(value)}{comma}")
+    return "\n".join(out) + "\n}\n"
 
 
 def _doomed_starts(world) -> str:
