@@ -58,7 +58,7 @@ def run(out: Path | None) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
         cases = [("office (shipped)", ROOT / "instances/rosmap/office.yaml", "0.5", "9.25,0.75")]
-        for w, h in ((40, 28), (52, 22)):
+        for w, h in ((48, 22), (52, 22)):
             sub = t / f"{w}x{h}"
             sub.mkdir()
             cases.append((f"{w}x{h} floor plan", write_map(sub, floor_plan(w, h)), "0.2",

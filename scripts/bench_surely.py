@@ -30,9 +30,9 @@ ROOT = Path(__file__).resolve().parent.parent
 MODELS = ROOT / "instances" / "prism"
 SIZES = {
     "obstacle.nm": [12, 20, 40, 80],
-    "grid.nm": [6, 12, 24],
-    "evade.nm": [6, 12],
-    "spotted.nm": [3, 4, 5],
+    "grid.nm": [6, 12, 24, 50, 100],
+    "evade.nm": [6, 12, 24],
+    "spotted.nm": [3, 4, 5, 6],
 }
 LIMIT = 120
 
@@ -98,7 +98,7 @@ def _check(world: Path, semantics: str) -> str:
 def run(out: Path | None) -> None:
     rows = [
         "| model | N | states | strong check | almost-sure check | fixpoint alone (before) "
-        "| Storm qualitative (search only) |",
+        "| Storm qualitative: search (whole process) |",
         "|---|---|---|---|---|---|---|",
     ]
     with tempfile.TemporaryDirectory() as tmp:
@@ -121,7 +121,7 @@ def run(out: Path | None) -> None:
                 st, secs, _, rc = _timed([sys.executable, "-c", _STORM, str(MODELS / name),
                                           f"N={n}"])  # fmt: skip
                 storm = (f"{st.split()[0]}{' ' + st.split()[1] if 'no' in st else ''}, "
-                         f"{st.split()[-1]} s" if rc == 0 and st
+                         f"{st.split()[-1]} s ({secs:.2f} s in all)" if rc == 0 and st
                          else f"> {LIMIT} s" if rc == -1 else f"error {rc}")  # fmt: skip
                 row = f"| {name} | {n} | {states} | {strong} | {sure} | {fixpoint} | {storm} |"
                 print(row, flush=True)
@@ -130,7 +130,9 @@ def run(out: Path | None) -> None:
         out.write_text(
             "# Probability one beside the strong check, the fixpoint and Storm\n\n"
             "`python scripts/bench_surely.py --out docs/bench_surely.md`: each cell a fresh "
-            "process, the model's own observations.\n\n" + "\n".join(rows) + "\n"
+            "process, the model's own observations; the Storm column's first time is its "
+            "iterative policy search alone, the second its whole process (Python, stormpy, "
+            "parsing and building the model), as jpsd's are.\n\n" + "\n".join(rows) + "\n"
         )
 
 

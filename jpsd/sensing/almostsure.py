@@ -396,11 +396,21 @@ def ranked_pick(dyn, kept: dict[int, int]):
     return pick
 
 
-#: policy graphs built before the sensor's whole graph is built instead
-POLICY_ROUNDS = 64
+#: policy graphs built before the sensor's whole graph is built instead, and the growth
+#: of one round over the last below which it is built at once (a policy that grows this
+#: slowly is closing in on a failure, which the whole graph proves faster)
+POLICY_ROUNDS = 6
+POLICY_GROWTH = 1.1
+#: a lattice search whose whole graphs are smaller than this (their median) builds them
+#: at once: there a policy's graphs save nothing and cost up to twice as much (24-colour
+#: global localisation with failing moves: optimize 26 s against 19 s); above it, an
+#: eighth of that median bounds the policy's graphs of one check
+POLICY_WHOLE = 20_000
 
 
-def policy_then_whole(world, cover: Sequence[int], dyn, deadline=None, max_beliefs=None):
+def policy_then_whole(
+    world, cover: Sequence[int], dyn, deadline=None, max_beliefs=None, budget=None
+):
     """Probability one decided on a policy's graph that grows only where it loses:
     ``(result, graph)``.
 
@@ -420,7 +430,8 @@ def policy_then_whole(world, cover: Sequence[int], dyn, deadline=None, max_belie
 
     kept: dict[int, int] = {}
     pick = ranked_pick(dyn, kept)
-    for _ in range(POLICY_ROUNDS):
+    last = spent = 0
+    for _ in range(POLICY_ROUNDS if budget is None or budget > 0 else 0):
         try:
             graph = BeliefGraph(world, max_beliefs, deadline, cover=cover, dynamics=dyn,
                                 surely=True, pick=pick)  # fmt: skip
@@ -429,6 +440,10 @@ def policy_then_whole(world, cover: Sequence[int], dyn, deadline=None, max_belie
         res = check_almost_sure(graph, cover, converge=True)
         if res.sufficient:
             return res, graph
+        spent += len(graph)
+        if last and len(graph) < POLICY_GROWTH * last or budget is not None and spent > budget:
+            break
+        last = len(graph)
         grew = False
         seen, todo = {graph.initial}, [graph.initial]
         while todo:

@@ -154,6 +154,9 @@ class Oracle:
         #: fixpoint on the greedy policy's graph (not the sensor's whole graph)
         self.strong_plans = 0
         self.policy_plans = 0
+        #: the sizes of the whole graphs probability one has built: half their median
+        #: bounds the next check's policy graphs (a lattice search asks similar sensors)
+        self._whole_sizes: list[int] = []
         #: the adversary's first search, this many beliefs (None: _ADVERSARY_FIRST, within
         #: ``bound``); a caller may give it more than the plan search, being cheaper
         self.adversary_budget: int | None = None
@@ -545,7 +548,7 @@ class Oracle:
         """Probability one on the sensor's own graph, stopped as soon as the root is out.
         The trap is the merged readings a failure rests on: a finer partition that keeps
         each of them together fails too (what the partition search's cores need)."""
-        from .almostsure import doomed_readings, policy_then_whole
+        from .almostsure import POLICY_WHOLE, doomed_readings, policy_then_whole
         from .beliefs import GraphTooLarge
 
         root = self.dyn.initial
@@ -557,7 +560,12 @@ class Oracle:
             return strong
         self.calls += 1
         try:
-            res, graph = policy_then_whole(self.world, sets, self.dyn, self.deadline)
+            wholes = self._whole_sizes
+            median = sorted(wholes)[len(wholes) // 2] if wholes else None
+            budget = None if median is None else 0 if median < POLICY_WHOLE else median // 8
+            res, graph = policy_then_whole(self.world, sets, self.dyn, self.deadline, budget=budget)
+            if not graph.policy:
+                wholes.append(len(graph))
         except GraphTooLarge as err:
             self.undecided += 1
             raise Undecided(f"one sensor's check: {err}") from None
