@@ -127,3 +127,20 @@ def test_the_report_splits_its_time_limit_between_its_phases():
     assert "The time limit is shared by the phases: covers 5/9" in page
     _, data = build_report(door())
     assert data["budget"] == {}
+
+
+def test_the_answer_comes_first_and_the_sensor_on_the_map():
+    """Issue 51: the page opens with the cheapest sensor in one sentence, and on a map
+    world the map coloured by it, before the world, the covers and the plan."""
+    import re
+
+    root = Path(__file__).resolve().parent.parent
+    world = load_world(root / "instances" / "motivating" / "harmful.json")
+    page, data = build_report(world)
+    text = re.sub(r"<[^>]+>", " ", page.split("<body>", 1)[1])
+    first = text.split("which sensors suffice", 1)[1].strip()
+    k = data["cheapest"]["cost"]
+    assert first.startswith(f"{k} readings suffice (proved optimal)")
+    assert page.index('class="headline"') < page.index("<h2>The world</h2>")
+    if "<svg" in page:  # Graphviz installed: the map coloured by the cheapest sensor
+        assert page.index("That sensor on the map") < page.index("<h2>The world</h2>")

@@ -406,9 +406,16 @@ def cmd_report(args: argparse.Namespace) -> int:
     elif data.get("all_sensors"):
         what += " (oracle engine: the all-sensors belief graph is too large)"
     print(f"wrote {out} ({what}, {len(page) // 1024} KiB" + (split if budget else "") + ")")
-    if data.get("all_sensors"):
-        return 0 if data["complete"] and data.get("cheapest", {}).get("optimal") else 3
-    return 0 if data["complete"] else 3
+    proved = data.get("cheapest", {}).get("optimal", True)
+    done = data["complete"] and (proved or not data.get("all_sensors"))
+    if not done:  # exit 3 says why: what is open, and how to go on
+        open_ = [w for w, o in (("the list of upper covers", not data["complete"]),
+                                ("the cheapest sensor's proof", not proved)) if o]  # fmt: skip
+        print(
+            f"INCOMPLETE: {' and '.join(open_)} still open when the time ran out; the page "
+            "says what was found (a longer --time-limit goes on)"
+        )
+    return 0 if done else 3
 
 
 def cmd_design(args: argparse.Namespace) -> int:

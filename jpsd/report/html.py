@@ -28,6 +28,7 @@ tr.best td { background: #d9f2e1; font-weight: bold; }
 td, th { border: 1px solid #bbb; padding: 0.3em 0.6em; vertical-align: top; text-align: left; }
 th { background: #eee; } .note { color: #666; } svg { max-width: 100%; height: auto; }
 pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; }
+.headline { font-size: 1.2em; background: #eef6ee; padding: 0.6em; border-left: 4px solid #1b7f3b; }
 """
 
 
@@ -192,6 +193,7 @@ def build_report(
 
         best = optimize(world, graph=graph, time_limit=budget.left("cheapest"))
         parts.append(_cheapest_section(best, ys, data))
+        parts.insert(1, _headline(world, best, ys))
     if catalogue:
         parts.append(_parts_section(world, catalogue, budget.left("parts"), data))
     if covers:
@@ -260,7 +262,30 @@ def _cheapest_section(best, ys, data: dict[str, Any]) -> str:
     )
 
 
-#: a plan on the page is cut after this many lines (a long corridor's runs to thousands)
+def _headline(world: World, best, ys) -> str:
+    """The answer in one sentence at the top of the page, and on a map the map coloured
+    by that sensor (issue 51: the answer first, then the pictures and the lists)."""
+    from ..sensing.words import plural
+    from . import render
+    from .reporters import set_words
+
+    if best.cover is None:
+        text = f"No sufficient sensor found yet ({best.proof or 'no answer'})."
+    elif len(best.cover) == 1 and best.optimal:
+        text = "No sensor needed: the robot reaches its goal with one reading for everything."
+    else:
+        proved = "proved optimal" if best.optimal else "not proved optimal"
+        sets = "  ".join(set_words(m, ys) for m in best.cover)
+        text = f"{plural(len(best.cover), 'reading')} suffice ({proved}): {sets}"
+    out = f'<p class="headline"><b>{html.escape(text)}</b></p>'
+    if best.cover is not None and render.grid_cells(world) is not None:
+        pic = render.inline_svg(lambda: render.sensor_dot(world, best.cover))
+        if pic:
+            out += "<h2>That sensor on the map</h2>" + pic
+    return out
+
+
+#: a plan on a page is cut after this many lines (a long corridor's runs to thousands)
 PLAN_LINES = 1000
 
 
@@ -348,6 +373,7 @@ def _oracle_page(world: World, why: str, budget: Budget, limit: int):
         data["unfinished"] = run.unfinished
     best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
     parts.append(_cheapest_section(best, ys, data))
+    parts.insert(1, _headline(world, best, ys))
     if best.cover is not None:
         res = certified_check(world, best.cover, expect=True)[0]
         lines = _plan_text(res.plan)
