@@ -182,3 +182,14 @@ def test_a_world_too_big_to_read_is_written_as_dot_with_a_line(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "the world has 400 vertices" in r.stdout + r.stderr
     assert (tmp_path / "w.dot").exists() and not (tmp_path / "w.svg").exists()
+
+
+def test_too_large_to_draw_is_one_line_and_exit_3(tmp_path):
+    """Issue 51: render takes --max-beliefs, and a graph past it is no bad input."""
+    from helpers import jpsd_cli
+
+    world = Path(__file__).resolve().parent.parent / "instances/motivating/harmful.json"
+    r = jpsd_cli("render", world, "--what", "conflicts", "-o", tmp_path / "c.svg",
+                 "--max-beliefs", "5")  # fmt: skip
+    assert r.returncode == 3 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "--max-beliefs N raises the bound" in r.stderr and "nothing drawn" in r.stderr

@@ -115,6 +115,21 @@ def cmd_batch(args: argparse.Namespace) -> int:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    from ..sensing.beliefs import GraphTooLarge
+
+    try:
+        return _render(args)
+    except GraphTooLarge as err:  # too large to draw is not bad input: exit 3, one line
+        what = "a sensor's conflicts need" if args.what == "conflicts" else "it needs"
+        print(
+            f"jpsd render: nothing drawn: {what} the all-sensors belief graph, and {err}; "
+            "--what plan or --what sensor draw the cheapest sensor instead",
+            file=sys.stderr,
+        )
+        return 3
+
+
+def _render(args: argparse.Namespace) -> int:
     from ..report.render import render_to_file
     from ..report.reporters import set_words
     from ..search.engine import Enumeration
@@ -260,7 +275,9 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
         )
         out.append("Free merges: " + free_words)
         big = [m for m in d.free if m.bit_count() > 1]
-        out += [f"  {set_words(m, ys)}" for m in big] or ["  none beyond single observations"]
+        none = ("  none beyond single observations" if d.complete
+                else "  none found before the stop (not proved: see INCOMPLETE below)")  # fmt: skip
+        out += [f"  {set_words(m, ys)}" for m in big] or [none]
         if d.why:
             out.append(
                 "Why (the first essential pairs):"

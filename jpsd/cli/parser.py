@@ -526,6 +526,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="for finding the sensor to draw (default: 30 s for the cheapest sensor)",
     )
+    _add_max_beliefs(p)
     _add_constraint_flags(p)
     _add_semantics(p)
 
@@ -546,6 +547,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="share S seconds between the page's searches: covers 5/10, distinctions "
         "2/10, cheapest 2/10, parts 1/10 (default: none)",
     )
+    _add_max_beliefs(p)
     _add_constraint_flags(p)
     _add_semantics(p, both=True)
 
