@@ -67,3 +67,17 @@ def test_a_map_plan_reads_as_moves_and_counts():
     cells = [m for m in sets if re.match(r"[ct]\d", m)]  # vertex sets, not the readings'
     assert cells and all(len(m.split(",")) <= 8 or m.endswith("in all") for m in cells)
     assert len(d.plan.to_json()["initial"].split(",")) == 154  # JSON keeps the full sets
+
+
+def test_results_print_as_one_line():
+    """Issue 51: print(world) and the results are one line each, not kilobytes or
+    <object at 0x...>."""
+    w = door()
+    run = jpsd.enumerate(w)
+    covers = list(run)
+    for obj, start in ((w, "World('door': 4 observation vertices"),
+                       (jpsd.optimize(w), "OptimizeResult(readings = 2, proved optimal"),
+                       (run, "Enumeration(complete)"),
+                       (covers[0], "CoverResult(must tell apart: {a,b})")):  # fmt: skip
+        text = repr(obj)
+        assert text.startswith(start) and "\n" not in text and "0x" not in text, text

@@ -61,6 +61,10 @@ class RunState:
         """``""`` for a complete (or unfinished) run, else the :class:`Stop`'s words."""
         return "" if self.stop in (Stop.COMPLETE, Stop.RUNNING) else str(self.stop)
 
+    def __repr__(self) -> str:
+        state = {Stop.COMPLETE: "complete", Stop.RUNNING: "running"}.get(self.stop)
+        return f"{type(self).__name__}({state or 'stopped: ' + self.stop_reason})"
+
 
 class EmptyRun(RunState):
     """A run that yields nothing: stopped before its search began (Ctrl-C while the

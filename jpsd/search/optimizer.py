@@ -80,6 +80,14 @@ class OptimizeResult:
     def sets(self) -> list[list[str]] | None:
         return None if self.cover is None else to_labels(self.cover, self.world.observations)
 
+    def __repr__(self) -> str:  # one line: the dataclass's would print the whole world
+        if self.cover is None:
+            return f"OptimizeResult(none found: {self.proof})"
+        proved = "proved optimal" if self.optimal else "not proved optimal"
+        sets = " ".join("{" + ",".join(s) + "}" for s in self.sets or [])
+        shown = sets if len(sets) <= 120 else sets[:117] + "..."
+        return f"OptimizeResult({self.minimize} = {self.cost}, {proved}: {shown})"
+
     def to_json(self) -> dict[str, Any]:
         ys = self.world.observations
         return {

@@ -427,6 +427,13 @@ class CoverResult:
     def sets(self) -> list[list[str]]:
         return to_labels(self.cover, self.observations)
 
+    def __repr__(self) -> str:
+        ys = self.observations
+        ks = self.conflicts
+        words = "; ".join("{" + ",".join(ys[i] for i in bits(k)) + "}" for k in ks[:4])
+        more = f"; … {len(ks)} in all" if len(ks) > 4 else ""
+        return f"CoverResult(must tell apart: {words or 'nothing'}{more})"
+
     @property
     def conflicts(self) -> tuple[int, ...]:
         """Minimal sets of observations outside the cover (what it must tell apart)."""

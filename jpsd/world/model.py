@@ -53,6 +53,19 @@ class World:
     semantics: str = ""
     source: str = field(default="", compare=False)
 
+    def __repr__(self) -> str:  # one line: the dataclass's would print every edge
+        def n(k: int, one: str, many: str) -> str:
+            return f"{k} {one if k == 1 else many}"
+
+        return (
+            f"World({self.name!r}: "
+            f"{n(len(self.observation_vertices), 'observation vertex', 'observation vertices')}, "
+            f"{n(len(self.action_vertices), 'action vertex', 'action vertices')}, "
+            f"{n(len(self.observations), 'observation', 'observations')}, "
+            f"{n(len(self.initial), 'start', 'starts')}, "
+            f"{n(len(self.goal), 'goal vertex', 'goal vertices')})"
+        )
+
     @property
     def vertices(self) -> tuple[str, ...]:
         return self.observation_vertices + self.action_vertices
