@@ -10,7 +10,7 @@ size of the all-sensors belief graph.
 Invariants
 ----------
 - World-level facts (classification, Y(B), successors) live in one
-  :class:`~jpsd.sensing.beliefs.Dynamics` shared by every call: only the grouping of
+  :class:`~jpsd.sensing.dynamics.Dynamics` shared by every call: only the grouping of
   Y(B) into readings depends on the sensor.
 - ``assume_lose`` / ``assume_win`` are belief masks the *caller* knows to
   lose / win under this sensor (SPEC section 10: a belief that loses under a
