@@ -397,6 +397,14 @@ def test_bad_options_are_one_line(args, field):
     assert len(r.stderr.strip().splitlines()) == 1 and field in r.stderr, r.stderr
 
 
+def test_a_model_without_labels_says_what_to_add(tmp_path):
+    bare = tmp_path / "bare.nm"
+    bare.write_text("mdp\nmodule m\n  x : [0..2] init 0;\n  [a] x<2 -> (x'=x+1);\nendmodule\n")
+    r = jpsd_cli("import", "prism", bare, "--goal-label", "goal")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert 'declares no labels: add label "goal"' in r.stderr and "none" not in r.stderr
+
+
 def test_a_parse_error_names_file_and_line(tmp_path):
     bad = tmp_path / "bad.nm"
     bad.write_text("pomdp\nmodule m\n  x : [0..2] init 0;\n  [a] x<2 -> (x'=x+1;\nendmodule\n")

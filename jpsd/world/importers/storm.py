@@ -239,7 +239,14 @@ def to_world(
     labels = set(model.labeling.get_labels())
     for flag, label in (("--goal-label", goal_label), ("--dead-label", dead_label)):
         if label is not None and label not in labels:
-            known = ", ".join(sorted(labels - {"init", "deadlock"})) or "none"
+            known = ", ".join(sorted(labels - {"init", "deadlock"}))
+            if not known:
+                raise InputError(
+                    source,
+                    flag,
+                    f'the model declares no labels: add label "{label}" = ...; '
+                    "to it, naming the states it means",
+                )
             raise InputError(source, flag, f"the model has no label {label!r} (it has: {known})")
     n = model.nr_states
     vals = [_valuation(model, s) for s in range(n)]
