@@ -14,6 +14,7 @@ from jpsd.sensing.beliefs import BeliefGraph, Dynamics
 from jpsd.sensing.certify import certified_check
 from jpsd.sensing.covers import set_partitions
 from jpsd.sensing.oracle import Oracle
+from jpsd.sensing.surely import search
 from jpsd.world.model import world_from_dict
 
 
@@ -74,8 +75,11 @@ def test_plan_search_first_answers_as_the_whole_graph_fixpoint(world, data):
         res, graph, verdict = certified_check(world, cover, semantics="almost-sure")
         assert res.sufficient == want, cover
         if verdict is not None:  # the strong plan, re-checked on its own beliefs
-            assert res.sufficient and res.plan is not None
-            assert certified_check(world, cover)[0].sufficient
+            strong = certified_check(world, cover)[0].sufficient
+            if len(cover) == 1:  # one reading: the worst case decides both ways
+                assert strong == res.sufficient
+            else:
+                assert res.sufficient and res.plan is not None and strong
         assert oracle.decide(cover).sufficient == want, cover
 
 
@@ -111,3 +115,28 @@ def test_a_start_doomed_surely_fails_every_sensor_at_once():
     assert not got.sufficient and got.trap == ()
     res = certified_check(world, finest, semantics="almost-sure")[0]
     assert not res.sufficient and "probability 1" in res.reason
+
+
+@settings(max_examples=300, deadline=None)
+@given(random_worlds(labels=(2, 4)), st.data())
+def test_the_almost_sure_plan_search_answers_as_the_whole_graph(world, data):
+    """jpsd.sensing.surely with no budget, on every partition and a noisy cover: it always
+    answers, as the fixpoint on the whole graph does; a win's graph is the plan's own
+    beliefs (a policy's graph, where the pair fixpoint wins again), a loss's the explored
+    beliefs with the frontier taken as won (where the root still loses)."""
+    n = len(world.observations)
+    noisy = data.draw(st.sets(st.integers(1, (1 << n) - 1), min_size=1, max_size=3))
+    dyn = Dynamics(world)
+    for cover in _covers(world, noisy):
+        whole = BeliefGraph(world, cover=cover)
+        want = check_almost_sure(whole, cover).sufficient
+        got = search(world, cover, dyn, budget=None)
+        assert got is not None, cover
+        res, graph = got
+        assert res.sufficient == want, cover
+        assert len(graph) <= len(whole) + 1
+        if want:
+            assert graph.policy and not graph.optimistic
+            assert check_almost_sure(graph, cover).sufficient
+        else:
+            assert not graph.policy  # the explored beliefs, the frontier as won leaves

@@ -175,11 +175,15 @@ def _into(graph: BeliefGraph, choice: dict[int, int] | None = None):
     return into
 
 
-def _reach(graph, inz: list[bool], into):
+def _reach(graph, inz: list[bool], into, delay: dict[int, int] | None = None):
     """Per belief, the vertices v whose pair (v, B) reaches a goal belief through beliefs
     of Z (observation beliefs by any reading, action beliefs by the steps ``into`` lists),
     and per belief ``(round, new mask)`` layers: the round a vertex joins in is its
     pair's distance to the goal.
+
+    ``delay``: goal beliefs (ids) that join at a later round (an unexplored belief taken
+    as won at its estimated distance, :mod:`jpsd.sensing.surely`): which beliefs win is
+    the same, only the layers say how near each looks.
 
     Backwards and incremental: only the vertices a belief gained last round are
     followed, through the world's inverse edges, as masks."""
@@ -188,17 +192,26 @@ def _reach(graph, inz: list[bool], into):
     won = [0] * len(beliefs)
     layers: list[list[tuple[int, int]]] = [[] for _ in beliefs]
     frontier = []
+    pending: dict[int, list[int]] = {}
     for b in beliefs:
         if inz[b.id] and b.status == GOAL:
+            late = delay.get(b.id, 0) if delay else 0
+            if late > 0:
+                pending.setdefault(late, []).append(b.id)
+                continue
             won[b.id] = b.mask
             layers[b.id].append((0, b.mask))
             frontier.append((b.id, b.mask))
     r = 0
     masks = [b.mask for b in beliefs]
-    while frontier:
+    while frontier or pending:
         _tick(graph)
+        if not frontier:
+            r = min(pending) - 1
         r += 1
         gain: dict[int, int] = {}
+        for a in pending.pop(r, ()):
+            gain[a] = masks[a]
         for t, new in frontier:
             src: dict[int, int] = {}  # label id -> vertices stepping into ``new`` by it
             have = 0  # the label ids of ``src``, as a mask
@@ -222,13 +235,21 @@ def _reach(graph, inz: list[bool], into):
                     gain[a] = gain.get(a, 0) | m
         frontier = []
         for a, m in gain.items():
+            m &= ~won[a]
+            if not m:
+                continue
             won[a] |= m
             layers[a].append((r, m))
             frontier.append((a, m))
     return won, layers
 
 
-def almost_sure_region(graph: BeliefGraph, cover: Sequence[int], converge: bool = False):
+def almost_sure_region(
+    graph: BeliefGraph,
+    cover: Sequence[int],
+    converge: bool = False,
+    delay: dict[int, int] | None = None,
+):
     """(in Z per belief, the goal-reaching vertices and their layers per belief, the
     steps, and whether Z is final). ``converge``: go on to the final Z even once the
     initial belief is out (the winning region then names what a failure rests on).
@@ -265,7 +286,7 @@ def almost_sure_region(graph: BeliefGraph, cover: Sequence[int], converge: bool 
             inz[b.id] = False
     shrink([b.id for b in beliefs if not inz[b.id]])
     while True:
-        won, layers = _reach(graph, inz, into)
+        won, layers = _reach(graph, inz, into, delay)
         out = [b.id for b in beliefs if inz[b.id] and won[b.id] != b.mask]
         for a in out:
             inz[a] = False

@@ -153,6 +153,7 @@ class BeliefGraph:
         inside: dict[int, int] | None = None,
         surely: bool = False,
         pick=None,
+        hope: set[int] | None = None,
     ) -> None:
         self.world = world
         # ``surely``: built for probability one (SPEC section 11), a belief holding an
@@ -164,6 +165,10 @@ class BeliefGraph:
         self._pick = pick
         #: built for a policy (``pick``): a belief that loses here may win in the whole graph
         self.policy = pick is not None
+        # ``hope``: unexplored beliefs taken as won leaves (an optimistic graph: a loss
+        # here is a loss in the whole graph, a win means nothing)
+        self._hope = hope or set()
+        self.optimistic = bool(hope)
         # a certificate's own beliefs (with ``cover``): ``plan`` keeps the actions into
         # it (all readings stay: winning here wins in the full graph); ``trap`` keeps
         # the readings into it (all actions stay: losing here loses in the full graph)
@@ -246,6 +251,8 @@ class BeliefGraph:
             status, reason = LOSE, self.dyn.doomed_reason(mask)
         elif self._surely and status == OPEN and mask & self.dyn.doomed_surely:
             status, reason = LOSE, self.dyn.doomed_surely_reason(mask)
+        if status == OPEN and mask in self._hope:
+            status, reason = GOAL, "not explored (taken as won)"
         self.beliefs.append(Belief(bid, mask, self.dyn.is_obs(mask), status, reason))
         self.index[mask] = bid
         return bid

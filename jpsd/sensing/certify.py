@@ -6,10 +6,13 @@ solver-free checker (:mod:`jpsd.sensing.checker`) on them: every answer an engin
 gives is re-decided here by independent code.
 
 With probability one (SPEC section 11) the strong plan search goes first: its plan,
-re-checked the same way, reaches the goal with probability one. Where it finds none,
-the fixpoint decides on the greedy policy's graph, then (where the root loses there) on
-the sensor's whole belief-support graph, with the beliefs holding an almost-surely
-doomed vertex as losing leaves (:func:`~jpsd.sensing.almostsure.policy_then_whole`).
+re-checked the same way, reaches the goal with probability one (and with one reading
+its "fails" is final too). Where it finds none, the almost-sure plan search
+(:mod:`jpsd.sensing.surely`) explores from the root, its plan re-checked by the pair
+fixpoint on the plan's own beliefs and its loss on the explored beliefs with the
+unexplored ones taken as won. Past its work budget the fixpoint decides on policies'
+graphs, then on the sensor's whole belief-support graph
+(:func:`~jpsd.sensing.almostsure.policy_then_whole`).
 """
 
 from __future__ import annotations
@@ -20,6 +23,12 @@ from ..errors import Undecided
 from ..world.model import World
 from .beliefs import Dynamics
 from .oracle import Oracle
+
+#: why a sensor of one reading is decided by the worst case under probability one too
+ONE_READING = (
+    "With one reading the robot's belief follows one path whatever the world does, so "
+    "chance cannot help it: probability one asks what the worst case asks (SPEC section 11)."
+)
 
 
 def certified_check(
@@ -52,6 +61,7 @@ def certified_check(
     if semantics == "almost-sure":  # SPEC section 11
         from .almostsure import policy_then_whole
         from .beliefs import GraphTooLarge
+        from .surely import search
 
         dyn = dynamics or Dynamics(world)
         if not world.stipulations and not dyn.initial & dyn.doomed_surely:
@@ -61,12 +71,20 @@ def certified_check(
                 res, graph, verdict = certified_check(world, cover, deadline, dyn)
             except Undecided:
                 res = None
+            if res is not None and not res.sufficient and len(cover) == 1:
+                # one reading: the belief follows one path whatever the world does, so
+                # chance gives the robot nothing the worst case does not
+                if expect is True:
+                    raise RuntimeError(f"engine bug: the blind sensor {cover} fails")
+                res.reason = f"{res.reason}\n{ONE_READING}" if res.reason else ONE_READING
+                return res, graph, verdict
             if res is not None and res.sufficient:
                 if expect is False:
                     raise RuntimeError(f"engine bug: a strong plan exists for {cover}")
                 return res, graph, verdict
         try:
-            res, graph = policy_then_whole(world, cover, dyn, deadline)
+            got = search(world, cover, dyn, deadline)
+            res, graph = got if got is not None else policy_then_whole(world, cover, dyn, deadline)
         except GraphTooLarge as err:
             raise Undecided(f"one sensor's check: {err}") from None
         if expect is not None and res.sufficient != expect:

@@ -111,7 +111,9 @@ def decide(
     deadline = None if time_limit is None else time.monotonic() + time_limit
     res, graph, verdict = certified_check(world, cover, deadline, semantics=semantics)
     if verdict is not None:
-        engine = "plan search" + (" (a strong plan)" if semantics == "almost-sure" else "")
+        engine = "plan search"
+        if semantics == "almost-sure":
+            engine += " (a strong plan)" if res.sufficient else " (one reading: the worst case)"
         searched = verdict.beliefs
     else:
         engine = "fixpoint on " + ("a policy's graph" if graph.policy else "the sensor's graph")

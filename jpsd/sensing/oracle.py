@@ -154,6 +154,7 @@ class Oracle:
         #: fixpoint on the greedy policy's graph (not the sensor's whole graph)
         self.strong_plans = 0
         self.policy_plans = 0
+        self.by_search = 0  # almost-sure checks the plan search decided (jpsd.sensing.surely)
         #: the sizes of the whole graphs probability one has built: half their median
         #: bounds the next check's policy graphs (a lattice search asks similar sensors)
         self._whole_sizes: list[int] = []
@@ -550,6 +551,7 @@ class Oracle:
         each of them together fails too (what the partition search's cores need)."""
         from .almostsure import POLICY_WHOLE, doomed_readings, policy_then_whole
         from .beliefs import GraphTooLarge
+        from .surely import search
 
         root = self.dyn.initial
         if root & self.dyn.doomed_surely:  # a start no sensor can save: no merge to blame
@@ -563,9 +565,15 @@ class Oracle:
             wholes = self._whole_sizes
             median = sorted(wholes)[len(wholes) // 2] if wholes else None
             budget = None if median is None else 0 if median < POLICY_WHOLE else median // 8
-            res, graph = policy_then_whole(self.world, sets, self.dyn, self.deadline, budget=budget)
-            if not graph.policy:
-                wholes.append(len(graph))
+            got = search(self.world, sets, self.dyn, self.deadline)
+            if got is not None:
+                res, graph = got
+                self.by_search += 1
+            else:
+                res, graph = policy_then_whole(self.world, sets, self.dyn, self.deadline,
+                                               budget=budget)  # fmt: skip
+                if not graph.policy:
+                    wholes.append(len(graph))
         except GraphTooLarge as err:
             self.undecided += 1
             raise Undecided(f"one sensor's check: {err}") from None
@@ -577,6 +585,8 @@ class Oracle:
         win = {masks[i] for i in res.winning}
         # an early verdict (almostsure.py stops once the root is out) proves only the root
         lose = set(masks) - win if win and not graph.policy else {masks[graph.initial]}
+        if graph.optimistic:  # the unexplored taken as won: a loss is a loss, a win nothing
+            lose, win = set(masks) - win, set()
         if res.sufficient:
             if graph.policy:
                 self.policy_plans += 1
@@ -610,7 +620,12 @@ class Oracle:
         """The strong plan search's verdict where it finds a plan (every strong plan
         reaches the goal with probability one, SPEC section 11), else None: its losses
         say nothing here, so only its wins are kept (they are won with probability one
-        too). One plan from the root, not the sensor's whole belief-support graph."""
+        too). One plan from the root, not the sensor's whole belief-support graph.
+
+        The exception is a sensor of one reading: the belief then follows one path
+        whatever the world does, so chance gives the robot nothing the worst case does
+        not, and "fails" is final, and the trap is that one reading (only the blind sensor keeps
+        it together)."""
         if self.world.stipulations:
             return None
         self.semantics = "strong"
@@ -623,6 +638,9 @@ class Oracle:
         finally:
             self.semantics = "almost-sure"
         if not got.sufficient:
+            if len(sets) == 1:  # one reading: the worst case's "fails" is final here too
+                return Verdict(False, set(), {self.dyn.initial}, None, tuple(sets),
+                               got.beliefs, tuple(sets))  # fmt: skip
             self.calls -= 1  # one question asked: the fixpoint counts it
             return None
         self.strong_plans += 1

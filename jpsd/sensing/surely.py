@@ -1,0 +1,305 @@
+"""Probability one as a search for one plan from the root (SPEC section 11, issue 47).
+
+The almost-sure check used to build a sensor's whole belief-support graph (millions of
+beliefs on a slippery map) to run the nested fixpoint once. Here the fixpoint runs on the
+beliefs explored so far, the way LAO* runs value iteration on its explored graph:
+
+1. Every explored belief has its successors; every unexplored one it leads to (the
+   *frontier*) counts as won at an optimistic rank (twice its farthest goal distance).
+2. The fixpoint of SPEC section 11 on that graph gives each belief a rank (steps to a
+   goal belief or a frontier one along some outcome, every outcome staying in the
+   region Z). A belief outside Z loses whatever the frontier holds: if the root is
+   outside, the sensor fails.
+3. The plan picks, at each action belief, the successor of least rank (a new one: the
+   nearest to the goal, fewest vertices first). The beliefs it reaches from the root
+   that are unexplored are explored next, up to as many as are explored already, each
+   new action belief following its own pick, so a plan that walks toward the goal is
+   explored in one round.
+4. When the plan reaches no unexplored belief, every belief it reaches is in Z and has
+   an outcome one rank lower: a plan with probability one on beliefs.
+
+Invariants
+----------
+- Sound both ways, complete: a frontier belief assumed won only helps the robot, so a
+  loss is a loss (re-checked by the pair fixpoint of :mod:`jpsd.sensing.almostsure` on
+  the explored graph with the frontier as goal leaves); a plan is re-checked by that
+  fixpoint on the plan's own beliefs (pairs of true vertex and belief: a belief-level
+  plan that waits for a reading the true vertex never gives is caught there, and the
+  caller falls back to the fixpoint on policies' graphs). Every round explores a new
+  belief or ends, so the search ends.
+- Solver-free; keyed by belief mask, so it shares the world's :class:`Dynamics`.
+- A belief holding an almost-surely doomed vertex (``Dynamics.doomed_surely``) is a
+  losing leaf, never explored.
+"""
+
+from __future__ import annotations
+
+import bisect
+import heapq
+import time
+from collections.abc import Sequence
+
+from ..errors import TimeLimit
+from ..runtime.interrupts import check_memory
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, Dynamics, GraphTooLarge, bits
+
+INF = float("inf")
+#: the work (beliefs summed over the rounds' fixpoints) after which the search gives way
+#: to the fixpoint on policies' graphs: a loss is proved in a few hundred beliefs (global
+#: localisation with failing moves: 0.01-0.04 s where policies' graphs took 0.5-3 s), a
+#: win may take dozens of rounds over thousands
+WORK = 60_000
+
+
+class _Search:
+    """The explored beliefs of one cover: successors, parents, and the fixpoint's ranks."""
+
+    def __init__(self, world, cover: Sequence[int], dyn: Dynamics) -> None:
+        self.world, self.cover, self.dyn = world, tuple(cover), dyn
+        self.sets_at: list[list[int]] = [[] for _ in world.observations]
+        for i, g in enumerate(self.cover):
+            for y in bits(g):
+                self.sets_at[y].append(i)
+        self.status: dict[int, str] = {}
+        #: explored beliefs: an observation belief's reading successors, an action
+        #: belief's action successors (distinct masks)
+        self.succ: dict[int, tuple[int, ...]] = {}
+        self.parents: dict[int, list[int]] = {}
+        #: per explored action belief the plan reaches, its successors (chosen by the
+        #: fixpoint's layers; more than one: the robot chooses among them at random)
+        self.best: dict[int, set[int]] = {}
+        self.rank: dict[int, float] = {}
+        self.h: dict[int, int] = {}
+
+    def state(self, mask: int) -> str:
+        got = self.status.get(mask)
+        if got is None:
+            got, _ = self.dyn.classify(mask)
+            if got == OPEN and mask & self.dyn.doomed_surely:
+                got = LOSE
+            self.status[mask] = got
+        return got
+
+    def hope(self, mask: int) -> int:
+        """A frontier belief's optimistic rank: twice (an observation and an action a
+        step) its farthest goal distance."""
+        got = self.h.get(mask)
+        if got is None:
+            got = self.h[mask] = 2 * self.dyn.farthest(mask) + (not self.dyn.is_obs(mask))
+        return got
+
+    def key(self, mask: int) -> tuple[float, int]:
+        """How good a new belief's successor looks: goal, then its hope, then its size."""
+        st = self.state(mask)
+        if st == GOAL:
+            return (0, 0)
+        if st == LOSE:
+            return (INF, 0)
+        return (self.hope(mask), mask.bit_count())
+
+    def expand(self, mask: int) -> tuple[int, ...]:
+        dyn = self.dyn
+        if dyn.is_obs(mask):
+            ym = dyn.ymask(mask)
+            out: dict[int, None] = {}
+            seen: set[int] = set()
+            for i in sorted({i for y in bits(ym) for i in self.sets_at[y]}):
+                s = self.cover[i] & ym
+                if s not in seen:
+                    seen.add(s)
+                    out[dyn.after(mask, s)] = None
+            succ = tuple(out)
+        else:
+            succ = dyn.targets(mask)
+        self.succ[mask] = succ
+        for t in succ:
+            self.parents.setdefault(t, []).append(mask)
+            self.state(t)
+        return succ
+
+    def fixpoint(self, root: int) -> None:
+        """SPEC section 11's nested fixpoint on the explored beliefs, on beliefs alone, the
+        frontier won at its hope: ``rank`` holds Z's beliefs and their layers (least steps
+        to a goal or frontier belief, every observation belief's readings inside Z)."""
+        succ, parents, state, is_obs = self.succ, self.parents, self.state, self.dyn.is_obs
+        nodes = set(succ)
+        for ts in succ.values():
+            nodes.update(ts)
+        nodes.add(root)
+        zone = {m for m in nodes if state(m) != LOSE}
+        # an observation belief is in Z only while all its readings are; an action belief
+        # while one of its choices is
+        alive = {m: sum(t in zone for t in succ[m]) for m in zone if m in succ}
+
+        def drop(gone: list[int]) -> None:
+            for m in gone:
+                zone.discard(m)
+            while gone:
+                m = gone.pop()
+                for p in parents.get(m, ()):
+                    if p not in zone:
+                        continue
+                    if not is_obs(p):
+                        alive[p] -= 1
+                        if alive[p]:
+                            continue
+                    zone.discard(p)
+                    gone.append(p)
+
+        drop([m for m in zone if m in succ and (not alive[m] or is_obs(m)
+              and alive[m] < len(succ[m]))])  # fmt: skip
+        while True:
+            rank: dict[int, float] = {}
+            heap = [(0 if state(m) == GOAL else self.hope(m), m) for m in zone if m not in succ]
+            heapq.heapify(heap)
+            while heap:
+                r, m = heapq.heappop(heap)
+                if m in rank:
+                    continue
+                rank[m] = r
+                for p in parents.get(m, ()):
+                    if p in zone and p not in rank:
+                        heapq.heappush(heap, (r + 1, p))
+            out = [m for m in zone if m not in rank]
+            if not out:
+                self.rank = rank
+                return
+            drop(out)
+
+    def pick(self, mask: int) -> int:
+        """A new action belief's successor: the best-looking (:meth:`key`)."""
+        return min(self.succ[mask], key=lambda t: (self.key(t), t))
+
+
+def _choose(m: int, graph, inz, layers, steps) -> set[int]:
+    """The plan's successors at an explored action belief ``m`` in Z.
+
+    Each vertex v of ``m`` has its pair's layer r (steps to the goal, some outcome
+    at a time); a choice *moves v on* if some pair it leads to is in a lower layer.
+    The choices are taken greedily until every vertex is moved on by one (the most new
+    vertices first, then the smaller successor): one choice where one moves them all, else
+    a random choice among a few. Either way every pair keeps a positive chance of a
+    lower layer at each step inside Z, so the plan reaches the goal with probability 1
+    (a finite chain, the goal reachable from each of its states)."""
+    beliefs = graph.beliefs
+    bid = graph.index[m]
+    node = beliefs[bid]
+    mine: dict[int, int] = {}
+    for r, mk in layers[bid]:
+        for v in bits(mk):
+            mine[v] = r
+    options = []
+    for acts, t in node.actions:
+        if not inz[t]:
+            continue
+        rounds, cum, union = [], [], 0
+        for r, mk in layers[t]:
+            union |= mk
+            rounds.append(r)
+            cum.append(union)
+        moved = 0
+        for v in bits(m):
+            k = bisect.bisect_left(rounds, mine.get(v, INF)) - 1
+            if k >= 0 and steps.act(v, acts) & cum[k]:
+                moved |= 1 << v
+        options.append((moved, beliefs[t].mask))
+    need, chosen = m, set()
+    while need and options:
+        moved, t = max(options, key=lambda o: ((o[0] & need).bit_count(), -o[1].bit_count()))
+        if not moved & need:
+            break
+        chosen.add(t)
+        need &= ~moved
+    return chosen or {options[0][1]}
+
+
+def search(
+    world,
+    cover: Sequence[int],
+    dyn: Dynamics,
+    deadline: float | None = None,
+    max_beliefs: int | None = None,
+    budget: int | None = WORK,
+):
+    """``(result, graph)``, or None past ``budget`` (beliefs summed over the rounds'
+    fixpoints): see the module docstring. Past ``max_beliefs`` explored beliefs
+    GraphTooLarge, past ``deadline`` TimeLimit.
+
+    A win's graph is the plan's own (``graph.policy``: the choices kept at each belief);
+    a loss's is the explored beliefs with the frontier as won leaves
+    (``graph.optimistic``: what wins there is not known to win)."""
+    from .almostsure import _Steps, almost_sure_region, check_almost_sure
+    from .beliefs import MAX_BELIEFS
+
+    bound = MAX_BELIEFS if max_beliefs is None else max_beliefs
+    s = _Search(world, cover, dyn)
+    root = dyn.initial
+    steps = None
+    work = 0
+    if s.state(root) == OPEN:
+        s.expand(root)
+    while True:
+        if deadline is not None and time.monotonic() > deadline:
+            raise TimeLimit("the almost-sure plan search")
+        check_memory("the almost-sure plan search")
+        frontier = {t for ts in s.succ.values() for t in ts if t not in s.succ}
+        graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
+                            hope=frontier)  # fmt: skip
+        work += len(graph)
+        if budget is not None and work > budget:
+            return None
+        if steps is None:
+            steps = _Steps(graph, cover)
+        s.best = {}
+        delay = {graph.index[m]: s.hope(m) for m in frontier if m in graph.index}
+        inz, (won, layers), _, _ = almost_sure_region(graph, cover, True, delay)
+        if not inz[graph.initial]:
+            return check_almost_sure(graph, cover, converge=True), graph
+        index, beliefs = graph.index, graph.beliefs
+        # the plan's beliefs from the root; the unexplored ones are explored next, each
+        # new action belief following its own pick, up to a round's quota
+        quota = max(256, len(s.succ))
+        spent = 0
+        seen = {root}
+        todo = [root]
+        while todo:
+            m = todo.pop()
+            if s.state(m) != OPEN:
+                continue
+            if m not in s.succ:
+                if spent >= quota:
+                    continue
+                if len(s.succ) >= bound:
+                    raise GraphTooLarge(
+                        f"the almost-sure plan search passed {bound} beliefs "
+                        "(--max-beliefs N raises the bound)"
+                    )
+                s.expand(m)
+                spent += 1
+                if not spent & 0xFF and deadline is not None and time.monotonic() > deadline:
+                    raise TimeLimit("the almost-sure plan search")
+            if dyn.is_obs(m):
+                nxt = s.succ[m]
+            elif m in index and inz[index[m]] and beliefs[index[m]].status == OPEN:
+                nxt = s.best[m] = _choose(m, graph, inz, layers, steps)
+            else:  # explored this round: its best-looking successor
+                nxt = {s.pick(m)}
+            for t in nxt:
+                if t not in seen:
+                    seen.add(t)
+                    todo.append(t)
+        if spent:
+            continue
+        # every belief the plan reaches is explored: the plan, re-checked on pairs
+        plan = s.best
+
+        def pick(mask: int, actions: list, plan=plan) -> list:
+            ts = plan.get(mask)
+            return [at for at in actions if at[1] in ts] if ts else actions[:1]
+
+        graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
+                            pick=pick)  # fmt: skip
+        res = check_almost_sure(graph, cover, converge=True)
+        if res.sufficient:
+            return res, graph
+        return None  # never: each pair of the plan moves on with a positive chance
