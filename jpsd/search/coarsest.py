@@ -367,7 +367,7 @@ class CoarsestPartitions(RunState):
 
     ``engine="oracle"``: :class:`PartitionSearch`, each sensor on its own
     beliefs; ``"local"``: :class:`LocalCoarsest`, over the all-sensors graph.
-    Yields :class:`~jpsd.sensing.covers.CoverResult` objects, each re-decided by the
+    Yields :class:`~jpsd.sensing.results.CoverResult` objects, each re-decided by the
     solver-free :func:`jpsd.sensing.checker.check` (on the partition's own lazily
     built graph, or on the all-sensors graph), which also gives the plan. A
     time limit that ends while the all-sensors graph is built yields nothing,
@@ -433,7 +433,7 @@ class CoarsestPartitions(RunState):
 
     def __iter__(self):
         from ..sensing.checker import check
-        from ..sensing.covers import CoverResult
+        from ..sensing.results import CoverResult
 
         if self.run is None:
             return

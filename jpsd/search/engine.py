@@ -39,8 +39,9 @@ from ..errors import TimeLimit
 from ..runtime.run import Deadline, RunState, Stop
 from ..sensing.beliefs import BeliefGraph
 from ..sensing.checker import check
-from ..sensing.covers import EXPANDED_Y, MAX_LISTED_READINGS, CoverResult, count_union
+from ..sensing.covers import EXPANDED_Y, MAX_LISTED_READINGS, count_union
 from ..sensing.local import LocalCover, LocalSets, order
+from ..sensing.results import CoverResult
 from ..world.model import World
 from .grow import Grower
 

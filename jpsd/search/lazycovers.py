@@ -61,9 +61,10 @@ from typing import Any
 from ..backends import Status, make_backend
 from ..runtime.run import Deadline, RunState
 from ..sensing.beliefs import GOAL, Dynamics, bits, submasks
-from ..sensing.covers import LISTED_Y, CoverResult
+from ..sensing.covers import LISTED_Y
 from ..sensing.families import Family, maximal_sets
 from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
+from ..sensing.results import CoverResult
 from ..world.model import World, require_plain
 from .lattice import shrink_by_deletion
 from .marco import Formula

@@ -12,7 +12,7 @@ its "fails" is final too). Where it finds none, the almost-sure plan search
 fixpoint on the plan's own beliefs and its loss on the explored beliefs with the
 unexplored ones taken as won. Past its work budget the fixpoint decides on policies'
 graphs, then on the sensor's whole belief-support graph
-(:func:`~jpsd.sensing.almostsure.policy_then_whole`).
+(:func:`~jpsd.sensing.surely.policy_then_whole`).
 """
 
 from __future__ import annotations
@@ -59,9 +59,8 @@ def certified_check(
     cover = normalize(cover)
     verdict = None
     if semantics == "almost-sure":  # SPEC section 11
-        from .almostsure import policy_then_whole
         from .beliefs import GraphTooLarge
-        from .surely import search
+        from .surely import policy_then_whole, search
 
         dyn = dynamics or Dynamics(world)
         if not world.stipulations and not dyn.initial & dyn.doomed_surely:

@@ -37,7 +37,6 @@ from __future__ import annotations
 import heapq
 import time
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
 
 from ..errors import TimeLimit, Undecided
 from ..runtime.interrupts import check_memory
@@ -45,10 +44,22 @@ from ..world.model import World, require_plain
 from . import beliefs as _beliefs
 from .adversary import Trap, Win, adversary_search
 from .beliefs import GOAL, LOSE, Dynamics, bits
-from .families import Family, projections
+from .families import Family
+from .verdicts import (  # noqa: F401 - Proof, Verdict and trap_of: read from here too
+    _ACT,
+    _LOSE,
+    _OBS,
+    _WIN,
+    Proof,
+    Verdict,
+    _plan_masks,
+    _plan_walk,
+    _proofs_of,
+    proofs_of_win,
+    trap_of,
+    walk_of_win,
+)
 
-# node kinds of one exploration
-_WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
 #: lost (won) beliefs up to this size are indexed for subsumption; a query tries this many
 _SUBSUME_SIZE = 64
 _SUBSUME_TRIES = 256
@@ -70,56 +81,6 @@ _REFUTE_FROM = 4096
 #: ... with this many times as many beliefs as the plan search has built (a belief costs
 #: the adversary's search a few microseconds: several times less than the plan search)
 _ADVERSARY_SHARE = 4
-
-
-#: how one belief was proved won: (whether the proof reads the belief's own readings, the
-#: beliefs it rests on). An observation belief proved reading by reading reads them and
-#: rests on every reading's successor; an action belief rests on the successor that won;
-#: a belief inside a won one, on that one; one won by the lemma "ignore this
-#: observation", on the belief the lemma won (each reading's successor lies inside it,
-#: whatever the readings); a goal rests on nothing. Either way the belief wins under any
-#: sensor under which what it rests on wins and, if it reads them, its readings are the same.
-Proof = tuple[bool, tuple[int, ...]]
-
-
-@dataclass
-class Verdict:
-    """One oracle answer.
-
-    ``plan_masks``: the Y(B) of every observation belief a winning plan
-    visits (sufficient, and no assumed winner used; else ``None``): a merge
-    of blocks that no such Y(B) meets twice leaves the plan winning, with no
-    call at all. ``trap``: the reading
-    projections with two or more observations that a trap of losing beliefs
-    uses (insufficient only); every sensor that keeps each of them inside one
-    reading still fails. ``None`` when the trap rests on an assumed loser.
-    """
-
-    sufficient: bool
-    win: set[int] = field(default_factory=set)
-    lose: set[int] = field(default_factory=set)
-    #: the plan masks, or a function giving them (the plan is walked only when asked:
-    #: shrinking asks thousands of checks and reads none)
-    plan: tuple[int, ...] | None | Callable[[], tuple[int, ...] | None] = None
-    trap: tuple[int, ...] | None = None
-    beliefs: int = 0
-    #: the trap's merged readings even where it rests on an assumed loser (``trap`` is
-    #: then None): a core for families where the assumption holds too
-    readings: tuple[int, ...] | None = None
-    #: a function giving each belief proved won (assumed winners aside) as a
-    #: :data:`Proof` (the adversary's and the plan search's wins; a trap's wins are exact
-    #: too)
-    proofs: Callable[[], dict[int, Proof]] | None = None
-
-    def proved(self) -> dict[int, Proof]:
-        """The won beliefs and how each was proved (``proofs``; empty if none)."""
-        return self.proofs() if self.proofs is not None else {}
-
-    @property
-    def plan_masks(self) -> tuple[int, ...] | None:
-        if callable(self.plan):
-            self.plan = self.plan()
-        return self.plan
 
 
 class Oracle:
@@ -546,105 +507,10 @@ class Oracle:
                        proofs=lambda: proofs_of_win(self.dyn, got))  # fmt: skip
 
     def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
-        """Probability one on the sensor's own graph, stopped as soon as the root is out.
-        The trap is the merged readings a failure rests on: a finer partition that keeps
-        each of them together fails too (what the partition search's cores need)."""
-        from .almostsure import POLICY_WHOLE, doomed_readings, policy_then_whole
-        from .beliefs import GraphTooLarge
-        from .surely import search
+        """Probability one: :func:`jpsd.sensing.surely.oracle_verdict`."""
+        from .surely import oracle_verdict
 
-        root = self.dyn.initial
-        if root & self.dyn.doomed_surely:  # a start no sensor can save: no merge to blame
-            self.calls += 1
-            return Verdict(False, set(), {root}, None, (), 1, ())
-        strong = self._strong_first(sets)
-        if strong is not None:
-            return strong
-        self.calls += 1
-        try:
-            wholes = self._whole_sizes
-            median = sorted(wholes)[len(wholes) // 2] if wholes else None
-            budget = None if median is None else 0 if median < POLICY_WHOLE else median // 8
-            got = search(self.world, sets, self.dyn, self.deadline)
-            if got is not None:
-                res, graph = got
-                self.by_search += 1
-            else:
-                res, graph = policy_then_whole(self.world, sets, self.dyn, self.deadline,
-                                               budget=budget)  # fmt: skip
-                if not graph.policy:
-                    wholes.append(len(graph))
-        except GraphTooLarge as err:
-            self.undecided += 1
-            raise Undecided(f"one sensor's check: {err}") from None
-        n_nodes = len(graph)
-        self.beliefs += n_nodes
-        self.most_beliefs = max(self.most_beliefs, n_nodes)
-        self.sizes.append(n_nodes)
-        masks = [b.mask for b in graph.beliefs]
-        win = {masks[i] for i in res.winning}
-        # an early verdict (almostsure.py stops once the root is out) proves only the root
-        lose = set(masks) - win if win and not graph.policy else {masks[graph.initial]}
-        if graph.optimistic:  # the unexplored taken as won: a loss is a loss, a win nothing
-            lose, win = set(masks) - win, set()
-        if res.sufficient:
-            if graph.policy:
-                self.policy_plans += 1
-                lose = set()
-            return Verdict(True, win, lose, None, None, n_nodes)
-        # the merged readings the root's losing part uses: first, where a start vertex can
-        # never reach the goal, its futures' readings alone (almostsure.doomed_readings).
-        # Else every belief reachable from the root through beliefs not known to win. A
-        # partition R finer than this one that keeps each of them together reads those
-        # beliefs exactly as this one does, and the winning beliefs they lead to still win
-        # under R (refinement is monotone), so R fails; so does every coarsening of R,
-        # i.e. every partition keeping them together. With no winning region known (the
-        # fixpoint stopped early) that is every belief reached.
-        merged = doomed_readings(graph, sets)
-        if merged is None:
-            known = res.winning
-            seen = {graph.initial}
-            todo = [graph.initial]
-            merged = set()
-            while todo:
-                b = graph.beliefs[todo.pop()]
-                if b.is_obs:
-                    merged.update(s for s in b.readings if s.bit_count() > 1)
-                for t in b.successors():
-                    if t not in seen and t not in known:
-                        seen.add(t)
-                        todo.append(t)
-        return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes)
-
-    def _strong_first(self, sets: Sequence[int]) -> Verdict | None:
-        """The strong plan search's verdict where it finds a plan (every strong plan
-        reaches the goal with probability one, SPEC section 11), else None: its losses
-        say nothing here, so only its wins are kept (they are won with probability one
-        too). One plan from the root, not the sensor's whole belief-support graph.
-
-        The exception is a sensor of one reading: the belief then follows one path
-        whatever the world does, so chance gives the robot nothing the worst case does
-        not, and "fails" is final, and the trap is that one reading (only the blind sensor keeps
-        it together)."""
-        if self.world.stipulations:
-            return None
-        self.semantics = "strong"
-        try:
-            got = self.decide(sets)
-        except Undecided:  # past the bound in the worst case: the fixpoint may still decide
-            self.undecided -= 1
-            self.calls -= 1
-            return None
-        finally:
-            self.semantics = "almost-sure"
-        if not got.sufficient:
-            if len(sets) == 1:  # one reading: the worst case's "fails" is final here too
-                return Verdict(False, set(), {self.dyn.initial}, None, tuple(sets),
-                               got.beliefs, tuple(sets))  # fmt: skip
-            self.calls -= 1  # one question asked: the fixpoint counts it
-            return None
-        self.strong_plans += 1
-        return Verdict(True, got.win, set(), got.plan, None, got.beliefs)
+        return oracle_verdict(self, sets)
 
     def summary(self) -> dict[str, int]:
         """What the calls so far cost: the numbers ``stats`` reports."""
@@ -667,202 +533,3 @@ class Oracle:
         walk = self._last_walk() if callable(self._last_walk) else self._last_walk
         out, _, _, inside = _plan_walk(*walk, beliefs=True, deadline=self.deadline)
         return out, inside
-
-
-def _plan_masks(walk: Callable[[], tuple]) -> Callable[[], tuple[int, ...] | None]:
-    """A verdict's plan masks, walked when first asked (None: the plan leans on an
-    assumed winner)."""
-
-    def masks() -> tuple[int, ...] | None:
-        _, plan, leaned, _ = _plan_walk(*walk())
-        return None if leaned else plan
-
-    return masks
-
-
-def proofs_of_win(dyn: Dynamics, got: Win | Trap) -> dict[int, Proof]:
-    """Every win of an adversary's search as a :data:`Proof`."""
-    lemma = got.by_lemma
-    out = {
-        m: (False, (lemma[m],)) if m in lemma else (dyn.is_obs(m), tuple(got.why[m]))
-        for m in got.won
-    }
-    out.update((m, (False, (h,))) for m, h in got.holder.items())
-    return out
-
-
-def _proofs_of(walk: tuple) -> dict[int, Proof]:
-    """Every won node of a plan search as a :data:`Proof` (assumed winners aside)."""
-    _, _, _, masks, kind, succ, order, state, _, held, assume_win = walk
-    out: dict[int, Proof] = {}
-    for i, m in enumerate(masks):
-        if state[i] != 1 or m in assume_win:
-            continue
-        if i in held:
-            out[m] = (False, (masks[held[i]],))
-        elif i not in succ:
-            out[m] = (False, ())  # a goal
-        elif kind[i] == _OBS:
-            out[m] = (True, tuple(masks[t] for t in succ[i]))
-        else:
-            t = next(t for t in succ[i] if state[t] == 1 and order[t] < order[i])
-            out[m] = (False, (masks[t],))
-    return out
-
-
-def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tuple:
-    """The arguments of :func:`_plan_walk` for the plan of an adversary's :class:`Win`:
-    node ids for the beliefs its proofs name, each won in rank order (goals first), a
-    belief inside a win playing its holder's choices.
-
-    A belief won by a lemma (its readings never looked at) gets them listed here, each
-    reading's successor playing the lemma's belief (it lies inside it) unless it won on
-    its own before; the lemma's belief won before the belief, so the plan stays acyclic
-    (a successor held by several lemmas' beliefs plays the earliest; a lemma's belief
-    inside another win passes on that one's rank)."""
-    why, holder, rank = got.why, got.holder, got.rank
-    quick = [m for m in got.by_lemma if not why[m]]
-    if quick:
-        why, holder = dict(why), dict(holder)
-        lent: dict[int, int] = {}  # a successor playing a lemma's belief -> its rank
-
-        def settled(t: int) -> int:  # the rank of what t's own proof plays
-            while t in got.holder:
-                t = got.holder[t]
-            return rank.get(t, 0)
-
-        for m in quick:
-            ym = dyn.ymask(m)
-            subs = sets.every(ym) if isinstance(sets, Family) else projections(sets, ym)
-            why[m] = list(dict.fromkeys(dyn.after(m, s) for s in subs))
-            blind = got.by_lemma[m]
-            for t in why[m]:
-                if t in assume_win or dyn.classify(t)[0] == GOAL:
-                    continue
-                # never met, or won after m: it plays the lemma's belief (of all the
-                # lemmas' beliefs holding it, the one that won first)
-                if (t not in rank and t not in got.holder) or settled(t) > rank[m]:
-                    if t not in lent or settled(blind) < lent[t]:
-                        holder[t] = blind
-                        lent[t] = settled(blind)
-    ids: dict[int, int] = {}
-    masks: list[int] = []
-    todo = [dyn.initial]
-    while todo:
-        m = todo.pop()
-        if m in ids:
-            continue
-        ids[m] = len(masks)
-        masks.append(m)
-        if m in holder:
-            todo.append(holder[m])
-        else:
-            todo.extend(why.get(m, ()))
-    kind: list[int] = []
-    order: dict[int, int] = {}
-    succ: dict[int, list[int]] = {}
-    for i, m in enumerate(masks):
-        if m in holder:
-            kind.append(_OBS if dyn.is_obs(m) else _ACT)
-        elif m in rank:
-            kind.append(_OBS if dyn.is_obs(m) else _ACT)
-            order[i] = rank[m]
-            succ[i] = [ids[t] for t in why[m]]
-        else:  # a goal, or an assumed winner
-            kind.append(_WIN)
-            order[i] = 0
-    held = {ids[m]: ids[h] for m, h in holder.items() if m in ids}
-    for i, j in held.items():
-        while j in held:  # (a lemma's belief may itself lie inside a win)
-            j = held[j]
-        order[i] = order[j]
-    state = [1] * len(masks)
-    return (dyn, sets, ids[dyn.initial], masks, kind, succ, order, state, ids, held,
-            assume_win)  # fmt: skip
-
-
-def _plan_walk(dyn, sets, root, masks, kind, succ, order, state, ids, held, assume_win,
-               beliefs: bool = False, deadline: float | None = None):  # fmt: skip
-    """The plan below a won root: (its beliefs if ``beliefs``, else an empty set; the Y(B) of
-    its observation beliefs; whether it ends at an assumed winner; the beliefs that play
-    the plan of a larger one, each with that one).
-
-    An expanded winner plays its own choice: every reading (observation belief), the
-    successor that won before it (action belief). A belief won by subsumption (``held``:
-    it lies inside a winner) plays the holder's plan: its vertices are among the
-    holder's, so every execution from it follows that plan (the certificate's ``inside``
-    leaves). The holders' win order strictly falls along every step, so the walk ends,
-    and the plan is acyclic (the certificate re-checks it, solver-free). Each node is
-    walked once: the certificate is no larger than the search that proved it (playing
-    the holder's plan on the smaller belief's own vertices could be far larger)."""
-    out: set[int] = set()
-    ys: set[int] = set()
-    inside: dict[int, int] = {}
-    leaned = False
-    seen = {root}
-    work = [root]
-    while work:
-        if deadline is not None and not len(seen) & 0xFFF and time.monotonic() > deadline:
-            raise TimeLimit("the plan's beliefs")
-        j = work.pop()
-        m = masks[j]
-        if beliefs:
-            out.add(m)
-        if j in held:
-            h = j
-            while h in held:
-                h = held[h]
-            if masks[h] != m:
-                inside[m] = masks[h]
-            if dyn.is_obs(m):
-                ys.add(dyn.ymask(m))
-            nxt = [h]
-        elif kind[j] == _OBS:
-            ys.add(dyn.ymask(m))
-            nxt = succ[j]
-        elif kind[j] == _ACT:
-            nxt = [next(t for t in succ[j] if state[t] == 1 and order[t] < order[j])]
-        else:
-            leaned = leaned or m in assume_win
-            continue
-        for t in nxt:
-            if t not in seen:
-                seen.add(t)
-                work.append(t)
-    return out, tuple(ys), leaned, inside
-
-
-def trap_of(root, kind, succ, proj, masks, assume_lose, losing, via=None):
-    """The merged readings of a trap below the root, and whether it rests on an assumption.
-
-    A trap is a set of losing beliefs closed under "some reading stays inside"
-    and "every action stays inside"; any such set without a goal loses (it lies
-    outside the least fixpoint), so each observation belief keeps just one
-    losing reading: the one showing the fewest observations. A belief lost by
-    subsumption (``via``: it holds a lost belief) goes on into the one it holds:
-    a trap through it is still one (a subset's rank never exceeds its superset's).
-    """
-    needed: set[int] = set()
-    assumed = False
-    seen = {root}
-    work = [root]
-    via = via or {}
-    while work:
-        i = work.pop()
-        if i in via:
-            nxt = [via[i]]
-        elif kind[i] == _LOSE:
-            assumed = assumed or masks[i] in assume_lose
-            continue
-        elif kind[i] == _OBS:
-            _, j = min((proj[i][j].bit_count(), j) for j, t in enumerate(succ[i]) if losing(t))
-            if proj[i][j].bit_count() > 1:
-                needed.add(proj[i][j])
-            nxt = [succ[i][j]]
-        else:
-            nxt = succ[i]
-        for t in nxt:
-            if t not in seen:
-                seen.add(t)
-                work.append(t)
-    return tuple(sorted(needed)), assumed, {masks[i] for i in seen}

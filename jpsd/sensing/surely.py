@@ -39,9 +39,11 @@ import heapq
 import time
 from collections.abc import Sequence
 
-from ..errors import TimeLimit
+from ..errors import TimeLimit, Undecided
 from ..runtime.interrupts import check_memory
+from .almostsure import check_almost_sure
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, Dynamics, GraphTooLarge, bits
+from .verdicts import Verdict
 
 INF = float("inf")
 #: the work (beliefs summed over the rounds' fixpoints) after which the search gives way
@@ -228,7 +230,7 @@ def search(
     A win's graph is the plan's own (``graph.policy``: the choices kept at each belief);
     a loss's is the explored beliefs with the frontier as won leaves
     (``graph.optimistic``: what wins there is not known to win)."""
-    from .almostsure import _Steps, almost_sure_region, check_almost_sure
+    from .almostsure import _Steps, almost_sure_region
     from .beliefs import MAX_BELIEFS
 
     bound = MAX_BELIEFS if max_beliefs is None else max_beliefs
@@ -303,3 +305,204 @@ def search(
         if res.sufficient:
             return res, graph
         return None  # never: each pair of the plan moves on with a positive chance
+
+
+# -- policies' graphs: where the search gives way -------------------------------------
+def ranked_pick(dyn, kept: dict[int, int]):
+    """A policy for :class:`BeliefGraph`'s ``pick``: at each action belief the first
+    ``kept.get(mask, 1)`` choices in the order a person would try them, scored by their
+    successor: no almost-surely doomed vertex, then the smallest farthest goal distance,
+    then the smallest nearest one (some outcome one step closer: what the fixpoint's
+    layers need), then the fewest vertices."""
+    dist, doomed = dyn.goal_distance, dyn.doomed_surely
+    far = len(dist) + 1
+    ranked: dict[int, list] = {}
+
+    def score(t: int) -> tuple[bool, float, float, int]:
+        ds = [dist[v] for v in bits(t)]
+        return (bool(t & doomed), max(ds, default=far), min(ds, default=far), t.bit_count())
+
+    def pick(mask: int, actions: list) -> list:
+        k = kept.get(mask, 1)
+        if len(actions) <= k:
+            return actions
+        order = ranked.get(mask)
+        if order is None:
+            order = ranked[mask] = sorted(actions, key=lambda at: (score(at[1]), at[0]))
+        return order[:k]
+
+    return pick
+
+
+#: policy graphs built before the sensor's whole graph is built instead, and the growth
+#: of one round over the last below which it is built at once (a policy that grows this
+#: slowly is closing in on a failure, which the whole graph proves faster)
+POLICY_ROUNDS = 6
+POLICY_GROWTH = 1.1
+#: a lattice search whose whole graphs are smaller than this (their median) builds them
+#: at once: there a policy's graphs save nothing and cost up to twice as much (24-colour
+#: global localisation with failing moves: optimize 26 s against 19 s); above it, an
+#: eighth of that median bounds the policy's graphs of one check
+POLICY_WHOLE = 20_000
+
+
+def policy_then_whole(
+    world, cover: Sequence[int], dyn, deadline=None, max_beliefs=None, budget=None
+):
+    """Probability one decided on a policy's graph that grows only where it loses:
+    ``(result, graph)``.
+
+    Round one keeps one choice per action belief (:func:`ranked_pick`): where moving
+    toward the goal works (slippery grids) that graph, a small part of the sensor's,
+    already wins. Where the root loses, every action belief reachable from the root
+    through beliefs outside the winning region gets its next choice, and the graph is
+    built again. That is exact when no such belief has a choice left: a winning strategy
+    of the whole graph, played until it meets the winning region, uses only those
+    beliefs' choices, every outcome and reading of which the graph keeps. Beliefs holding
+    an almost-surely doomed vertex are losing leaves throughout. After
+    :data:`POLICY_ROUNDS` rounds, or past ``max_beliefs`` in one, the sensor's whole
+    graph decides (its GraphTooLarge is the caller's). ``graph.policy`` says which:
+    outside the winning region of a policy's graph a belief is not known to lose, but
+    for those the root reaches through losing beliefs."""
+    from .beliefs import GraphTooLarge
+
+    kept: dict[int, int] = {}
+    pick = ranked_pick(dyn, kept)
+    last = spent = 0
+    for _ in range(POLICY_ROUNDS if budget is None or budget > 0 else 0):
+        try:
+            graph = BeliefGraph(world, max_beliefs, deadline, cover=cover, dynamics=dyn,
+                                surely=True, pick=pick)  # fmt: skip
+        except GraphTooLarge:
+            break
+        res = check_almost_sure(graph, cover, converge=True)
+        if res.sufficient:
+            return res, graph
+        spent += len(graph)
+        if last and len(graph) < POLICY_GROWTH * last or budget is not None and spent > budget:
+            break
+        last = len(graph)
+        grew = False
+        seen, todo = {graph.initial}, [graph.initial]
+        while todo:
+            node = graph.beliefs[todo.pop()]
+            if node.status != OPEN:
+                continue
+            if not node.is_obs:
+                every = len(dyn.actions(node.mask))
+                k = kept.get(node.mask, 1)
+                if k < every:
+                    kept[node.mask] = k + 1
+                    grew = True
+            for t in node.successors():
+                if t not in seen and t not in res.winning:
+                    seen.add(t)
+                    todo.append(t)
+        if not grew:
+            return res, graph
+    graph = BeliefGraph(world, max_beliefs, deadline, cover=cover, dynamics=dyn, surely=True)
+    return check_almost_sure(graph, cover), graph
+
+
+# -- the oracle's probability one (``Oracle.decide`` under almost-sure) --------------
+def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
+    """``oracle.decide(sets)`` with probability one (an :class:`~jpsd.sensing.oracle.Oracle`
+    whose counters it keeps): the strong plan first, then :func:`search`, then policies'
+    graphs and the whole graph. The trap is the merged readings a failure rests on: a
+    finer partition that keeps each of them together fails too (the cores of the
+    partition search)."""
+    from .almostsure import doomed_readings
+
+    root = oracle.dyn.initial
+    if root & oracle.dyn.doomed_surely:  # a start no sensor can save: no merge to blame
+        oracle.calls += 1
+        return Verdict(False, set(), {root}, None, (), 1, ())
+    strong = _strong_first(oracle, sets)
+    if strong is not None:
+        return strong
+    oracle.calls += 1
+    try:
+        wholes = oracle._whole_sizes
+        median = sorted(wholes)[len(wholes) // 2] if wholes else None
+        budget = None if median is None else 0 if median < POLICY_WHOLE else median // 8
+        got = search(oracle.world, sets, oracle.dyn, oracle.deadline)
+        if got is not None:
+            res, graph = got
+            oracle.by_search += 1
+        else:
+            res, graph = policy_then_whole(oracle.world, sets, oracle.dyn, oracle.deadline,
+                                           budget=budget)  # fmt: skip
+            if not graph.policy:
+                wholes.append(len(graph))
+    except GraphTooLarge as err:
+        oracle.undecided += 1
+        raise Undecided(f"one sensor's check: {err}") from None
+    n_nodes = len(graph)
+    oracle.beliefs += n_nodes
+    oracle.most_beliefs = max(oracle.most_beliefs, n_nodes)
+    oracle.sizes.append(n_nodes)
+    masks = [b.mask for b in graph.beliefs]
+    win = {masks[i] for i in res.winning}
+    # an early verdict (almostsure.py stops once the root is out) proves only the root
+    lose = set(masks) - win if win and not graph.policy else {masks[graph.initial]}
+    if graph.optimistic:  # the unexplored taken as won: a loss is a loss, a win nothing
+        lose, win = set(masks) - win, set()
+    if res.sufficient:
+        if graph.policy:
+            oracle.policy_plans += 1
+            lose = set()
+        return Verdict(True, win, lose, None, None, n_nodes)
+    # the merged readings the root's losing part uses: first, where a start vertex can
+    # never reach the goal, its futures' readings alone (almostsure.doomed_readings).
+    # Else every belief reachable from the root through beliefs not known to win. A
+    # partition R finer than this one that keeps each of them together reads those
+    # beliefs exactly as this one does, and the winning beliefs they lead to still win
+    # under R (refinement is monotone), so R fails; so does every coarsening of R,
+    # i.e. every partition keeping them together. With no winning region known (the
+    # fixpoint stopped early) that is every belief reached.
+    merged = doomed_readings(graph, sets)
+    if merged is None:
+        known = res.winning
+        seen = {graph.initial}
+        todo = [graph.initial]
+        merged = set()
+        while todo:
+            b = graph.beliefs[todo.pop()]
+            if b.is_obs:
+                merged.update(s for s in b.readings if s.bit_count() > 1)
+            for t in b.successors():
+                if t not in seen and t not in known:
+                    seen.add(t)
+                    todo.append(t)
+    return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes)
+
+
+def _strong_first(oracle, sets: Sequence[int]) -> Verdict | None:
+    """The strong plan search's verdict where it finds a plan (every strong plan
+    reaches the goal with probability one, SPEC section 11), else None: its losses
+    say nothing here, so only its wins are kept (they are won with probability one
+    too). One plan from the root, not the sensor's whole belief-support graph.
+
+    The exception is a sensor of one reading: the belief then follows one path
+    whatever the world does, so chance gives the robot nothing the worst case does
+    not, and "fails" is final, and the trap is that one reading (only the blind sensor keeps
+    it together)."""
+    if oracle.world.stipulations:
+        return None
+    oracle.semantics = "strong"
+    try:
+        got = oracle.decide(sets)
+    except Undecided:  # past the bound in the worst case: the fixpoint may still decide
+        oracle.undecided -= 1
+        oracle.calls -= 1
+        return None
+    finally:
+        oracle.semantics = "almost-sure"
+    if not got.sufficient:
+        if len(sets) == 1:  # one reading: the worst case's "fails" is final here too
+            return Verdict(False, set(), {oracle.dyn.initial}, None, tuple(sets),
+                           got.beliefs, tuple(sets))  # fmt: skip
+        oracle.calls -= 1  # one question asked: the fixpoint counts it
+        return None
+    oracle.strong_plans += 1
+    return Verdict(True, got.win, set(), got.plan, None, got.beliefs)
