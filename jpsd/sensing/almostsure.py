@@ -392,14 +392,15 @@ def _forward(graph, steps: _Steps, start: int, picks, reading=None):
 
 
 def check_almost_sure(
-    graph: BeliefGraph, cover: Sequence[int], converge: bool = False
+    graph: BeliefGraph, cover: Sequence[int], converge: bool = False, region=None
 ) -> CheckResult:
     """Does ``cover`` suffice with probability one? With a (looping) plan or a reason.
 
     ``converge``: a failure's ``winning`` is the whole winning region (else it may be
-    empty: the fixpoint stops once the initial belief is out)."""
+    empty: the fixpoint stops once the initial belief is out). ``region``: what
+    :func:`almost_sure_region` already gave for this graph and cover."""
     cover = normalize(cover)
-    inz, (won, layers), steps, final = almost_sure_region(graph, cover, converge)
+    inz, (won, layers), steps, final = region or almost_sure_region(graph, cover, converge)
     winning = frozenset(i for i, z in enumerate(inz) if z) if final else frozenset()
     if not inz[graph.initial]:
         reason = _explain(graph, cover, inz, won)

@@ -51,6 +51,11 @@ INF = float("inf")
 #: localisation with failing moves: 0.01-0.04 s where policies' graphs took 0.5-3 s), a
 #: win may take dozens of rounds over thousands
 WORK = 60_000
+#: the first round explores this many beliefs (each later one as many as there are): a
+#: sensor's graph this small is built in one round and decided as a whole
+FIRST = 512
+#: a frontier smaller than the explored beliefs over this is explored to the end at once
+TAIL = 8
 
 
 class _Search:
@@ -168,6 +173,10 @@ class _Search:
                 return
             drop(out)
 
+    def frontier(self) -> set[int]:
+        """The unexplored beliefs an explored one leads to."""
+        return {t for ts in self.succ.values() for t in ts if t not in self.succ}
+
     def pick(self, mask: int) -> int:
         """A new action belief's successor: the best-looking (:meth:`key`)."""
         return min(self.succ[mask], key=lambda t: (self.key(t), t))
@@ -244,7 +253,7 @@ def search(
         if deadline is not None and time.monotonic() > deadline:
             raise TimeLimit("the almost-sure plan search")
         check_memory("the almost-sure plan search")
-        frontier = {t for ts in s.succ.values() for t in ts if t not in s.succ}
+        frontier = s.frontier()
         graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
                             hope=frontier)  # fmt: skip
         work += len(graph)
@@ -253,14 +262,17 @@ def search(
         if steps is None:
             steps = _Steps(graph, cover)
         s.best = {}
+        if not frontier:  # the sensor's whole graph: decided there, as without a search
+            return check_almost_sure(graph, cover), graph
         delay = {graph.index[m]: s.hope(m) for m in frontier if m in graph.index}
-        inz, (won, layers), _, _ = almost_sure_region(graph, cover, True, delay)
+        region = almost_sure_region(graph, cover, False, delay)
+        inz, (won, layers), _, _ = region
         if not inz[graph.initial]:
-            return check_almost_sure(graph, cover, converge=True), graph
+            return check_almost_sure(graph, cover, region=region), graph
         index, beliefs = graph.index, graph.beliefs
         # the plan's beliefs from the root; the unexplored ones are explored next, each
         # new action belief following its own pick, up to a round's quota
-        quota = max(256, len(s.succ))
+        quota = max(FIRST, len(s.succ))
         spent = 0
         seen = {root}
         todo = [root]
@@ -291,6 +303,22 @@ def search(
                     seen.add(t)
                     todo.append(t)
         if spent:
+            # the rest of the round's quota on the frontier elsewhere, nearest first: the
+            # explored beliefs at least double each round, so the fixpoints cost a few
+            # times the beliefs a decision needs, not that many times the rounds
+            rest = [(s.key(t), t) for t in s.frontier() if s.state(t) == OPEN]
+            # a frontier this small is a graph nearly built: build the rest at once rather
+            # than pay a fixpoint per few beliefs
+            most = bound if len(rest) * TAIL < len(s.succ) else quota
+            heapq.heapify(rest)
+            while rest and spent < most and len(s.succ) < bound:
+                _, m = heapq.heappop(rest)
+                if m in s.succ or s.state(m) != OPEN:
+                    continue
+                spent += 1
+                for u in s.expand(m):
+                    if u not in s.succ and s.state(u) == OPEN:
+                        heapq.heappush(rest, (s.key(u), u))
             continue
         # every belief the plan reaches is explored: the plan, re-checked on pairs
         plan = s.best
@@ -446,7 +474,7 @@ def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
     # an early verdict (almostsure.py stops once the root is out) proves only the root
     lose = set(masks) - win if win and not graph.policy else {masks[graph.initial]}
     if graph.optimistic:  # the unexplored taken as won: a loss is a loss, a win nothing
-        lose, win = set(masks) - win, set()
+        win = set()
     if res.sufficient:
         if graph.policy:
             oracle.policy_plans += 1
