@@ -116,6 +116,7 @@ class Oracle:
         self.strong_plans = 0
         self.policy_plans = 0
         self.by_search = 0  # almost-sure checks the plan search decided (jpsd.sensing.surely)
+        self._too_large = 0  # sensors in a row whose whole graph was not small (surely.py)
         #: the sizes of the whole graphs probability one has built: half their median
         #: bounds the next check's policy graphs (a lattice search asks similar sensors)
         self._whole_sizes: list[int] = []

@@ -53,7 +53,11 @@ INF = float("inf")
 WORK = 60_000
 #: the first round explores this many beliefs (each later one as many as there are): a
 #: sensor's graph this small is built in one round and decided as a whole
-FIRST = 512
+FIRST = 256
+#: a lattice search decides a sensor on its whole graph first where that has at most
+#: this many beliefs, until TOO_LARGE sensors in a row had more
+SMALL_WHOLE = 2048
+TOO_LARGE = 3
 #: a frontier smaller than the explored beliefs over this is explored to the end at once
 TAIL = 8
 
@@ -246,13 +250,14 @@ def search(
     s = _Search(world, cover, dyn)
     root = dyn.initial
     steps = None
-    work = 0
+    work = rounds = 0
     if s.state(root) == OPEN:
         s.expand(root)
     while True:
         if deadline is not None and time.monotonic() > deadline:
             raise TimeLimit("the almost-sure plan search")
         check_memory("the almost-sure plan search")
+        rounds += 1
         frontier = s.frontier()
         graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
                             hope=frontier)  # fmt: skip
@@ -263,11 +268,13 @@ def search(
             steps = _Steps(graph, cover)
         s.best = {}
         if not frontier:  # the sensor's whole graph: decided there, as without a search
+            graph.searched = len(s.succ)
             return check_almost_sure(graph, cover), graph
         delay = {graph.index[m]: s.hope(m) for m in frontier if m in graph.index}
         region = almost_sure_region(graph, cover, False, delay)
         inz, (won, layers), _, _ = region
         if not inz[graph.initial]:
+            graph.searched = len(s.succ)
             return check_almost_sure(graph, cover, region=region), graph
         index, beliefs = graph.index, graph.beliefs
         # the plan's beliefs from the root; the unexplored ones are explored next, each
@@ -303,13 +310,13 @@ def search(
                     seen.add(t)
                     todo.append(t)
         if spent:
-            # the rest of the round's quota on the frontier elsewhere, nearest first: the
-            # explored beliefs at least double each round, so the fixpoints cost a few
-            # times the beliefs a decision needs, not that many times the rounds
+            # the first round's quota filled on the frontier elsewhere, nearest first (a
+            # small world's whole graph at once); later rounds explore only where the
+            # plan goes (a loss is found there), unless the frontier left is so small
+            # that the graph is nearly built: then the rest at once, rather than a
+            # fixpoint per few beliefs
             rest = [(s.key(t), t) for t in s.frontier() if s.state(t) == OPEN]
-            # a frontier this small is a graph nearly built: build the rest at once rather
-            # than pay a fixpoint per few beliefs
-            most = bound if len(rest) * TAIL < len(s.succ) else quota
+            most = bound if len(rest) * TAIL < len(s.succ) else quota if rounds == 1 else 0
             heapq.heapify(rest)
             while rest and spent < most and len(s.succ) < bound:
                 _, m = heapq.heappop(rest)
@@ -331,6 +338,7 @@ def search(
                             pick=pick)  # fmt: skip
         res = check_almost_sure(graph, cover, converge=True)
         if res.sufficient:
+            graph.searched = len(s.succ)
             return res, graph
         return None  # never: each pair of the plan moves on with a positive chance
 
@@ -432,6 +440,24 @@ def policy_then_whole(
     return check_almost_sure(graph, cover), graph
 
 
+def _small_whole(oracle, sets: Sequence[int]):
+    """``(result, graph)`` on the sensor's whole graph where it has at most
+    :data:`SMALL_WHOLE` beliefs, else None. A lattice search asks similar sensors, so once
+    :data:`TOO_LARGE` in a row had more, the oracle stops trying (a large world's loss is
+    proved by the search in a few hundred beliefs; a small world's whole graph costs one
+    fixpoint where the search's rounds cost several)."""
+    if oracle._too_large >= TOO_LARGE:
+        return None
+    try:
+        graph = BeliefGraph(oracle.world, SMALL_WHOLE, oracle.deadline, cover=sets,
+                            dynamics=oracle.dyn, surely=True)  # fmt: skip
+    except GraphTooLarge:
+        oracle._too_large += 1
+        return None
+    oracle._too_large = 0
+    return check_almost_sure(graph, sets), graph
+
+
 # -- the oracle's probability one (``Oracle.decide`` under almost-sure) --------------
 def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
     """``oracle.decide(sets)`` with probability one (an :class:`~jpsd.sensing.oracle.Oracle`
@@ -453,7 +479,9 @@ def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
         wholes = oracle._whole_sizes
         median = sorted(wholes)[len(wholes) // 2] if wholes else None
         budget = None if median is None else 0 if median < POLICY_WHOLE else median // 8
-        got = search(oracle.world, sets, oracle.dyn, oracle.deadline)
+        got = _small_whole(oracle, sets)
+        if got is None:
+            got = search(oracle.world, sets, oracle.dyn, oracle.deadline)
         if got is not None:
             res, graph = got
             oracle.by_search += 1
