@@ -79,7 +79,7 @@ def test_render_plan_of_a_blind_robot_draws_the_plan_not_the_sensors_whole_graph
     p = jpsd_cli("render", str(_two_rooms(tmp_path)), "-o", str(out), "--what", "plan",
                  "--time-limit", "20", timeout=60)  # fmt: skip
     assert p.returncode == 0, p.stderr
-    assert "the cheapest sufficient sensor (1 readings): {k0,k1,k2,k3}" in p.stdout
+    assert "the cheapest sufficient sensor (1 reading): {k0,k1,k2,k3}" in p.stdout
     assert "plan for cover {k0,k1,k2,k3}" in out.read_text()
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 from ..encode.encoding import Constraints
 from ..errors import InputError
 from ..sensing.covers import LISTED_Y
+from ..sensing.words import plural
 from ..world.constraints import load_custom
 from .common import RENDER_SECONDS, _memory_words, constraints_of, load, read_cover
 from .enumerate import cmd_compare, cmd_count, cmd_encode, cmd_enumerate
@@ -160,7 +161,7 @@ def _render(args: argparse.Namespace) -> int:
             how = "" if r.optimal else ", not proved the cheapest"
             words = "  ".join(set_words(m, world.observations) for m in cover)
             note = (
-                f"the cheapest sufficient sensor ({r.cost} readings{how}): {words}; "
+                f"the cheapest sufficient sensor ({plural(r.cost, 'reading')}{how}): {words}; "
                 "--upper N draws an upper cover instead"
             )
     elif args.what in ("plan", "sensor", "conflicts"):
@@ -189,7 +190,10 @@ def _render(args: argparse.Namespace) -> int:
         if len(found) >= n:
             cover = found[n - 1]
         elif args.upper and run.complete:
-            raise InputError(args.world, "--upper", f"there are only {len(found)} upper covers")
+            there = plural(len(found), "upper cover")
+            raise InputError(
+                args.world, "--upper", f"there {'is' if len(found) == 1 else 'are'} only {there}"
+            )
         elif args.upper:
             print(
                 f"jpsd render: stopped: {run.stop_reason} before upper cover {n}; nothing written",
@@ -244,7 +248,7 @@ def cmd_distinctions(args: argparse.Namespace) -> int:
 
     def text() -> list[str]:
         size = (
-            f"oracle engine, {d.stats.get('oracle_calls', 0)} sensors checked"
+            f"oracle engine, {plural(d.stats.get('oracle_calls', 0), 'sensor')} checked"
             if on_partitions
             else f"{d.stats['beliefs']} beliefs, {d.stats['local_sets']} local sets"
         )

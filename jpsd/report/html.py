@@ -17,7 +17,7 @@ from typing import Any
 
 from ..runtime.run import Deadline
 from ..sensing.beliefs import BeliefGraph
-from ..sensing.words import labels
+from ..sensing.words import labels, plural
 from ..world.model import World
 
 _STYLE = """
@@ -156,7 +156,8 @@ def build_report(
     if world.description:
         parts.append(f"<p>{html.escape(world.description)}</p>")
     parts.append(
-        f"<p>{len(ys)} observations, {len(graph)} beliefs, {len(covers)} upper covers shown"
+        f"<p>{plural(len(ys), 'observation')}, {plural(len(graph), 'belief')}, "
+        f"{plural(len(covers), 'upper cover')} shown"
         + ("" if run.complete else f" (stopped: {html.escape(run.stop_reason)})")
         + ".</p>"
     )
@@ -255,7 +256,7 @@ def _cheapest_section(best, ys, data: dict[str, Any]) -> str:
     data["cheapest"] = {"cost": best.cost, "optimal": best.optimal, "sets": best.sets}
     return (
         "<h2>The cheapest sufficient sensor</h2>"
-        f"<p>{best.cost} readings ({'proved optimal' if best.optimal else 'not proved'}"
+        f"<p>{plural(best.cost, 'reading')} ({'proved optimal' if best.optimal else 'not proved'}"
         f": {html.escape(best.proof)}): "
         + html.escape("  ".join(set_words(m, ys) for m in best.cover))
         + "</p>"
@@ -265,7 +266,6 @@ def _cheapest_section(best, ys, data: dict[str, Any]) -> str:
 def _headline(world: World, best, ys) -> str:
     """The answer in one sentence at the top of the page, and on a map the map coloured
     by that sensor (issue 51: the answer first, then the pictures and the lists)."""
-    from ..sensing.words import plural
     from . import render
     from .reporters import set_words
 

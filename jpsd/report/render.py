@@ -23,6 +23,7 @@ from ..errors import InputError
 from ..sensing.beliefs import GOAL, LOSE, BeliefGraph
 from ..sensing.checker import check
 from ..sensing.covers import Cover, normalize, to_labels
+from ..sensing.words import plural
 from ..world.model import World, require_plain
 
 MODES = ("world", "beliefs", "plan", "sensor", "conflicts")
@@ -281,7 +282,8 @@ def grid_sensor_dot(world: World, cover: Sequence[int], pos) -> graphviz.Digraph
     ys = world.observations
     g = graphviz.Digraph(name=world.name, engine="neato")
     g.attr(
-        label=f"{world.name}: the sensor's {len(c)} readings on the map (fill and number: "
+        label=f"{world.name}: the sensor's {plural(len(c), 'reading')} on the map (fill and "
+        "number: "
         "the reading a cell gives; bold: possible starts, green: goal)",
         labelloc="t", fontname="Helvetica", fontsize="14",
     )  # fmt: skip
@@ -327,7 +329,7 @@ def sensor_dot(world: World, cover: Sequence[int]) -> graphviz.Digraph:
             note += "\nmust " + conflict_words(ks, ys, most=6)
     g = graphviz.Digraph(name="sensor")
     g.attr(
-        label=f"{world.name}: sensor with {len(c)} readings ({kind}){note}",
+        label=f"{world.name}: sensor with {plural(len(c), 'reading')} ({kind}){note}",
         labelloc="t",
         fontname="Helvetica",
     )

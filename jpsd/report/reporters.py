@@ -44,7 +44,8 @@ def _props_line(p: dict[str, Any], largest: int | None = None) -> str:
     if p.get("max_overlap") is not None:
         out.append(f"max_overlap={p['max_overlap']}")
     out.append(f"partition={p['partition']}")
-    out.append(f"width={p['width']}")
+    if p.get("width") is not None:  # None: readings of different sizes
+        out.append(f"width={p['width']}")
     if "contiguous" in p:
         out.append(f"contiguous={p['contiguous']}")
     return " ".join(out)
@@ -61,11 +62,16 @@ class TextReporter:
         self.w = write
         self.plans = plans
         self.readings = readings
+        self._word: str | None = None  # what the list's items are called (head says)
 
     def head(self, world, run, mode: str, constraints: dict[str, Any]) -> None:
         ys = world.observations
         what = "every sufficient cover" if mode == "all" else "upper covers"
+        # under the partition constraint alone every sufficient partition is an upper
+        # cover (none contains another): the list is called what it is
+        self._word = "sufficient partition" if constraints.get("partition") else None
         if constraints.get("coarsest"):
+            self._word = None
             what = "the coarsest sufficient partitions"
             if constraints.get("semantics") == "almost-sure":
                 what += " (goal reached with probability 1)"
@@ -127,15 +133,16 @@ class TextReporter:
         self.w("\n".join(lines) + "\n")
 
     def tail(self, run, n: int, mode: str, note: str = "") -> None:
-        word = "cover" if mode == "all" else "upper cover"
+        word = "cover" if mode == "all" else getattr(self, "_word", None) or "upper cover"
         if run.stats.get("engine", "").endswith("(coarsest partitions)"):
             word = "coarsest partition"
         state = "complete" if run.complete else f"stopped: {run.stop_reason}"
         if run.stats.get("stopped_in"):
             state += f" (during {run.stats['stopped_in']})"
         calls = run.stats.get("solver_calls", 0)
+        count = f"no {word}" if n == 0 else plural(n, word)
         self.w(
-            f"{plural(n, word)}, {state}, {run.stats.get('seconds', 0)} s, "
+            f"{count}, {state}, {run.stats.get('seconds', 0)} s, "
             f"{plural(calls, 'solver call')}\n"
         )
         never = run.stats.get("never_merge") or []
@@ -298,7 +305,7 @@ def constraint_words(c: dict[str, Any]) -> str:
         elif k == "width":
             words.append(f"every reading shows exactly {v}")
         elif k == "outputs":
-            words.append(f"exactly {v} readings")
+            words.append(f"exactly {plural(v, 'reading')}")
         elif k == "coarsest":
             words.append("coarsest only")
         elif k == "custom":

@@ -224,7 +224,7 @@ class Enumeration(RunState):
         """A notebook shows a run as a table of the covers found so far."""
         import html
 
-        from ..sensing.words import conflict_words
+        from ..sensing.words import conflict_words, plural
 
         ys = self.world.observations
         cells = []
@@ -237,7 +237,8 @@ class Enumeration(RunState):
         rows = "".join(cells)
         state = "not run yet" if self.stop is Stop.RUNNING else str(self.stop)
         return (
-            f"<p>{html.escape(self.world.name)}: {len(self.covers)} upper covers ({state})</p>"
+            f"<p>{html.escape(self.world.name)}: {plural(len(self.covers), 'upper cover')} "
+            f"({state})</p>"
             f"<table><tr><th>#</th><th>must</th></tr>{rows}</table>"
         )
 
