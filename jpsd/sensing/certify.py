@@ -95,9 +95,9 @@ def certified_check(
         oracle = Oracle(world, dynamics)
         oracle.deadline = deadline
         verdict = oracle.decide(cover)
-        keep, inside = oracle.plan_beliefs() if verdict.sufficient else (None, None)
-        trap = None if verdict.sufficient else oracle.trap_beliefs()
-        holds = None if verdict.sufficient else dict(oracle._last_via)
+        keep, inside = verdict.plan_beliefs(deadline) if verdict.sufficient else (None, None)
+        trap = None if verdict.sufficient else set(verdict.trap_beliefs)
+        holds = None if verdict.sufficient else dict(verdict.held)
         graph = BeliefGraph(
             world,
             # the certificate's beliefs and no more (the search built them all already),
@@ -112,7 +112,7 @@ def certified_check(
             inside=inside,
         )
     res = check(graph, cover)
-    held = [] if verdict is None or verdict.sufficient else list(oracle._last_via.values())
+    held = [] if verdict is None or verdict.sufficient else list(verdict.held.values())
     if any(graph.index[h] in res.winning for h in held):  # each holding leaf needs its loss
         raise AssertionError("a trap belief held by a subsumed one wins on re-check")
     if verdict is not None and res.sufficient != verdict.sufficient:  # independent: never

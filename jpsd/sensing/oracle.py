@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import heapq
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 from ..errors import TimeLimit, Undecided
 from ..runtime.interrupts import check_memory
@@ -104,9 +104,6 @@ class Oracle:
         self.held_wins = 0  # beliefs won inside a won one, whose plan followed its holder's
         self.by_adversary = 0  # checks decided by the adversary's search (jpsd.sensing.adversary)
         self.sizes: list[int] = []  # beliefs built, per call
-        self._last_walk: tuple | Callable[[], tuple] = ()
-        self._last_trap: set[int] = set()
-        self._last_via: dict[int, int] = {}
         #: one call stops with TimeLimit past this (time.monotonic()); the loop sets it
         self.deadline: float | None = None
         #: a plan search past this many beliefs is Undecided (None: --max-beliefs)
@@ -470,16 +467,16 @@ class Oracle:
         lose = {masks[i] for i in range(n_nodes) if state[i] == 2}
         if state[root] == 1:
             walk = (dyn, sets, root, masks, kind, succ, order, state, ids, wvia, assume_win)
-            self._last_walk = walk  # the plan's beliefs, walked again only if asked
             self.held_wins += len(wvia)
             return Verdict(True, win, lose, _plan_masks(lambda: walk), None, n_nodes,
-                           proofs=lambda: _proofs_of(walk))  # fmt: skip
+                           proofs=lambda: _proofs_of(walk), walk=walk)  # fmt: skip
         par = {i: step[i] if kind[i] == _OBS else out for i, out in succ.items()}
-        trap, assumed, self._last_trap = trap_of(
+        trap, assumed, beliefs = trap_of(
             root, kind, par, proj, masks, assume_lose, lambda t: state[t] == 2, via
         )
-        self._last_via = {masks[i]: masks[j] for i, j in via.items() if masks[i] in self._last_trap}
-        return Verdict(False, win, lose, None, None if assumed else trap, n_nodes, trap)
+        held = {masks[i]: masks[j] for i, j in via.items() if masks[i] in beliefs}
+        return Verdict(False, win, lose, None, None if assumed else trap, n_nodes, trap,
+                       trap_beliefs=beliefs, held=held)  # fmt: skip
 
     def _adversary(self, got: Trap | Win, sets, built: int, assume_win) -> Verdict:
         """The verdict of :func:`~jpsd.sensing.adversary.adversary_search`."""
@@ -497,15 +494,13 @@ class Oracle:
                     memo.append(walk_of_win(self.dyn, got, sets, assume_win))
                 return memo[0]
 
-            self._last_walk = walk
-
             return Verdict(True, got.won, got.lost, _plan_masks(walk), None, n_nodes,
-                           proofs=lambda: proofs_of_win(self.dyn, got))  # fmt: skip
-        self._last_trap = set(got.beliefs) | set(got.holds)
-        self._last_via = dict(got.holds)
-        return Verdict(False, got.won, set(self._last_trap), None,
+                           proofs=lambda: proofs_of_win(self.dyn, got), walk=walk)  # fmt: skip
+        beliefs = set(got.beliefs) | set(got.holds)
+        return Verdict(False, got.won, set(beliefs), None,
                        None if got.assumed else got.merged, n_nodes, got.merged,
-                       proofs=lambda: proofs_of_win(self.dyn, got))  # fmt: skip
+                       proofs=lambda: proofs_of_win(self.dyn, got), trap_beliefs=beliefs,
+                       held=dict(got.holds))  # fmt: skip
 
     def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
         """Probability one: :func:`jpsd.sensing.surely.oracle_verdict`."""
@@ -522,15 +517,3 @@ class Oracle:
             "median_beliefs_one_sensor": sizes[len(sizes) // 2] if sizes else 0,
             "most_beliefs_one_sensor": self.most_beliefs,
         }
-
-    def trap_beliefs(self) -> set[int]:
-        """The beliefs (masks) of the trap of the last losing :meth:`decide`: each
-        observation belief keeps one losing reading, each action belief every action."""
-        return set(self._last_trap)
-
-    def plan_beliefs(self) -> tuple[set[int], dict[int, int]]:
-        """The beliefs (masks) of the plan of the last winning :meth:`decide`, and those
-        of them that play the plan of a larger one (mask -> that one's mask)."""
-        walk = self._last_walk() if callable(self._last_walk) else self._last_walk
-        out, _, _, inside = _plan_walk(*walk, beliefs=True, deadline=self.deadline)
-        return out, inside

@@ -64,6 +64,20 @@ class Verdict:
     #: :data:`Proof` (the adversary's and the plan search's wins; a trap's wins are exact
     #: too)
     proofs: Callable[[], dict[int, Proof]] | None = None
+    #: the certificate, for a solver-free re-check (:mod:`jpsd.sensing.certify`): a
+    #: win's plan walk (the node arrays, or a function giving them), a loss's trap
+    #: beliefs (masks: each observation belief keeps one losing reading, each action
+    #: belief every action) and those of them that lose by holding another (mask -> it)
+    walk: tuple | Callable[[], tuple] | None = None
+    trap_beliefs: set[int] = field(default_factory=set)
+    held: dict[int, int] = field(default_factory=dict)
+
+    def plan_beliefs(self, deadline: float | None = None) -> tuple[set[int], dict[int, int]]:
+        """A win's plan beliefs (masks), and those of them that play the plan of a larger
+        one (mask -> that one's mask)."""
+        walk = self.walk() if callable(self.walk) else self.walk
+        out, _, _, inside = _plan_walk(*walk, beliefs=True, deadline=deadline)
+        return out, inside
 
     def proved(self) -> dict[int, Proof]:
         """The won beliefs and how each was proved (``proofs``; empty if none)."""
