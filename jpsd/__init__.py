@@ -88,10 +88,20 @@ _LAZY = {
 
 
 def _world_svg(world):
-    """World._repr_svg_: the picture code stays out of jpsd.world.model's imports."""
+    """A notebook shows a world as its picture (None without Graphviz). Attached here, at
+    the top, so that jpsd.world.model, below every stage, reaches no picture code."""
     from .report.render import world_svg
 
     return world_svg(world)
+
+
+def _attach_pictures() -> None:
+    from .world.model import World
+
+    World._repr_svg_ = _world_svg  # type: ignore[attr-defined]
+
+
+_attach_pictures()
 
 
 def __getattr__(name: str):

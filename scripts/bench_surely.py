@@ -5,6 +5,8 @@ For each PRISM model of ``instances/prism/`` and each size, the model's own obse
 (the finest sensor of the imported world), each in a fresh process:
 
 - ``jpsd check --semantics strong`` and ``--semantics almost-sure`` (seconds, peak MiB);
+- ``jpsd.decide`` with probability one timed in its process once the world is loaded (the
+  counterpart of Storm's search alone);
 - the fixpoint alone on the sensor's whole belief-support graph, as every almost-sure
   check ran before the strong plan search went first (in a process of its own,
   ``--max-beliefs`` 500 000 as the CLI's default);
@@ -47,6 +49,16 @@ try:
     print("suffices" if check_almost_sure(g, cover).sufficient else "fails", len(g))
 except GraphTooLarge:
     print("undecided", 500000)
+"""
+
+_DECIDE = """
+import sys, time
+from jpsd.world.model import load_world
+from jpsd.sensing.decide import decide
+w = load_world(sys.argv[1])
+t0 = time.perf_counter()
+d = decide(w, "finest", semantics="almost-sure", time_limit=float(sys.argv[2]))
+print("suffices" if d.sufficient else "fails", round(time.perf_counter() - t0, 4))
 """
 
 _STORM = """
@@ -97,9 +109,10 @@ def _check(world: Path, semantics: str) -> str:
 
 def run(out: Path | None) -> None:
     rows = [
-        "| model | N | states | strong check | almost-sure check | fixpoint alone (before) "
-        "| Storm qualitative: search (whole process) |",
-        "|---|---|---|---|---|---|---|",
+        "| model | N | states | strong check | almost-sure check | almost-sure decide alone "
+        "| fixpoint alone (before) | Storm qualitative: search (whole process) "
+        "| Storm search / decide |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     with tempfile.TemporaryDirectory() as tmp:
         for name, sizes in SIZES.items():
@@ -114,6 +127,8 @@ def run(out: Path | None) -> None:
                 states = p.stderr.split(" states,")[0].rsplit(" ", 1)[-1]
                 strong = _check(world, "strong")
                 sure = _check(world, "almost-sure")
+                dc, _, _, rc = _timed([sys.executable, "-c", _DECIDE, str(world), str(LIMIT)])
+                alone = f"{dc.split()[0]}, {dc.split()[1]} s" if rc == 0 and dc else "undecided"
                 fx, secs, mib, rc = _timed([sys.executable, "-c", _FIXPOINT, str(world),
                                             str(LIMIT)])  # fmt: skip
                 fixpoint = (f"{fx.split()[0]}, {secs:.2f} s, {mib} MiB" if rc == 0 and fx
@@ -123,7 +138,11 @@ def run(out: Path | None) -> None:
                 storm = (f"{st.split()[0]}{' ' + st.split()[1] if 'no' in st else ''}, "
                          f"{st.split()[-1]} s ({secs:.2f} s in all)" if rc == 0 and st
                          else f"> {LIMIT} s" if rc == -1 else f"error {rc}")  # fmt: skip
-                row = f"| {name} | {n} | {states} | {strong} | {sure} | {fixpoint} | {storm} |"
+                ratio = ""
+                if rc == 0 and st.startswith("suffices") and dc.startswith("suffices"):
+                    ratio = f"{float(st.split()[-1]) / max(float(dc.split()[1]), 1e-4):.0f}x"
+                row = (f"| {name} | {n} | {states} | {strong} | {sure} | {alone} | {fixpoint} "
+                       f"| {storm} | {ratio} |")  # fmt: skip
                 print(row, flush=True)
                 rows.append(row)
     if out:
@@ -132,7 +151,11 @@ def run(out: Path | None) -> None:
             "`python scripts/bench_surely.py --out docs/bench_surely.md`: each cell a fresh "
             "process, the model's own observations; the Storm column's first time is its "
             "iterative policy search alone, the second its whole process (Python, stormpy, "
-            "parsing and building the model), as jpsd's are.\n\n" + "\n".join(rows) + "\n"
+            "parsing and building the model), as jpsd's check columns are. *Decide alone* is "
+            "`jpsd.decide(world, 'finest', semantics='almost-sure')` timed inside its process "
+            "once the world is loaded (its Dynamics built in the timing), the counterpart of "
+            "Storm's search alone (its model built outside the timing); the last column "
+            "divides the two where both find a policy.\n\n" + "\n".join(rows) + "\n"
         )
 
 

@@ -27,8 +27,10 @@ def _modules() -> dict[str, Path]:
     return {".".join(_module(p)[0]): p for p in PKG.rglob("*.py")}
 
 
-def _imports(path: Path):
-    """(line, absolute dotted target) of each relative import, hints left out."""
+def _imports(path: Path, hints: bool = True):
+    """(line, absolute dotted target) of each import of the package: relative or absolute
+    (``jpsd.x``), lazy ones inside functions, and those under ``if TYPE_CHECKING`` (type
+    hints name a module as much as a call does) unless ``hints`` is False."""
     tree = ast.parse(path.read_text())
     hinted = set()
     for node in ast.walk(tree):
@@ -38,9 +40,23 @@ def _imports(path: Path):
     pkg = parts if is_pkg else parts[:-1]
     known = _modules()
     for node in ast.walk(tree):
-        if not isinstance(node, ast.ImportFrom) or not node.level or id(node) in hinted:
+        if id(node) in hinted and not hints:
             continue
-        base = pkg[: len(pkg) - node.level + 1] + (node.module.split(".") if node.module else [])
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name == "jpsd" or a.name.startswith("jpsd."):
+                    target = a.name.split(".")[1:]
+                    yield node.lineno, ".".join(target)
+            continue
+        if not isinstance(node, ast.ImportFrom):
+            continue
+        if node.level:
+            mod = node.module.split(".") if node.module else []
+            base = pkg[: len(pkg) - node.level + 1] + mod
+        elif node.module == "jpsd" or (node.module or "").startswith("jpsd."):
+            base = node.module.split(".")[1:]
+        else:
+            continue
         for a in node.names:
             sub = ".".join([*base, a.name])
             yield node.lineno, sub if sub in known else ".".join(base)
@@ -51,7 +67,8 @@ def test_no_module_imports_a_later_stage():
     for path in sorted(PKG.rglob("*.py")):
         parts, _ = _module(path)
         if not parts:
-            continue  # jpsd/__init__.py: the lazy public API, above every stage
+            continue  # jpsd/__init__.py: the lazy public API, above every stage (its
+            # imports are checked for circles below like any module's)
         for line, target in _imports(path):
             top = target.split(".")[0]
             if top and ORDER.index(top) > ORDER.index(parts[0]):

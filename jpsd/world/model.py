@@ -70,16 +70,6 @@ class World:
     def vertices(self) -> tuple[str, ...]:
         return self.observation_vertices + self.action_vertices
 
-    def _repr_svg_(self) -> str | None:
-        """A notebook shows the world as its picture (None without Graphviz).
-
-        Through the package, so that this module, below every other, imports
-        none of the picture code.
-        """
-        import jpsd
-
-        return jpsd._world_svg(self)
-
     @property
     def actions(self) -> tuple[str, ...]:
         labels = {
