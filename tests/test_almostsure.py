@@ -379,6 +379,8 @@ def test_report_puts_both_semantics_side_by_side(tmp_path):
         page, data = build_report(world, time_limit=120, semantics="both")
         both = data["both"]
         assert "Worst case beside probability 1" in page
+        # the column heads say what a user reads, not sections of a spec they do not have
+        assert "worst case (<code>strong</code>)" in page and "SPEC section" not in page
         for sem in ("strong", "almost-sure"):
             fin = check(BeliefGraph(world, cover=tuple(1 << i for i in range(len(ys)))),
                         tuple(1 << i for i in range(len(ys))))  # fmt: skip

@@ -464,7 +464,8 @@ def _side_by_side_section(both: dict[str, Any]) -> str:
         words = "Both need the same distinctions."
     return (
         '<h2>Worst case beside probability 1</h2><table id="semantics"><tr><th></th>'
-        "<th>strong (SPEC section 4)</th><th>almost-sure (SPEC section 11)</th></tr>"
+        "<th>worst case (<code>strong</code>)</th>"
+        "<th>with probability 1 (<code>almost-sure</code>)</th></tr>"
         + rows
         + f"</table><p>{html.escape(words)}</p>"
     )
@@ -513,10 +514,10 @@ def _almost_sure_page(world: World, budget: Budget, limit: int, catalogue):
         )
     parts = _head(world)
     parts.append(
-        '<p class="note">With probability 1 (SPEC section 11): every branch of the world is '
-        "chance, and a plan may retry until it gets through. Upper covers do not describe "
-        "the answer here (dropping a noisy reading can hurt), so this page is about "
-        "partitions and parts.</p>"
+        '<p class="note">With probability 1 (<code>--semantics almost-sure</code>): every '
+        "branch of the world is chance, and a plan may retry until it gets through. Upper "
+        "covers do not describe the answer here (dropping a noisy reading can hurt), so this "
+        "page is about partitions and parts.</p>"
     )
     run = CoarsestPartitions(world, limit=limit, time_limit=budget.left("covers"), semantics=sure)
     found = [item.cover for item in run]
