@@ -55,6 +55,7 @@ _DECIDE = """
 import sys, time
 from jpsd.world.model import load_world
 from jpsd.sensing.decide import decide
+import jpsd.sensing.certify, jpsd.sensing.oracle, jpsd.sensing.surely  # noqa: E401
 w = load_world(sys.argv[1])
 t0 = time.perf_counter()
 d = decide(w, "finest", semantics="almost-sure", time_limit=float(sys.argv[2]))
@@ -153,7 +154,8 @@ def run(out: Path | None) -> None:
             "iterative policy search alone, the second its whole process (Python, stormpy, "
             "parsing and building the model), as jpsd's check columns are. *Decide alone* is "
             "`jpsd.decide(world, 'finest', semantics='almost-sure')` timed inside its process "
-            "once the world is loaded (its Dynamics built in the timing), the counterpart of "
+            "once the world is loaded and its modules imported (its Dynamics built in the "
+            "timing), the counterpart of "
             "Storm's search alone (its model built outside the timing); the last column "
             "divides the two where both find a policy.\n\n" + "\n".join(rows) + "\n"
         )

@@ -138,11 +138,20 @@ class CheapestPartition(PartitionSearch):
         with harmful walls, about 2 000 beliefs a check: unshrunk, random 31.8 s ->
         17.9 s, maze 14.5 s -> 9.6 s; a 24-colour global-localisation world, about 50
         beliefs a check: shrunk, 0.7 s against 27.6 s (11 498 weak cores unshrunk).
-        Almost-sure always shrinks: its "trap" is every merged reading the graph uses.
+        Almost-sure always shrinks: its "trap" is every merged reading the graph uses;
+        except the blind sensor's, whose trap is its one reading.
         """
         o = self.oracle
         dear = o.calls and o.beliefs > self.DEAR_BELIEFS * o.calls
-        if not dear or verdict.trap is None or self.oracle.semantics == "almost-sure":
+        # one reading (a blind robot): its core is every merge, whatever the semantics (a
+        # shrink would ask finer sensors, each a win, and with probability one a dear one)
+        dear = dear or len(point) == 1
+        if (
+            not dear
+            or verdict.trap is None
+            or self.oracle.semantics == "almost-sure"
+            and (len(point) > 1)
+        ):
             return super().shrink(point, verdict)
         core = tuple(forest_of(verdict.trap))
         if core and core not in self.cores:

@@ -60,6 +60,8 @@ SMALL_WHOLE = 2048
 TOO_LARGE = 3
 #: a frontier smaller than the explored beliefs over this is explored to the end at once
 TAIL = 8
+#: the plan that walks toward the goal is tried first where it has at most this many beliefs
+GREEDY = 1024
 
 
 class _Search:
@@ -228,6 +230,44 @@ def _choose(m: int, graph, inz, layers, steps) -> set[int]:
     return chosen or {options[0][1]}
 
 
+def _greedy(s: _Search, world, cover: Sequence[int], deadline):
+    """The plan that walks toward the goal (each action belief's best-looking successor,
+    :meth:`_Search.pick`), where its beliefs are at most :data:`GREEDY` and the pair
+    fixpoint on them wins: ``(result, graph)``, else None. One graph and one fixpoint, no
+    rounds: a slippery grid's answer (Storm's benchmark grids: a plan of 48 beliefs)."""
+    from .almostsure import check_almost_sure
+
+    root, plan = s.dyn.initial, {}
+    seen, todo = {root}, [root]
+    while todo:
+        m = todo.pop()
+        if s.state(m) != OPEN:
+            continue
+        if m not in s.succ:
+            if len(s.succ) >= GREEDY:
+                return None
+            s.expand(m)
+        if s.dyn.is_obs(m):
+            nxt = s.succ[m]
+        else:
+            nxt = plan[m] = (s.pick(m),)
+        for t in nxt:
+            if t not in seen:
+                seen.add(t)
+                todo.append(t)
+
+    def pick(mask: int, actions: list) -> list:
+        return [at for at in actions if at[1] == plan[mask][0]][:1] or actions[:1]
+
+    graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=s.dyn, surely=True,
+                        pick=pick)  # fmt: skip
+    res = check_almost_sure(graph, cover, converge=True)
+    if not res.sufficient:
+        return None
+    graph.searched = len(s.succ)
+    return res, graph
+
+
 def search(
     world,
     cover: Sequence[int],
@@ -253,6 +293,9 @@ def search(
     work = rounds = 0
     if s.state(root) == OPEN:
         s.expand(root)
+        got = _greedy(s, world, cover, deadline)
+        if got is not None:
+            return got
     while True:
         if deadline is not None and time.monotonic() > deadline:
             raise TimeLimit("the almost-sure plan search")
