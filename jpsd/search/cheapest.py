@@ -89,6 +89,9 @@ class CheapestPartition(PartitionSearch):
             pass
         return True
 
+    def _grown(self, point) -> None:
+        self._improve(tuple(sorted(point)))
+
     def _improve(self, point: tuple[int, ...]) -> None:
         c = self.cost(point)
         if self.best_cost is None or c < self.best_cost:

@@ -197,6 +197,10 @@ class PartitionSearch:
                 self.cores.append(core)
                 self.block_up(core)
 
+    def _grown(self, point: list[int]) -> None:
+        """A growth step that still suffices (the cheapest search keeps it as its best so
+        far, so a time limit mid-growth reports the coarsest reached, not the finest)."""
+
     def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Verdict]:
         """:func:`merge_blocks` with the oracle: merges no belief of the current plan sees
         together are free; the others are tried fewest plan beliefs disturbed first, with
@@ -221,6 +225,7 @@ class PartitionSearch:
                 return False
             state.update(verdict=v, plan=v.plan_masks)
             lost.update(v.lose)
+            self._grown(trial)
             return True
 
         blocks = merge_blocks(
