@@ -83,6 +83,7 @@ class _Search:
         self.best: dict[int, set[int]] = {}
         self.rank: dict[int, float] = {}
         self.h: dict[int, int] = {}
+        self._keys: dict[int, tuple[float, float, int]] = {}
 
     def state(self, mask: int) -> str:
         got = self.status.get(mask)
@@ -101,14 +102,22 @@ class _Search:
             got = self.h[mask] = 2 * self.dyn.farthest(mask) + (not self.dyn.is_obs(mask))
         return got
 
-    def key(self, mask: int) -> tuple[float, int]:
-        """How good a new belief's successor looks: goal, then its hope, then its size."""
+    def key(self, mask: int) -> tuple[float, float, int]:
+        """How good a new belief's successor looks, as a person would try them: a goal,
+        then the smallest farthest goal distance, then the smallest nearest one (some
+        outcome one step closer: what the fixpoint's layers need), then the fewest
+        vertices; a lost belief last."""
         st = self.state(mask)
         if st == GOAL:
-            return (0, 0)
+            return (0, 0, 0)
         if st == LOSE:
-            return (INF, 0)
-        return (self.hope(mask), mask.bit_count())
+            return (INF, INF, 0)
+        got = self._keys.get(mask)
+        if got is None:
+            dist = self.dyn.goal_distance
+            near = min((dist[v] for v in bits(mask)), default=INF)
+            got = self._keys[mask] = (self.hope(mask), near, mask.bit_count())
+        return got
 
     def expand(self, mask: int) -> tuple[int, ...]:
         dyn = self.dyn
