@@ -65,7 +65,7 @@ GREEDY = 1024
 
 
 class _Search:
-    """The explored beliefs of one cover: successors, parents, and the fixpoint's ranks."""
+    """The explored beliefs of one cover: their successors, and the plan's choices."""
 
     def __init__(self, world, cover: Sequence[int], dyn: Dynamics) -> None:
         self.world, self.cover, self.dyn = world, tuple(cover), dyn
@@ -77,11 +77,9 @@ class _Search:
         #: explored beliefs: an observation belief's reading successors, an action
         #: belief's action successors (distinct masks)
         self.succ: dict[int, tuple[int, ...]] = {}
-        self.parents: dict[int, list[int]] = {}
         #: per explored action belief the plan reaches, its successors (chosen by the
         #: fixpoint's layers; more than one: the robot chooses among them at random)
         self.best: dict[int, set[int]] = {}
-        self.rank: dict[int, float] = {}
         self.h: dict[int, int] = {}
         self._keys: dict[int, tuple[float, float, int]] = {}
 
@@ -135,58 +133,8 @@ class _Search:
             succ = dyn.targets(mask)
         self.succ[mask] = succ
         for t in succ:
-            self.parents.setdefault(t, []).append(mask)
             self.state(t)
         return succ
-
-    def fixpoint(self, root: int) -> None:
-        """SPEC section 11's nested fixpoint on the explored beliefs, on beliefs alone, the
-        frontier won at its hope: ``rank`` holds Z's beliefs and their layers (least steps
-        to a goal or frontier belief, every observation belief's readings inside Z)."""
-        succ, parents, state, is_obs = self.succ, self.parents, self.state, self.dyn.is_obs
-        nodes = set(succ)
-        for ts in succ.values():
-            nodes.update(ts)
-        nodes.add(root)
-        zone = {m for m in nodes if state(m) != LOSE}
-        # an observation belief is in Z only while all its readings are; an action belief
-        # while one of its choices is
-        alive = {m: sum(t in zone for t in succ[m]) for m in zone if m in succ}
-
-        def drop(gone: list[int]) -> None:
-            for m in gone:
-                zone.discard(m)
-            while gone:
-                m = gone.pop()
-                for p in parents.get(m, ()):
-                    if p not in zone:
-                        continue
-                    if not is_obs(p):
-                        alive[p] -= 1
-                        if alive[p]:
-                            continue
-                    zone.discard(p)
-                    gone.append(p)
-
-        drop([m for m in zone if m in succ and (not alive[m] or is_obs(m)
-              and alive[m] < len(succ[m]))])  # fmt: skip
-        while True:
-            rank: dict[int, float] = {}
-            heap = [(0 if state(m) == GOAL else self.hope(m), m) for m in zone if m not in succ]
-            heapq.heapify(heap)
-            while heap:
-                r, m = heapq.heappop(heap)
-                if m in rank:
-                    continue
-                rank[m] = r
-                for p in parents.get(m, ()):
-                    if p in zone and p not in rank:
-                        heapq.heappush(heap, (r + 1, p))
-            out = [m for m in zone if m not in rank]
-            if not out:
-                self.rank = rank
-                return
-            drop(out)
 
     def frontier(self) -> set[int]:
         """The unexplored beliefs an explored one leads to."""
