@@ -62,14 +62,20 @@ def test_every_call_raced_gives_the_same_covers(monkeypatch):
     monkeypatch.setattr(
         pysat_backend.PysatBackend, "close", lambda be: (races.append(be.races), close(be))
     )
-    for name in ("door", "privacy", "two-routes", "waiting"):
-        world = load_world(REF / f"{name}.json")
-        monkeypatch.setattr(pysat_backend, "RACE_AFTER", None)
-        alone = sorted(c.cover for c in enumerate_covers(world))
-        monkeypatch.setattr(pysat_backend, "RACE_AFTER", 0.0)
-        raced = sorted(c.cover for c in enumerate_covers(world))
-        assert raced == alone and alone
-    assert sum(races) > 0  # some calls were raced (tiny ones mostly end before the fork)
+    # whether a call is raced is up to the scheduler (a tiny call often ends before the
+    # watcher wakes), so the worlds go round until some call was: the answers are
+    # compared every round
+    for _ in range(20):
+        for name in ("door", "privacy", "two-routes", "waiting"):
+            world = load_world(REF / f"{name}.json")
+            monkeypatch.setattr(pysat_backend, "RACE_AFTER", None)
+            alone = sorted(c.cover for c in enumerate_covers(world))
+            monkeypatch.setattr(pysat_backend, "RACE_AFTER", 0.0)
+            raced = sorted(c.cover for c in enumerate_covers(world))
+            assert raced == alone and alone
+        if sum(races):
+            break
+    assert sum(races) > 0  # some calls were raced
 
 
 def test_the_racer_answer_is_taken_when_it_comes_first():
