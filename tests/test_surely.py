@@ -80,7 +80,12 @@ def test_plan_search_first_answers_as_the_whole_graph_fixpoint(world, data):
                 assert strong == res.sufficient
             else:
                 assert res.sufficient and res.plan is not None and strong
-        assert oracle.decide(cover).sufficient == want, cover
+        v = oracle.decide(cover)
+        assert v.sufficient == want, cover
+        assert oracle.decide(cover) is v  # asked again: the kept verdict
+        if v.sufficient and v.policy is not None:  # its plan re-checked, no search again
+            again = certified_check(world, cover, semantics="almost-sure", known=v)[0]
+            assert again.sufficient
 
 
 def test_a_strong_plan_answers_at_once_and_says_so(tmp_path):
@@ -140,3 +145,34 @@ def test_the_almost_sure_plan_search_answers_as_the_whole_graph(world, data):
             assert check_almost_sure(graph, cover).sufficient
         else:
             assert not graph.policy  # the explored beliefs, the frontier as won leaves
+
+
+def test_a_known_plan_that_does_not_reach_the_goal_is_caught():
+    """certified_check(known=...) re-checks the verdict's plan on its own graph ("go" may
+    slip back, so only chance wins, and no strong plan answers first): a plan
+    that keeps the looping action fails the pair fixpoint there, and that is an error,
+    never a "suffices"."""
+    from jpsd.sensing.verdicts import Verdict
+
+    world = world_from_dict({
+        "name": "loop", "observation_vertices": ["s", "G"], "action_vertices": ["a", "aG"],
+        "edges": [{"from": "s", "to": "a", "labels": ["y"]},
+                  {"from": "a", "to": "G", "labels": ["go"]},
+                  {"from": "a", "to": "s", "labels": ["go", "stay"]},
+                  {"from": "G", "to": "aG", "labels": ["g"]},
+                  {"from": "aG", "to": "G", "labels": ["go"]}],
+        "initial": ["s"], "goal": ["G"]})  # fmt: skip
+    cover = (0b01, 0b10)
+
+    def stay(mask, actions):
+        return [at for at in actions if at[0] == ("stay",)] or actions
+
+    good = Verdict(True, policy="whole")
+    assert certified_check(world, cover, semantics="almost-sure", known=good)[0].sufficient
+    bad = Verdict(True, policy=stay)
+    try:
+        certified_check(world, cover, semantics="almost-sure", known=bad)
+    except AssertionError as err:
+        assert "did not re-check" in str(err)
+    else:
+        raise AssertionError("a plan that loops forever was taken as a plan")

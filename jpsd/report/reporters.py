@@ -142,8 +142,7 @@ class TextReporter:
         calls = run.stats.get("solver_calls", 0)
         count = f"no {word}" if n == 0 else plural(n, word)
         self.w(
-            f"{count}, {state}, {run.stats.get('seconds', 0)} s, "
-            f"{plural(calls, 'solver call')}\n"
+            f"{count}, {state}, {run.stats.get('seconds', 0)} s, {plural(calls, 'solver call')}\n"
         )
         never = run.stats.get("never_merge") or []
         if never:

@@ -459,6 +459,7 @@ class CoarsestPartitions(RunState):
                             self.dyn,
                             expect=True,
                             semantics=self.semantics,
+                            known=self.run.setting.oracle.verdicts.get(tuple(sorted(cover))),
                         )
                     except TimeLimit as err:  # found but not re-checked in time: not reported
                         it.close()

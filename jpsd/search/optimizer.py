@@ -293,9 +293,9 @@ def _by_oracle(
         # the solver-free re-check and its plan: within the limit, plus a second's grace
         until = run.deadline.with_grace(1.0).at
         try:
-            res = certified_check(
-                world, best, until, setting.oracle.dyn, expect=True, semantics=semantics
-            )[0]
+            known = setting.oracle.verdicts.get(tuple(sorted(best)))
+            res = certified_check(world, best, until, setting.oracle.dyn, expect=True,
+                                  semantics=semantics, known=known)[0]  # fmt: skip
         except TimeLimit:
             unchecked = True  # the oracle's verdict stands; said in the proof
         else:

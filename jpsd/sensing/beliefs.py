@@ -163,6 +163,8 @@ class BeliefGraph:
         # fewer choices for the robot, every outcome and reading kept, so a win here is
         # a win in the whole graph)
         self._pick = pick
+        #: the policy's choices (None: every action kept)
+        self.pick = pick
         #: built for a policy (``pick``): a belief that loses here may win in the whole graph
         self.policy = pick is not None
         # ``hope``: unexplored beliefs taken as won leaves (an optimistic graph: a loss

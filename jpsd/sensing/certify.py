@@ -38,6 +38,7 @@ def certified_check(
     dynamics: Dynamics | None = None,
     expect: bool | None = None,
     semantics: str = "strong",
+    known=None,
 ):
     """Decide one cover and re-check the answer without the search: the one way to do it.
 
@@ -51,6 +52,11 @@ def certified_check(
 
     ``expect``: what the caller's engine claimed; a different answer raises
     ``RuntimeError`` naming the engine bug (never expected).
+
+    ``known``: probability one's :class:`~jpsd.sensing.verdicts.Verdict` for this cover
+    from the caller's oracle (``Oracle.verdicts``). A win that carries its plan
+    (``policy``) is re-checked on that plan's graph, rebuilt here, by the pair fixpoint:
+    the search is not run again.
     """
     from .beliefs import BeliefGraph
     from .checker import check
@@ -81,6 +87,18 @@ def certified_check(
                 if expect is False:
                     raise RuntimeError(f"engine bug: a strong plan exists for {cover}")
                 return res, graph, verdict
+        if known is not None and known.sufficient and known.policy is not None:
+            from .almostsure import check_almost_sure
+
+            pick = None if known.policy == "whole" else known.policy
+            graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
+                                pick=pick)  # fmt: skip
+            res = check_almost_sure(graph, cover, converge=pick is not None)
+            if not res.sufficient:  # independent of the search: never
+                raise AssertionError("the almost-sure plan search's plan did not re-check")
+            if expect is False:
+                raise RuntimeError(f"engine bug: almost-sure verdict differs for {cover}")
+            return res, graph, None
         try:
             got = search(world, cover, dyn, deadline)
             res, graph = got if got is not None else policy_then_whole(world, cover, dyn, deadline)

@@ -117,6 +117,10 @@ class Oracle:
         #: the sizes of the whole graphs probability one has built: half their median
         #: bounds the next check's policy graphs (a lattice search asks similar sensors)
         self._whole_sizes: list[int] = []
+        #: probability one's verdicts by sensor (sorted sets): a lattice search asks the
+        #: same sensor again (the hitting sets' seed after growth found it), and each
+        #: may take a plan of 10^4 beliefs
+        self.verdicts: dict[tuple[int, ...], Verdict] = {}
         #: the adversary's first search, this many beliefs (None: _ADVERSARY_FIRST, within
         #: ``bound``); a caller may give it more than the plan search, being cheaper
         self.adversary_budget: int | None = None

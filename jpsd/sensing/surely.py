@@ -464,7 +464,21 @@ def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
     whose counters it keeps): the strong plan first, then :func:`search`, then policies'
     graphs and the whole graph. The trap is the merged readings a failure rests on: a
     finer partition that keeps each of them together fails too (the cores of the
-    partition search)."""
+    partition search). Verdicts are kept per sensor (``oracle.verdicts``)."""
+    key = tuple(sorted(sets))
+    got = oracle.verdicts.get(key)
+    if got is None:
+        got = oracle.verdicts[key] = _oracle_verdict(oracle, sets)
+        if len(oracle.verdicts) > VERDICTS:  # the oldest first (dicts keep their order)
+            del oracle.verdicts[next(iter(oracle.verdicts))]
+    return got
+
+
+#: probability one's verdicts an oracle keeps (each holds its won and lost beliefs)
+VERDICTS = 64
+
+
+def _oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
     from .almostsure import doomed_readings
 
     root = oracle.dyn.initial
@@ -507,7 +521,7 @@ def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
         if graph.policy:
             oracle.policy_plans += 1
             lose = set()
-        return Verdict(True, win, lose, None, None, n_nodes)
+        return Verdict(True, win, lose, None, None, n_nodes, policy=graph.pick or "whole")
     # the merged readings the root's losing part uses: first, where a start vertex can
     # never reach the goal, its futures' readings alone (almostsure.doomed_readings).
     # Else every belief reachable from the root through beliefs not known to win. A

@@ -71,6 +71,11 @@ class Verdict:
     walk: tuple | Callable[[], tuple] | None = None
     trap_beliefs: set[int] = field(default_factory=set)
     held: dict[int, int] = field(default_factory=dict)
+    #: probability one's win: the plan's choices (``pick(mask, actions)``, as
+    #: :class:`~jpsd.sensing.beliefs.BeliefGraph` takes it), or ``"whole"`` where the
+    #: sensor's whole graph won; the re-check rebuilds that graph and runs the pair
+    #: fixpoint there, with no search again
+    policy: Callable | str | None = None
 
     def plan_beliefs(self, deadline: float | None = None) -> tuple[set[int], dict[int, int]]:
         """A win's plan beliefs (masks), and those of them that play the plan of a larger
