@@ -163,6 +163,51 @@ def test_a_plan_on_a_grid_is_drawn_on_the_map():
     assert arrows and [a for a in arrows if a.replace("c", "t", 1) not in planned] == []
 
 
+def test_a_plan_on_a_map_numbers_its_moves_by_step():
+    """Issue 51: each arrow says the step that first makes it (the start's move is 1), and
+    the arrows come in step order, so a cell with several reads as the route does."""
+    from jpsd.report.render import plan_steps
+    from jpsd.sensing.certify import certified_check
+    from jpsd.world.importers import grid
+    from jpsd.world.model import world_from_dict
+
+    w = world_from_dict(grid.parse_map("....\n.#..\n..#.\n...C\n", "g.txt", starts=["0,0"]))
+    cover = (1 << len(w.observations)) - 1,  # blind: one route from the one start
+    res, graph, _ = certified_check(w, cover)
+    assert res.sufficient
+    steps = plan_steps(res.plan)
+    assert min(steps.values()) == 1 and len(set(steps.values())) == len(steps)  # a chain
+    src = render.build(w, "plan", cover=cover, graph=graph).source
+    numbers = [int(n) for n in re.findall(r'-> \S+ \[label="(\d+): ', src)]
+    assert numbers and numbers[0] == 1 and numbers == sorted(numbers)
+    assert "numbered by the step" in src
+
+
+def test_no_sensor_suffices_on_a_map_marks_the_doomed_cells_and_the_walk():
+    """Issue 51: with harmful sliding (a move may slide one cell further), the picture of
+    a failing sensor is the map with the doomed cells marked and the worst case's walk
+    from the first doomed start, its moves numbered; not boxes of cell names."""
+    from jpsd.sensing.certify import certified_check
+    from jpsd.sensing.dynamics import Dynamics
+    from jpsd.world.importers import grid
+    from jpsd.world.model import world_from_dict
+
+    doc = grid.parse_map("......\n.#..#.\n......\n....C.\n", "g.txt", starts="all",
+                         goal=["4,3"], slip=True)  # fmt: skip
+    w = world_from_dict(doc)
+    dyn = Dynamics(w)
+    assert dyn.initial & dyn.doomed  # some start is doomed in the worst case
+    finest = tuple(1 << i for i in range(len(w.observations)))
+    res, graph, _ = certified_check(w, finest)
+    assert not res.sufficient
+    src = render.build(w, "plan", cover=finest, graph=graph).source
+    doomed = set(re.findall(r"\t(c\d+_\d+) \[label=\"c\d+_\d+\ndoomed", src))
+    assert doomed == {v for v in dyn.names_of_mask(dyn.doomed) if v.startswith("c")}
+    walk = [int(n) for n in re.findall(r'-> \S+ \[label="(\d+): ', src)]
+    assert walk == list(range(1, len(walk) + 1)) and walk
+    assert "starts are doomed" in src
+
+
 def test_a_world_too_big_to_read_is_written_as_dot_with_a_line(tmp_path):
     """Issue 51: a 32,767 px picture of a PRISM world helps nobody: past READABLE_NODES
     vertices the DOT source is written, with a line saying why, and the exit is 0."""

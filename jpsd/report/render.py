@@ -122,20 +122,22 @@ def grid_plan_dot(plan, pos: dict[str, tuple[int, int]], title: str) -> graphviz
         if sy and all(y in ys for y in sy)
     }
     cell_of = {v: f"c{x}_{y}" for v, (x, y) in pos.items()}
+    depth = plan_steps(plan)
     moves: dict[tuple[str, str], set[str]] = {}
+    first: dict[tuple[str, str], int] = {}  # the earliest step that makes the move
     for b, step in plan.steps.items():
         if step[0] != "action":
             continue
         for v in graph.names(b):
             for labs, t in world.out_edges[v]:
                 if set(labs) & set(step[1]) and t in cell_of and cell_of[t] != cell_of.get(v):
-                    moves.setdefault((cell_of[v], cell_of[t]), set()).update(
-                        set(labs) & set(step[1])
-                    )
+                    key = (cell_of[v], cell_of[t])
+                    moves.setdefault(key, set()).update(set(labs) & set(step[1]))
+                    first[key] = min(first.get(key, depth.get(b, 0)), depth.get(b, 0))
     g = graphviz.Digraph(name=world.name, engine="neato")
     g.attr(
         label=f"{title} (fill: the reading a cell gives; arrows: the moves the plan makes "
-        "there; bold: possible starts, green: goal)",
+        "there, numbered by the step that first makes them; bold: possible starts, green: goal)",
         labelloc="t", fontname="Helvetica", fontsize="14", overlap="true", splines="true",
     )  # fmt: skip
     g.attr("node", shape="box", fixedsize="true", width="1.1", height="0.75", **_FONT)
@@ -149,10 +151,82 @@ def grid_plan_dot(plan, pos: dict[str, tuple[int, int]], title: str) -> graphviz
         seen = _labels(sorted(shows[v]), 2) if shows[v] else "dead end"
         which = ",".join(map(str, rs[:3])) + ("…" if len(rs) > 3 else "")
         g.node(v, label=f"{v}: {seen}" + (f"\nreading {which}" if rs else ""), **attrs)
-    for (a, b), labs in sorted(moves.items()):
-        g.edge(a, b, label="+".join(sorted(labs)))
+    # in step order, so a cell's arrows read as the route does
+    for (a, b), labs in sorted(moves.items(), key=lambda kv: (first[kv[0]], kv[0])):
+        g.edge(a, b, label=f"{first[(a, b)]}: " + "+".join(sorted(labs)))
     # no size bound: the cells are pinned where the map has them, so the layout is linear
     return g
+
+
+def grid_doomed_dot(dyn, pos, doomed: int, sure: bool, title: str) -> graphviz.Digraph:
+    """No sensor suffices on a map: the doomed cells marked (even a robot that knows its
+    cell cannot force the goal there, or with probability one cannot reach it), and in
+    the worst case the walk the world answers a robot with from the first doomed start,
+    its moves numbered."""
+    from ..sensing.dynamics import bits, natural
+
+    world = dyn.world
+    names = dyn.vertex_names
+    cell_of = {v: f"c{x}_{y}" for v, (x, y) in pos.items()}
+    bad = {cell_of[names[i]] for i in bits(doomed) if names[i] in cell_of}
+    starts = [v for v in world.initial if (doomed >> dyn.vindex[v]) & 1]
+    walk: list[tuple[str, str, str]] = []
+    if not sure and starts:  # the walk of the doomed reason: its first doomed start
+        first = min(starts, key=natural)
+        for kind, u, lab, _, nxt in dyn.doomed_steps(dyn.vindex[first], most=60):
+            if kind == "action":
+                a, b = cell_of.get(names[u]), cell_of.get(names[nxt])
+                if a and b:
+                    walk.append((a, b, lab))
+    n_bad = sum(1 for v in starts if cell_of.get(v))
+    what = ("cannot reach the goal with probability 1 even knowing its cell" if sure
+            else "cannot force the goal even knowing its cell")  # fmt: skip
+    g = graphviz.Digraph(name=world.name, engine="neato")
+    g.attr(
+        label=f"{title}: {n_bad} of {len(world.initial)} starts are doomed (red: a robot "
+        f"there {what}; bold: possible starts, green: goal"
+        + ("; arrows: the worst case's walk from the first doomed start, by step)" if walk
+           else ")"),
+        labelloc="t", fontname="Helvetica", fontsize="14", overlap="true", splines="true",
+    )  # fmt: skip
+    g.attr("node", shape="box", fixedsize="true", width="1.1", height="0.75", **_FONT)
+    g.attr("edge", fontname="Helvetica", fontsize="9", color="#b22222", penwidth="2")
+    for v, (x, y) in pos.items():
+        if not v.startswith("c"):
+            continue
+        attrs = _cell(world, v, f"{1.5 * x:.2f},{-1.1 * y:.2f}!",
+                      "#f4b6b6" if v in bad else "white")  # fmt: skip
+        tag = "doomed" if v in bad else ""
+        g.node(v, label=f"{v}\n{tag}" if tag else v, **attrs)
+    for i, (a, b, lab) in enumerate(walk, start=1):
+        g.edge(a, b, label=f"{i}: {lab}")
+    return g
+
+
+def plan_steps(plan) -> dict[int, int]:
+    """Per action belief of a plan, its step: the fewest moves from the start before it
+    (1 for the first move), breadth first over the plan's beliefs."""
+    out: dict[int, int] = {}
+    seen, frontier, moves = {plan.initial}, [plan.initial], 0
+    while frontier:
+        nxt = []
+        for b in frontier:
+            step = plan.steps.get(b)
+            if step is None or step[0] == "goal":
+                continue
+            if step[0] == "action":
+                out[b] = moves + 1
+                targets = [step[2]]
+            elif step[0] == "inside":
+                targets = [step[1]]
+            else:
+                targets = [t for _, t, _ in step[1]]
+            for t in targets:
+                if t not in seen:
+                    seen.add(t)
+                    (nxt if step[0] == "action" else frontier).append(t)
+        frontier, moves = nxt, moves + 1
+    return out
 
 
 def world_dot(world: World) -> graphviz.Digraph:
@@ -236,6 +310,11 @@ def plan_dot(
     odds = " with probability 1" if sure else ""
     if not res.sufficient or res.plan is None:
         title = f"does NOT suffice{odds}" if not res.sufficient else f"suffices{odds}"
+        pos = grid_cells(world)
+        dyn = graph.dyn
+        doomed = dyn.doomed_surely if sure else dyn.doomed
+        if pos is not None and not res.sufficient and dyn.initial & doomed:
+            return grid_doomed_dot(dyn, pos, doomed, sure, f"{world.name}: {title}")
         g = _digraph(world.name, f"{world.name}: cover {sets} {title}")
         g.attr(rankdir="TB")
         prev = None

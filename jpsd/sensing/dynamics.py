@@ -297,17 +297,39 @@ class Dynamics:
         goal) and the doomed vertex it may end at, until the walk repeats a vertex or
         meets one cut off from the goal. Each action of a doomed vertex has a doomed
         target, so the walk never stops short."""
-        names, doomed, dist = self.vertex_names, self.doomed, self.goal_distance
+        names = self.vertex_names
         lines: list[str] = []
-        seen: set[int] = set()
-        while len(lines) < most:
-            if v in seen:
-                lines.append(f"{names[v]!r} again: the worst case can keep the robot "
+        for kind, u, lab, t, nxt in self.doomed_steps(v, most):
+            if kind == "again":
+                lines.append(f"{names[u]!r} again: the worst case can keep the robot "
                              "cycling, never forcing the goal")  # fmt: skip
-                break
+            elif kind == "cut off":
+                lines.append(f"no path of the world leads from {names[u]!r} to a goal vertex")
+            elif kind == "observation":
+                if len(self.by_label[u]) > 1 or t.bit_count() > 1:  # one edge on: no line
+                    lines.append(f"at {names[u]!r}, observation {lab} may lead to {names[nxt]!r}")
+            else:
+                ends = (f"may end anywhere in {brief_names(self.names_of_mask(t))}, "
+                        f"{names[nxt]!r} among them" if t.bit_count() > 1
+                        else f"leads to {names[nxt]!r}")  # fmt: skip
+                lines.append(f"at {names[u]!r}, no action forces the goal (even {lab}, the "
+                             f"nearest to it, {ends})")  # fmt: skip
+        return lines
+
+    def doomed_steps(self, v: int, most: int = 200):
+        """:meth:`doomed_walk`'s steps: ``(kind, vertex, label, targets mask, next)``, kind
+        ``"observation"`` or ``"action"`` (the robot's nearest move, the worst case's
+        doomed target), and last ``"again"`` or ``"cut off"`` (label, targets and next
+        None)."""
+        names, doomed, dist = self.vertex_names, self.doomed, self.goal_distance
+        seen: set[int] = set()
+        for _ in range(most):
+            if v in seen:
+                yield "again", v, None, None, None
+                return
             if (self.hopeless >> v) & 1:
-                lines.append(f"no path of the world leads from {names[v]!r} to a goal vertex")
-                break
+                yield "cut off", v, None, None, None
+                return
             seen.add(v)
             options = self.by_label[v].items()
 
@@ -316,19 +338,13 @@ class Dynamics:
 
             if (self.obs_mask >> v) & 1:
                 lab, t = min(((lab, t) for lab, t in options if t & doomed), key=lambda lt: lt[0])
-                nxt = pick(t)
-                if len(options) > 1 or t.bit_count() > 1:  # a single edge on needs no line
-                    lines.append(f"at {names[v]!r}, observation {lab} may lead to {names[nxt]!r}")
+                kind = "observation"
             else:
-                a, t = min(options, key=lambda at: (min(dist[j] for j in bits(at[1])), at[0]))
-                nxt = pick(t)
-                ends = (f"may end anywhere in {brief_names(self.names_of_mask(t))}, "
-                        f"{names[nxt]!r} among them" if t.bit_count() > 1
-                        else f"leads to {names[nxt]!r}")  # fmt: skip
-                lines.append(f"at {names[v]!r}, no action forces the goal (even {a}, the "
-                             f"nearest to it, {ends})")  # fmt: skip
+                lab, t = min(options, key=lambda at: (min(dist[j] for j in bits(at[1])), at[0]))
+                kind = "action"
+            nxt = pick(t)
+            yield kind, v, lab, t, nxt
             v = nxt
-        return lines
 
     #: beliefs remembered before :meth:`trim` forgets them all (about 1 KiB each)
     MEMO = 100_000
