@@ -172,7 +172,7 @@ def test_a_plan_on_a_map_numbers_its_moves_by_step():
     from jpsd.world.model import world_from_dict
 
     w = world_from_dict(grid.parse_map("....\n.#..\n..#.\n...C\n", "g.txt", starts=["0,0"]))
-    cover = (1 << len(w.observations)) - 1,  # blind: one route from the one start
+    cover = ((1 << len(w.observations)) - 1,)  # blind: one route from the one start
     res, graph, _ = certified_check(w, cover)
     assert res.sufficient
     steps = plan_steps(res.plan)
