@@ -144,3 +144,55 @@ def test_the_answer_comes_first_and_the_sensor_on_the_map():
     assert page.index('class="headline"') < page.index("<h2>The world</h2>")
     if "<svg" in page:  # Graphviz installed: the map coloured by the cheapest sensor
         assert page.index("That sensor on the map") < page.index("<h2>The world</h2>")
+
+
+def test_the_large_world_page_reads_answer_plan_distinctions_then_folded_covers(monkeypatch):
+    """Issue 51, the page past the all-sensors graph: the headline, the cheapest sensor's
+    plan on the map, the distinctions over partitions, then the upper covers with all but
+    the first few folded under a line that counts them, and why the list stopped."""
+    import re
+
+    from jpsd.report import html as page_html
+    from jpsd.search.distinguish import partition_distinctions
+    from jpsd.sensing.words import labels
+
+    monkeypatch.setattr(page_html, "FOLD_COVERS", 2)
+    root = Path(__file__).resolve().parent.parent
+    world = load_world(root / "instances" / "motivating" / "harmful.json")
+    page, data = page_html._oracle_page(world, "(a test)", page_html.Budget(None, False), 4)
+    d = partition_distinctions(world, why_limit=0)
+    assert data["essential"] == [labels(k, world.observations) for k in d.essential]
+    order = ['class="headline"', "The cheapest sufficient sensor",
+             "Distinctions over every sufficient partition", 'id="covers"']  # fmt: skip
+    if "<svg" in page:
+        order.insert(2, "Its plan on the map")
+        order.append("<h2>The world</h2>")
+    at = [page.index(k) for k in order]
+    assert at == sorted(at), order
+    n = len(data["covers"])
+    assert n == 4 and not data["complete"] and data["stopped"] == "limit"
+    assert "the first 4 shown (--limit); more may exist" in page
+    shown = re.findall(r"<tr><td>(\d+)</td>", page.split('id="covers-more"')[0])
+    assert shown == ["1", "2"]
+    assert "<summary>2 more upper covers</summary>" in page
+
+
+def test_no_sensor_suffices_on_a_map_shows_where_the_robot_is_doomed(tmp_path):
+    """Issue 51: the one-sentence page of a map where a start is doomed opens with the
+    sentence, then the map with the doomed cells marked; the CLI says why it exits 3
+    when the list stops at --limit, not that time ran out."""
+    from jpsd.world.importers import grid
+    from jpsd.world.model import world_from_dict
+
+    doc = grid.parse_map("......\n.#..#.\n......\n....C.\n", "g.txt", starts="all",
+                         goal=["4,3"], slip=True)  # fmt: skip
+    page, data = build_report(world_from_dict(doc))
+    assert data["hopeless"] and page.index('class="headline"') < page.index("<pre>")
+    if "<svg" in page:
+        assert page.index("Where the robot is doomed") < page.index("<pre>")
+        assert "starts are doomed" in page
+    root = Path(__file__).resolve().parent.parent
+    w = root / "instances" / "motivating" / "harmful.json"
+    p = jpsd_cli("report", w, "-o", tmp_path / "r.html", "--limit", "2")
+    assert p.returncode == 3
+    assert "INCOMPLETE: the list of upper covers: the first 2 shown (--limit)" in p.stdout

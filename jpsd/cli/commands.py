@@ -430,12 +430,19 @@ def cmd_report(args: argparse.Namespace) -> int:
     proved = data.get("cheapest", {}).get("optimal", True)
     done = data["complete"] and (proved or not data.get("all_sensors"))
     if not done:  # exit 3 says why: what is open, and how to go on
-        open_ = [w for w, o in (("the list of upper covers", not data["complete"]),
-                                ("the cheapest sensor's proof", not proved)) if o]  # fmt: skip
-        print(
-            f"INCOMPLETE: {' and '.join(open_)} still open when the time ran out; the page "
-            "says what was found (a longer --time-limit goes on)"
-        )
+        from ..report.html import stop_words
+
+        stopped = data.get("stopped")
+        if not data["complete"] and stopped not in (None, "time limit"):
+            also = "; the cheapest sensor's proof is open too" if not proved else ""
+            print(f"INCOMPLETE: the list of upper covers: {stop_words(stopped, args.limit)}{also}")
+        else:
+            open_ = [w for w, o in (("the list of upper covers", not data["complete"]),
+                                    ("the cheapest sensor's proof", not proved)) if o]  # fmt: skip
+            print(
+                f"INCOMPLETE: {' and '.join(open_)} still open when the time ran out; the "
+                "page says what was found (a longer --time-limit goes on)"
+            )
     return 0 if done else 3
 
 

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..runtime.run import Deadline
 from ..sensing.beliefs import BeliefGraph
-from ..sensing.words import labels, plural
+from ..sensing.words import labels, plural, set_words
 from ..world.model import World
 
 _STYLE = """
@@ -26,6 +26,8 @@ h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 2em; }
 table { border-collapse: collapse; margin: 0.5em 0; }
 tr.best td { background: #d9f2e1; font-weight: bold; }
 td, th { border: 1px solid #bbb; padding: 0.3em 0.6em; vertical-align: top; text-align: left; }
+td { overflow-wrap: anywhere; max-width: 40em; }
+pre { white-space: pre-wrap; overflow-wrap: anywhere; }
 th { background: #eee; } .note { color: #666; } svg { max-width: 100%; height: auto; }
 pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; }
 .headline { font-size: 1.2em; background: #eef6ee; padding: 0.6em; border-left: 4px solid #1b7f3b; }
@@ -158,9 +160,11 @@ def build_report(
     parts.append(
         f"<p>{plural(len(ys), 'observation')}, {plural(len(graph), 'belief')}, "
         f"{plural(len(covers), 'upper cover')} shown"
-        + ("" if run.complete else f" (stopped: {html.escape(run.stop_reason)})")
+        + ("" if run.complete else f" ({html.escape(stop_words(run.stop_reason, limit))})")
         + ".</p>"
     )
+    if not run.complete:
+        data["stopped"] = str(run.stop_reason)
     pic = render.inline_svg(lambda: render.build(world, "world", graph=graph))
     if not pic:
         parts.append('<p class="note">Graphviz is not installed: no pictures.</p>')
@@ -237,8 +241,21 @@ def _head(world: World) -> list[str]:
 
 def _short_page(world: World, headline: str, why: str, data: dict[str, Any]):
     """The page when the answer is one sentence (nothing suffices), and why."""
-    parts = _head(world)
-    parts.append(f"<p><b>{html.escape(headline)}</b></p><pre>{html.escape(why)}</pre>")
+    from ..sensing.dynamics import Dynamics
+    from . import render
+
+    parts = [f"<h1>{html.escape(world.name)}: which sensors suffice</h1>",
+             f'<p class="headline"><b>{html.escape(headline)}</b></p>']  # fmt: skip
+    pos = render.grid_cells(world)
+    dyn = Dynamics(world)
+    if pos is not None and dyn.initial & dyn.doomed:  # the doomed cells, on the map
+        pic = render.inline_svg(
+            lambda: render.grid_doomed_dot(dyn, pos, dyn.doomed, False, world.name)
+        )
+        if pic:
+            parts.append("<h2>Where the robot is doomed</h2>" + pic)
+    parts.append(f"<pre>{html.escape(why)}</pre>")
+    parts += _head(world)[1:]
     return _page(world, parts), data
 
 
@@ -306,15 +323,40 @@ def _covers_data(covers, ys) -> list[dict[str, Any]]:
             for c in covers]  # fmt: skip
 
 
+#: upper covers shown open in the table; the rest are folded under one line with their count
+FOLD_COVERS = 5
+#: distinctions a table cell names (the JSON data keeps them all)
+CELL_CONFLICTS = 12
+#: the seconds the oracle page's distinctions get without a --time-limit (the essential
+#: pairs take about one check each; the free merges list every coarsest partition, which
+#: a large map may not finish: then none is claimed)
+DISTINCTIONS_SECONDS = 5.0
+
+
+def stop_words(reason: str, limit: int | None = None) -> str:
+    """Why a list stopped, in words a user acts on."""
+    if reason == "limit":
+        return f"the first {limit or ''} shown (--limit); more may exist".replace("  ", " ")
+    if reason == "time limit":
+        return "the time limit ended it (a longer --time-limit goes on)"
+    if reason == "belief bound":
+        return "some sensor's own beliefs passed --max-beliefs (undecided)"
+    if reason == "memory":
+        return "the memory bound (--max-memory) ended it"
+    return reason
+
+
 def _covers_table(covers, ys, empty: str = "") -> str:
     """The upper covers, each in words: what it must tell apart, and its sizes; ``empty``
-    is the table's one row when there are none (why, and what answers instead)."""
+    is the table's one row when there are none (why, and what answers instead). Past
+    :data:`FOLD_COVERS` the rest are folded under a line that counts them."""
     from .reporters import conflict_words, human_count
 
     rows = [f'<tr><td colspan="5" class="note">{html.escape(empty)}</td></tr>'] if (
         empty and not covers) else []  # fmt: skip
     for i, c in enumerate(covers, start=1):
-        words = conflict_words(c.conflicts, ys) if c.conflicts else "no distinction needed"
+        words = (conflict_words(c.conflicts, ys, most=CELL_CONFLICTS) if c.conflicts
+                 else "no distinction needed")  # fmt: skip
         if getattr(c, "note", ""):
             words += f" ({c.note})"
         p = c.properties
@@ -323,64 +365,99 @@ def _covers_table(covers, ys, empty: str = "") -> str:
             f"<td>{html.escape(human_count(p.get('outputs')))}</td>"
             f"<td>{p.get('max_overlap')}</td><td>{'yes' if p.get('partition') else 'no'}</td></tr>"
         )
-    return (
+    head = ('<tr><th>#</th><th>must</th><th>sets</th>'
+            "<th>max overlap</th><th>partition</th></tr>")  # fmt: skip
+    shown, folded = rows[:FOLD_COVERS], rows[FOLD_COVERS:]
+    out = (
         "<h2>Upper covers: what each weakest sufficient sensor must tell apart</h2>"
-        '<table id="covers"><tr><th>#</th><th>must</th><th>sets</th>'
-        "<th>max overlap</th><th>partition</th></tr>" + "".join(rows) + "</table>"
+        f'<table id="covers">{head}' + "".join(shown) + "</table>"
     )
+    if folded:
+        out += (
+            f"<details><summary>{plural(len(folded), 'more upper cover')}</summary>"
+            f'<table id="covers-more">{head}' + "".join(folded) + "</table></details>"
+        )
+    return out
 
 
 def _oracle_page(world: World, why: str, budget: Budget, limit: int):
-    """The page where the all-sensors graph is too large: the upper covers the oracle engine
-    finds (lazy local sets, :mod:`jpsd.search.lazycovers`), the cheapest sensor with its
-    proof, and a plan; distinctions are named, not computed (they need that graph)."""
+    """The page where the all-sensors graph is too large: the answer first (the cheapest
+    sensor with its proof, on the map where there is one, and its plan), then what every
+    sufficient partition tells apart, then the upper covers the oracle engine finds (lazy
+    local sets, :mod:`jpsd.search.lazycovers`), the first few open and the rest folded."""
+    from ..search.distinguish import partition_distinctions
     from ..search.lazycovers import LazyEnumeration
     from ..search.optimizer import optimize
     from ..sensing.certify import certified_check
+    from ..sensing.words import conflict_words
+    from . import render
 
     ys = world.observations
-    parts = _head(world)
     run = LazyEnumeration(world, limit=limit, time_limit=budget.left("covers"))
     covers = list(run)
+    share = budget.left("distinctions")
+    d = partition_distinctions(world, why_limit=0, deadline=Deadline.within(
+        DISTINCTIONS_SECONDS if share is None else share))  # fmt: skip
+    best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
+    data: dict[str, Any] = {
+        "instance": world.name, "observations": list(ys), "complete": run.complete,
+        "stopped": None if run.complete else str(run.stop_reason),
+        "covers": _covers_data(covers, ys),
+        "all_sensors": why,
+        "essential": [labels(k, ys) for k in d.essential],
+        "free": [labels(k, ys) for k in d.free],
+        "distinctions_complete": d.complete,
+    }  # fmt: skip
+    parts = [f"<h1>{html.escape(world.name)}: which sensors suffice</h1>",
+             _headline(world, best, ys)]  # fmt: skip
+    if world.description:
+        parts.append(f"<p>{html.escape(world.description)}</p>")
+    parts.append(_cheapest_section(best, ys, data))
+    if best.cover is not None:
+        res = certified_check(world, best.cover, expect=True)[0]
+        pos = render.grid_cells(world)
+        if pos is not None and res.plan is not None:
+            title = f"{world.name}: the cheapest sensor's plan"
+            pic = render.inline_svg(lambda: render.grid_plan_dot(res.plan, pos, title))
+            if pic:
+                parts.append("<h2>Its plan on the map</h2>" + pic)
+        lines = _plan_text(res.plan)
+        parts.append(
+            "<details><summary>the plan of the cheapest sensor, as text</summary>"
+            f"<pre>{html.escape(lines)}</pre></details>"
+        )
+    ess = conflict_words(d.essential, ys, most=12) if d.essential else "none"
+    free = " ".join(set_words(m, ys) for m in d.free if m.bit_count() > 1) or "none"
+    open_ = "" if d.complete else " (the time ended the listing: no free merge is claimed)"
     parts.append(
-        f"<p>{len(ys)} observations; the all-sensors belief graph is too large here "
-        f"({html.escape(why)}), so the upper covers come from the oracle engine, one "
-        f"sensor's own beliefs at a time: {len(covers)} shown"
-        + ("" if run.complete else f" (stopped: {html.escape(run.stop_reason)})")
-        + ". Distinctions over every sensor need that graph: <code>jpsd distinctions</code> "
-        "answers them over partitions.</p>"
+        "<h2>Distinctions over every sufficient partition</h2>"
+        f"<p><b>Essential</b> (every sufficient sensor makes them): {html.escape(ess)}</p>"
+        f"<p><b>Free merges</b> (every coarsest sufficient partition makes them): "
+        f"{html.escape(free)}{html.escape(open_)}</p>"
+    )
+    stopped = "" if run.complete else f" ({stop_words(str(run.stop_reason), limit)})"
+    parts.append(
+        f"<p>{plural(len(ys), 'observation')}; the all-sensors belief graph is too large "
+        f"here ({html.escape(why)}), so the upper covers come from the oracle engine, one "
+        f"sensor's own beliefs at a time: {plural(len(covers), 'upper cover')}"
+        f"{html.escape(stopped)}.</p>"
     )
     none = (
         "None yet: the list was still open when its share of the time ended. The cheapest "
-        "sensor below answers at this size, and so does jpsd enumerate --partition "
+        "sensor above answers at this size, and so does jpsd enumerate --partition "
         "--coarsest (the deterministic sensors)."
     )
     ks = None if run.complete else run.setting.unfinished
     if ks is not None:
-        from ..sensing.words import conflict_words
-
         none += (
             " A sufficient sensor was reached on the way to one, when the time ended: it "
             f"must {conflict_words(ks, ys, most=6)} (a coarser one may suffice too)."
         )
-    parts.append(_covers_table(covers, ys, "" if run.complete else none))
-    data: dict[str, Any] = {
-        "instance": world.name, "observations": list(ys), "complete": run.complete,
-        "covers": _covers_data(covers, ys),
-        "all_sensors": why,
-    }  # fmt: skip
-    if ks is not None:
         data["unfinished"] = run.unfinished
-    best = optimize(world, engine="oracle", time_limit=budget.left("cheapest"))
-    parts.append(_cheapest_section(best, ys, data))
-    parts.insert(1, _headline(world, best, ys))
-    if best.cover is not None:
-        res = certified_check(world, best.cover, expect=True)[0]
-        lines = _plan_text(res.plan)
-        parts.append(
-            "<h2>A witness plan</h2><details><summary>the plan of the cheapest sensor</summary>"
-            f"<pre>{html.escape(lines)}</pre></details>"
-        )
+    parts.append(_covers_table(covers, ys, "" if run.complete else none))
+    pic = render.inline_svg(lambda: render.build(world, "world"))
+    if pic:
+        parts.append("<h2>The world</h2>" + pic)
     data["budget"] = budget.report()
     if data["budget"]:
         parts.append(f'<p class="note">{html.escape(budget.words())}.</p>')

@@ -140,17 +140,23 @@ def grid_plan_dot(plan, pos: dict[str, tuple[int, int]], title: str) -> graphviz
         "there, numbered by the step that first makes them; bold: possible starts, green: goal)",
         labelloc="t", fontname="Helvetica", fontsize="14", overlap="true", splines="true",
     )  # fmt: skip
-    g.attr("node", shape="box", fixedsize="true", width="1.1", height="0.75", **_FONT)
+    text = {}
+    for v in pos:
+        if v.startswith("c"):
+            rs = readings.get(v, [])
+            seen = _labels(sorted(shows[v]), 2) if shows[v] else "dead end"
+            which = ",".join(map(str, rs[:3])) + ("…" if len(rs) > 3 else "")
+            text[v] = f"{v}: {seen}" + (f"\nreading {which}" if rs else "")
+    longest = max((len(line) for t in text.values() for line in t.split("\n")), default=10)
+    w = max(1.1, 0.09 * longest)  # inches: the longest label fits its box
+    g.attr("node", shape="box", fixedsize="true", width=f"{w:.2f}", height="0.75", **_FONT)
     g.attr("edge", fontname="Helvetica", fontsize="9", color="#444444")
-    for v, (x, y) in pos.items():
-        if not v.startswith("c"):
-            continue
+    for v, label in text.items():
+        x, y = pos[v]
         rs = readings.get(v, [])
         fill = _READING_COLOURS[(rs[0] - 1) % len(_READING_COLOURS)] if rs else "white"
-        attrs = _cell(world, v, f"{1.5 * x:.2f},{-1.1 * y:.2f}!", fill)
-        seen = _labels(sorted(shows[v]), 2) if shows[v] else "dead end"
-        which = ",".join(map(str, rs[:3])) + ("…" if len(rs) > 3 else "")
-        g.node(v, label=f"{v}: {seen}" + (f"\nreading {which}" if rs else ""), **attrs)
+        attrs = _cell(world, v, f"{(w + 0.4) * x:.2f},{-1.1 * y:.2f}!", fill)
+        g.node(v, label=label, **attrs)
     # in step order, so a cell's arrows read as the route does
     for (a, b), labs in sorted(moves.items(), key=lambda kv: (first[kv[0]], kv[0])):
         g.edge(a, b, label=f"{first[(a, b)]}: " + "+".join(sorted(labs)))
