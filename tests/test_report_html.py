@@ -196,3 +196,24 @@ def test_no_sensor_suffices_on_a_map_shows_where_the_robot_is_doomed(tmp_path):
     p = jpsd_cli("report", w, "-o", tmp_path / "r.html", "--limit", "2")
     assert p.returncode == 3
     assert "INCOMPLETE: the list of upper covers: the first 2 shown (--limit)" in p.stdout
+
+
+def test_a_world_too_wide_to_draw_is_a_table_of_its_states_by_observation():
+    """Issue 51: a world that is not a map and would draw as a hairline (a PRISM model's
+    chain of states) is summarised: its states counted by what the robot observes."""
+    from jpsd.report.html import WORLD_PICTURE_VERTICES, _world_section
+    from jpsd.world.model import world_from_dict
+
+    n = WORLD_PICTURE_VERTICES  # a corridor: 2n vertices, past the bound
+    obs = [f"s{i}" for i in range(n)]
+    acts = [f"a{i}" for i in range(n)]
+    edges = [{"from": f"s{i}", "to": f"a{i}", "labels": ["even" if i % 2 == 0 else "odd"]}
+             for i in range(n)]  # fmt: skip
+    edges += [{"from": f"a{i}", "to": f"s{min(i + 1, n - 1)}", "labels": ["go"]} for i in range(n)]
+    world = world_from_dict({"name": "corridor", "observation_vertices": obs,
+                             "action_vertices": acts, "edges": edges,
+                             "initial": ["s0"], "goal": [f"s{n - 1}"]})  # fmt: skip
+    section = _world_section(world)
+    assert "<svg" not in section and 'id="states"' in section
+    assert f"<td>even</td><td>{(n + 1) // 2}</td>" in section
+    assert f"<td>odd</td><td>{n // 2}</td>" in section

@@ -435,7 +435,9 @@ def cmd_report(args: argparse.Namespace) -> int:
         stopped = data.get("stopped")
         if not data["complete"] and stopped not in (None, "time limit"):
             also = "; the cheapest sensor's proof is open too" if not proved else ""
-            print(f"INCOMPLETE: the list of upper covers: {stop_words(stopped, args.limit)}{also}")
+            listed = ("the coarsest partitions" if data.get("semantics") == "almost-sure"
+                      else "the list of upper covers")  # fmt: skip
+            print(f"INCOMPLETE: {listed}: {stop_words(stopped, args.limit)}{also}")
         else:
             open_ = [w for w, o in (("the list of upper covers", not data["complete"]),
                                     ("the cheapest sensor's proof", not proved)) if o]  # fmt: skip

@@ -165,11 +165,7 @@ def build_report(
     )
     if not run.complete:
         data["stopped"] = str(run.stop_reason)
-    pic = render.inline_svg(lambda: render.build(world, "world", graph=graph))
-    if not pic:
-        parts.append('<p class="note">Graphviz is not installed: no pictures.</p>')
-    else:
-        parts.append("<h2>The world</h2>" + pic)
+    parts.append(_world_section(world))
     parts.append(_covers_table(covers, ys))
     if not plain:
         from .reporters import constraint_words
@@ -228,15 +224,65 @@ def _page(world: World, parts: list[str]) -> str:
 
 
 def _head(world: World) -> list[str]:
-    from . import render
 
     parts = [f"<h1>{html.escape(world.name)}: which sensors suffice</h1>"]
     if world.description:
         parts.append(f"<p>{html.escape(world.description)}</p>")
-    pic = render.inline_svg(lambda: render.build(world, "world"))
-    parts.append("<h2>The world</h2>" + pic if pic else '<p class="note">Graphviz is not '
-                 "installed: no pictures.</p>")  # fmt: skip
+    parts.append(_world_section(world))
     return parts
+
+
+#: a world that is not a map is drawn on the page up to this many vertices and while its
+#: picture is at most WORLD_PICTURE_RATIO times as wide as high; else a table of its
+#: states by observation (a 37-state PRISM model's picture is a hairline on the page)
+WORLD_PICTURE_VERTICES = 150
+WORLD_PICTURE_RATIO = 5.0
+
+
+def _svg_ratio(svg: str) -> float:
+    """An SVG's width over its height (1 when it does not say)."""
+    import re
+
+    m = re.search(r'viewBox="[-\d.]+ [-\d.]+ ([\d.]+) ([\d.]+)"', svg)
+    return float(m.group(1)) / max(float(m.group(2)), 1.0) if m else 1.0
+
+
+def _world_section(world: World) -> str:
+    """The world: its picture (a map as its grid), or where that would not read (see
+    :data:`WORLD_PICTURE_RATIO`) its states counted by observation."""
+    from ..sensing.dynamics import brief_names, natural
+    from . import render
+
+    grid = render.grid_cells(world) is not None
+    pic = ""
+    if grid or len(world.vertices) <= WORLD_PICTURE_VERTICES:
+        pic = render.inline_svg(lambda: render.build(world, "world"))
+    if not grid and (len(world.vertices) > WORLD_PICTURE_VERTICES
+                     or pic and _svg_ratio(pic) > WORLD_PICTURE_RATIO):  # fmt: skip
+        by_y: dict[str, list[str]] = {}
+        for v in world.observation_vertices:
+            for labs, _ in world.out_edges[v]:
+                for y in labs:
+                    by_y.setdefault(y, []).append(v)
+        rows = "".join(
+            f"<tr><td>{html.escape(y)}</td><td>{len(set(vs))}</td>"
+            f"<td>{html.escape(brief_names(sorted(set(vs), key=natural)))}</td></tr>"
+            for y, vs in sorted(by_y.items(), key=lambda kv: natural(kv[0]))
+        )
+        n_obs = plural(len(world.observation_vertices), "observation vertex",
+                       "observation vertices")  # fmt: skip
+        n_act = plural(len(world.action_vertices), "action vertex", "action vertices")
+        return (
+            "<h2>The world</h2>"
+            f"<p>{n_obs} and {n_act}: too many "
+            "to draw on a page (<code>jpsd render WORLD --what world -o world.dot</code> writes "
+            "the graph). Its states by what the robot observes there:</p>"
+            '<table id="states"><tr><th>observation</th><th>states</th><th>which</th></tr>'
+            + rows + "</table>"
+        )  # fmt: skip
+    if not pic:
+        return '<p class="note">Graphviz is not installed: no pictures.</p>'
+    return "<h2>The world</h2>" + pic
 
 
 def _short_page(world: World, headline: str, why: str, data: dict[str, Any]):
@@ -455,9 +501,7 @@ def _oracle_page(world: World, why: str, budget: Budget, limit: int):
         )
         data["unfinished"] = run.unfinished
     parts.append(_covers_table(covers, ys, "" if run.complete else none))
-    pic = render.inline_svg(lambda: render.build(world, "world"))
-    if pic:
-        parts.append("<h2>The world</h2>" + pic)
+    parts.append(_world_section(world))
     data["budget"] = budget.report()
     if data["budget"]:
         parts.append(f'<p class="note">{html.escape(budget.words())}.</p>')
@@ -606,7 +650,9 @@ def _almost_sure_page(world: World, budget: Budget, limit: int, catalogue):
         + "</td></tr>"
         for i, c in enumerate(found, start=1)
     )
-    state = "" if run.complete else f" (stopped: {html.escape(run.stop_reason)})"
+    state = "" if run.complete else f" ({html.escape(stop_words(run.stop_reason, limit))})"
+    if not run.complete:
+        data["stopped"] = str(run.stop_reason)
     parts.append(
         f"<h2>The coarsest sufficient partitions{state}</h2>"
         '<table id="partitions"><tr><th>#</th><th>readings</th><th>blocks</th></tr>'
