@@ -80,6 +80,12 @@ class _Search:
         #: per explored action belief the plan reaches, its successors (chosen by the
         #: fixpoint's layers; more than one: the robot chooses among them at random)
         self.best: dict[int, set[int]] = {}
+        #: beliefs whose plan is finished (every belief it reaches explored, in Z, with
+        #: its choices): their choices, kept for good, and their rank; later rounds
+        #: take them as won leaves at that rank (Z only shrinks as the frontier is
+        #: explored, and a finished plan never meets the frontier, so it stays a plan)
+        self.frozen: dict[int, set[int] | None] = {}
+        self.frozen_rank: dict[int, int] = {}
         self.h: dict[int, int] = {}
         self._keys: dict[int, tuple[float, float, int]] = {}
 
@@ -187,6 +193,42 @@ def _choose(m: int, graph, inz, layers, steps) -> set[int]:
     return chosen or {options[0][1]}
 
 
+def _freeze(s: _Search, graph, inz, layers, seen: set[int]) -> None:
+    """Keep for good the plan below each belief this round's plan reaches whose plan is
+    finished: every belief it leads to (under the plan's choices, every reading) was in
+    this round's graph, explored, and in Z. Each vertex there moves on to a lower layer
+    inside that part, so it is a plan with probability one whatever the rounds still to
+    come find; later rounds take these beliefs as won leaves at their rank and build
+    nothing below them (a slippery map's plan of 23,000 beliefs was rebuilt and re-ranked
+    each round)."""
+    index, beliefs = graph.index, graph.beliefs
+    edges: dict[int, tuple[int, ...]] = {}
+    dirty: list[int] = []
+    for m in seen:
+        if m in s.frozen or s.state(m) != OPEN:
+            continue
+        bid = index.get(m)
+        if bid is None or beliefs[bid].status != OPEN or not inz[bid] or m not in s.succ:
+            dirty.append(m)  # new this round, a frontier leaf, or outside Z
+            continue
+        edges[m] = tuple(s.best.get(m, ())) if not s.dyn.is_obs(m) else s.succ[m]
+        if not s.dyn.is_obs(m) and m not in s.best:
+            dirty.append(m)
+    back: dict[int, list[int]] = {}
+    for m, ts in edges.items():
+        for t in ts:
+            back.setdefault(t, []).append(m)
+    bad = set(dirty)
+    while dirty:
+        for a in back.get(dirty.pop(), ()):
+            if a not in bad:
+                bad.add(a)
+                dirty.append(a)
+    for m in edges.keys() - bad:
+        s.frozen[m] = None if s.dyn.is_obs(m) else set(s.best[m])
+        s.frozen_rank[m] = layers[index[m]][-1][0] if layers[index[m]] else 0
+
+
 def _greedy(s: _Search, world, cover: Sequence[int], deadline):
     """The plan that walks toward the goal (each action belief's best-looking successor,
     :meth:`_Search.pick`), where its beliefs are at most :data:`GREEDY` and the pair
@@ -259,18 +301,22 @@ def search(
         check_memory("the almost-sure plan search")
         rounds += 1
         frontier = s.frontier()
+        frozen = s.frozen
         graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
-                            hope=frontier)  # fmt: skip
+                            hope=frontier | frozen.keys())  # fmt: skip
         work += len(graph)
         if budget is not None and work > budget:
             return None
         if steps is None:
             steps = _Steps(graph, cover)
         s.best = {}
-        if not frontier:  # the sensor's whole graph: decided there, as without a search
+        if not frontier and not frozen:  # the whole graph: decided there, as without a search
             graph.searched = len(s.succ)
             return check_almost_sure(graph, cover), graph
         delay = {graph.index[m]: s.hope(m) for m in frontier if m in graph.index}
+        for m, r in s.frozen_rank.items():
+            if m in graph.index:
+                delay[graph.index[m]] = r
         region = almost_sure_region(graph, cover, False, delay)
         inz, (won, layers), _, _ = region
         if not inz[graph.initial]:
@@ -285,7 +331,7 @@ def search(
         todo = [root]
         while todo:
             m = todo.pop()
-            if s.state(m) != OPEN:
+            if s.state(m) != OPEN or m in frozen:
                 continue
             if m not in s.succ:
                 if spent >= quota:
@@ -310,6 +356,7 @@ def search(
                     seen.add(t)
                     todo.append(t)
         if spent:
+            _freeze(s, graph, inz, layers, seen)
             # the first round's quota filled on the frontier elsewhere, nearest first (a
             # small world's whole graph at once); later rounds explore only where the
             # plan goes (a loss is found there), unless the frontier left is so small
@@ -328,7 +375,7 @@ def search(
                         heapq.heappush(rest, (s.key(u), u))
             continue
         # every belief the plan reaches is explored: the plan, re-checked on pairs
-        plan = s.best
+        plan = {**{m: c for m, c in frozen.items() if c is not None}, **s.best}
 
         def pick(mask: int, actions: list, plan=plan) -> list:
             ts = plan.get(mask)
