@@ -153,10 +153,11 @@ def test_the_large_world_page_reads_answer_plan_distinctions_then_folded_covers(
     import re
 
     from jpsd.report import html as page_html
+    from jpsd.report import sections
     from jpsd.search.distinguish import partition_distinctions
     from jpsd.sensing.words import labels
 
-    monkeypatch.setattr(page_html, "FOLD_COVERS", 2)
+    monkeypatch.setattr(sections, "FOLD_COVERS", 2)
     root = Path(__file__).resolve().parent.parent
     world = load_world(root / "instances" / "motivating" / "harmful.json")
     page, data = page_html._oracle_page(world, "(a test)", page_html.Budget(None, False), 4)
@@ -201,7 +202,7 @@ def test_no_sensor_suffices_on_a_map_shows_where_the_robot_is_doomed(tmp_path):
 def test_a_world_too_wide_to_draw_is_a_table_of_its_states_by_observation():
     """Issue 51: a world that is not a map and would draw as a hairline (a PRISM model's
     chain of states) is summarised: its states counted by what the robot observes."""
-    from jpsd.report.html import WORLD_PICTURE_VERTICES, _world_section
+    from jpsd.report.sections import WORLD_PICTURE_VERTICES, _world_section
     from jpsd.world.model import world_from_dict
 
     n = WORLD_PICTURE_VERTICES  # a corridor: 2n vertices, past the bound
