@@ -12,7 +12,7 @@ its "fails" is final too). Where it finds none, the almost-sure plan search
 fixpoint on the plan's own beliefs and its loss on the explored beliefs with the
 unexplored ones taken as won. Past its work budget the fixpoint decides on policies'
 graphs, then on the sensor's whole belief-support graph
-(:func:`~jpsd.sensing.surely.policy_then_whole`).
+(:func:`~jpsd.sensing.policies.policy_then_whole`).
 """
 
 from __future__ import annotations
@@ -66,7 +66,8 @@ def certified_check(
     verdict = None
     if semantics == "almost-sure":  # SPEC section 11
         from .beliefs import GraphTooLarge
-        from .surely import policy_then_whole, search
+        from .policies import policy_then_whole
+        from .surely import search
 
         dyn = dynamics or Dynamics(world)
         if not world.stipulations and not dyn.initial & dyn.doomed_surely:
