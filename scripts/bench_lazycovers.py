@@ -9,7 +9,7 @@ engine, since no all-sensors graph fits) and another ``enumerate --partition
 --coarsest``, each under the time limit. Columns: time to the first answer (read off
 the stream as it arrives), answers, complete, total seconds, peak MiB. Every upper
 cover is then re-checked here: it suffices on its own lazy graph, and adding any one
-of its conflicts breaks it (``jpsd.search.lazycovers.verify_upper``).
+of its conflicts breaks it (``jpsd.search.reference.verify_upper``).
 
 ``--seeds 0-5 --colours 32 --grid 7x6`` sweeps the family's seeds at one size instead
 (upper covers only; ``--harmful-walls`` for maps whose walls hurt), to show how much
@@ -71,7 +71,8 @@ def recheck(world, covers: list[list[int]]) -> str:
     breaks it). Where some conflict added gives too many readings to build, the cover is
     re-checked for sufficiency alone and counted apart (its answer says "maximal
     unproved")."""
-    from jpsd.search.lazycovers import maximal_sets, verify_upper
+    from jpsd.search.lazycovers import maximal_sets
+    from jpsd.search.reference import verify_upper
     from jpsd.sensing.certify import certified_check
     from jpsd.sensing.oracle import Undecided
 

@@ -9,7 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from jpsd.search.engine import Enumeration
-from jpsd.search.lazycovers import LazyEnumeration, join, maximal_sets, verify_upper
+from jpsd.search.lazycovers import LazyEnumeration, join, maximal_sets
+from jpsd.search.reference import verify_upper
 from jpsd.sensing.beliefs import BeliefGraph, submasks
 from jpsd.world.generators import global_localisation
 from jpsd.world.model import load_world, world_from_dict

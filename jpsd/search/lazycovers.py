@@ -48,19 +48,19 @@ block
 
 Invariants: every reported point is re-checked by the solver-free checker on its
 own lazy graph, and each of its conflicts breaks it when it joins
-(:func:`verify_upper`); the answers equal the local engine's where both run
-(``tests/test_lazycovers.py``).
+(:func:`jpsd.search.reference.verify_upper`); the answers equal the local engine's where
+both run (``tests/test_lazycovers.py``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from ..backends import Status, make_backend
 from ..runtime.run import Deadline, RunState
-from ..sensing.beliefs import GOAL, Dynamics, bits, submasks
+from ..sensing.beliefs import Dynamics, bits, submasks
 from ..sensing.covers import LISTED_Y
 from ..sensing.families import Family, maximal_sets
 from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
@@ -68,6 +68,7 @@ from ..sensing.results import CoverResult
 from ..world.model import World, require_plain
 from .lattice import shrink_by_deletion
 from .marco import Formula
+from .proofs import Proofs  # noqa: F401  (the growth's proof table; tests import it here)
 
 #: a reported upper cover lists at most this many largest readings (MMCS lists 10^5 in
 #: seconds; no check needs them listed)
@@ -449,109 +450,6 @@ class LazyUpperCovers:
         return tuple(shrink_by_deletion(core, fails, tick=lambda: self.deadline.check("growth")))
 
 
-class Proofs:
-    """The proofs of the beliefs won under one family (a growth's current one, or the
-    last seed checked), each a :data:`~jpsd.sensing.oracle.Proof`, so the next check
-    re-proves only what its change reaches.
-
-    A family's readings at B depend only on its conflicts inside Y(B). So a family whose
-    changed conflicts (those it adds or removes) lie inside no Y(B) of a proof that reads
-    its readings (:meth:`direct`) reads every proof as this one does. A proof resting on
-    one that must be found again is *above* it (:meth:`above`): it holds again as soon
-    as those below it do. Invariant: each kept proof rests on kept proofs and goals only.
-    """
-
-    def __init__(self, dyn: Dynamics, proved: dict[int, Proof]) -> None:
-        self.dyn = dyn
-        self.rests: dict[int, tuple[int, ...]] = {}
-        self.ys: dict[int, int] = {}  # Y(B) of the beliefs whose proofs read their readings
-        self._parents: dict[int, list[int]] | None = None
-        self.update(set(), proved)
-
-    def direct(self, changed: set[int]) -> set[int]:
-        """The proved beliefs whose readings a change of these conflicts may change."""
-        ks = list(changed)
-        return {m for m, y in self.ys.items() if any(not k & ~y for k in ks)} if ks else set()
-
-    def broken(
-        self, before: Sequence[int], after: Sequence[int]
-    ) -> tuple[set[int], dict[int, tuple[int, ...]]]:
-        """The proofs that going from the family of conflicts ``before`` to ``after`` may
-        break: those above a belief that sees a conflict one has and the other has not.
-        And, of those that read their readings, the ones that see none (their readings
-        are the same), each with the successors its proof lists: the search replays them
-        (:func:`~jpsd.sensing.adversary.adversary_search`'s ``replay``) instead of
-        listing the readings again."""
-        direct = self.direct(set(before).symmetric_difference(after))
-        drop = self.above(direct)
-        ys, rests = self.ys, self.rests
-        return drop, {m: rests[m] for m in drop if m in ys and m not in direct}
-
-    def above(self, beliefs: Iterable[int]) -> set[int]:
-        """These beliefs and every proved one whose proof rests on one of them."""
-        if self._parents is None:
-            parents: dict[int, list[int]] = {}
-            for m, rests in self.rests.items():
-                for t in rests:
-                    parents.setdefault(t, []).append(m)
-            self._parents = parents
-        out = set(beliefs)
-        work = list(out)
-        while work:
-            for p in self._parents.get(work.pop(), ()):
-                if p not in out:
-                    out.add(p)
-                    work.append(p)
-        return out
-
-    def copy(self) -> Proofs:
-        out = Proofs(self.dyn, {})
-        out.rests, out.ys = dict(self.rests), dict(self.ys)
-        return out
-
-    def update(self, drop: set[int], proved: dict[int, Proof]) -> None:
-        """The trial's family is now the current one: the proofs it broke go, its new ones
-        come (a belief it assumed won keeps the proof it had). A new proof resting on a
-        belief with no proof here (one its search assumed from elsewhere) goes too, with
-        every proof above it: each kept proof rests on kept proofs and goals only."""
-        for m in drop:
-            self.rests.pop(m, None)
-            self.ys.pop(m, None)
-        ymask = self.dyn.ymask
-        for m, (reads, rests) in proved.items():
-            self.rests[m] = rests
-            if reads:
-                self.ys[m] = ymask(m)
-            else:
-                self.ys.pop(m, None)
-        self._parents = None
-        classify = self.dyn.classify
-        missing = {
-            t
-            for _, rests in proved.values()
-            for t in rests
-            if t not in self.rests and classify(t)[0] != GOAL
-        }
-        if missing:
-            for m in self.above(missing):
-                self.rests.pop(m, None)
-                self.ys.pop(m, None)
-        # only the initial belief's proof is kept: a proof nothing rests on is never
-        # assumed, and would only be searched again when a trial reaches it
-        root = self.dyn.initial
-        if root in self.rests:
-            seen = {root}
-            work = [root]
-            while work:
-                for t in self.rests.get(work.pop(), ()):
-                    if t not in seen and t in self.rests:
-                        seen.add(t)
-                        work.append(t)
-            self.rests = {m: self.rests[m] for m in seen}
-            self.ys = {m: y for m, y in self.ys.items() if m in seen}
-        self._parents = None
-
-
 def partition_below(conflicts: Sequence[int], full: int) -> tuple[int, ...]:
     """The conflicts of a partition whose blocks hold no conflict of ``conflicts`` (so its
     family lies below theirs), with few blocks: observations most in conflict first, each
@@ -691,19 +589,3 @@ class LazyEnumeration(RunState):
             return None
         ys = self.world.observations
         return {"conflicts": [[ys[y] for y in bits(k)] for k in ks], "maximal": False}
-
-
-def verify_upper(world: World, conflicts: Sequence[int]) -> bool:
-    """The re-check: the family of ``conflicts`` suffices, and adding any one of its
-    conflicts breaks it; each verdict re-checked solver-free on its certificate's beliefs
-    (the plan's or the trap's: a near-blind sensor's whole graph can explode)."""
-    from ..sensing.certify import certified_check
-
-    full = (1 << len(world.observations)) - 1
-    dyn = Dynamics(world)
-
-    def ok(ks: Sequence[int]) -> bool:
-        sets = maximal_sets(ks, full, cap=REPORTED_READINGS)
-        return certified_check(world, sets, dynamics=dyn)[0].sufficient
-
-    return ok(conflicts) and not any(ok(join(conflicts, k, full)) for k in conflicts)
