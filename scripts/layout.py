@@ -1,8 +1,8 @@
-"""Print the README's layout section from the package itself: each stage of
+"""Print CONTRIBUTING.md's layout section from the package itself: each stage of
 ``tests/test_layers.py``'s ORDER with the first line of its docstring.
 
-``python scripts/layout.py`` prints it, ``--write`` puts it into the README;
-``tests/test_readme.py`` checks that the README holds exactly this, so the table
+``python scripts/layout.py`` prints it, ``--write`` puts it into CONTRIBUTING.md;
+``tests/test_readme.py`` checks that CONTRIBUTING.md holds exactly this, so the table
 cannot drift from the code.
 """
 
@@ -43,7 +43,7 @@ def layout() -> str:
 
 
 def write_readme() -> None:
-    readme = ROOT / "README.md"
+    readme = ROOT / "CONTRIBUTING.md"
     head, rest = readme.read_text().split("<!-- layout -->\n")
     tail = rest.split("<!-- /layout -->")[1]
     readme.write_text(f"{head}<!-- layout -->\n{layout()}<!-- /layout -->{tail}")

@@ -14,7 +14,8 @@ def test_readme_python_example_runs(capsys, monkeypatch):
     assert "True {pL,pR}" in out
 
 
-def test_readme_layout_is_the_generated_one():
+def test_the_layout_table_is_the_generated_one():
+    """CONTRIBUTING.md's layout table is what scripts/layout.py prints from the package."""
     import subprocess
     import sys
 
@@ -25,6 +26,14 @@ def test_readme_layout_is_the_generated_one():
         text=True,
         check=True,
     ).stdout
-    readme = (root / "README.md").read_text()
+    readme = (root / "CONTRIBUTING.md").read_text()
     held = readme.split("<!-- layout -->\n")[1].split("<!-- /layout -->")[0]
     assert held == table, "run: python scripts/layout.py --write"
+
+
+def test_the_readme_is_the_users_part():
+    """Issue 48: the README is what a user reads (about 150 lines at most); the layout
+    and the tests are in CONTRIBUTING.md."""
+    text = README.read_text()
+    assert len(text.splitlines()) <= 160
+    assert "<!-- layout -->" not in text and "CONTRIBUTING.md" in text
