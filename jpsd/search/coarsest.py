@@ -22,7 +22,6 @@ from collections.abc import Callable, Sequence
 from itertools import combinations
 from typing import Any
 
-from ..backends import Status, make_backend
 from ..encode.partitions import (
     Pair,
     PairMerges,
@@ -40,7 +39,8 @@ from ..sensing.oracle import Oracle, Verdict
 from ..world.model import World, require_plain
 from .finest import Finest
 from .lattice import grow_greedy, shrink_by_deletion
-from .marco import Exploration, Formula, Sufficient
+from .mapsolver import MapSolver
+from .marco import Exploration, Sufficient
 
 
 def merge_blocks(
@@ -96,7 +96,7 @@ def merge_blocks(
     return state["blocks"]
 
 
-class PartitionSearch:
+class PartitionSearch(MapSolver):
     """The coarsest sufficient partitions: MARCO over pair merges, the lazy check as oracle.
 
     The map solver has ``("same", a, b)`` for every pair of observations,
@@ -129,47 +129,34 @@ class PartitionSearch:
         semantics: str = "strong",
         leaders: bool = False,
     ) -> None:
-        from pysat.formula import IDPool
-
+        super().__init__()
         self.world = world
         self.n = len(world.observations)
         self.oracle = Oracle(world, dynamics, semantics)
-        self.deadline = Deadline()
-        f = Formula(IDPool())
+        f = self.formula
         self.merges = PairMerges(self.n, f.var, f.add_clause, leaders=leaders)
         self.same = self.merges.same
         f.user_vars = list(self.same.values())
-        self.formula = f
-        self.map = make_backend(backend, f)
+        self.open_map(backend)
         self.cores: list[tuple[Pair, ...]] = []
         self.minimal_cores: list[tuple[Pair, ...]] = []  # shrunk ones: each merge needed
-        self.stats: dict[str, Any] = {
-            "engine": "oracle (coarsest partitions)",
-            "backend": self.map.name,
-        }
+        self.stats.update(engine="oracle (coarsest partitions)", backend=self.map.name)
 
     # -- map solver -------------------------------------------------------------
-    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
-        st, true = self.map.solve(time_limit=left)
-        return st, (self.merges.partition(true) if st is Status.SAT else ())
-
-    def _block(self, clause: list[int]) -> bool:
-        if not clause:
-            return False  # the clause is empty: nothing is left to propose
-        self.map.add_clause(clause)
-        return True
+    def point(self, true: set[int]) -> tuple[int, ...]:
+        return self.merges.partition(true)
 
     def block_down(self, point: tuple[int, ...]) -> bool:
         """Every later seed merges some pair that ``point`` tells apart."""
-        return self._block(self.merges.apart(point))
+        return self.add(self.merges.apart(point))
 
     def block_up(self, core: object) -> bool:
         """No later seed makes every merge of ``core`` (empty: the finest fails)."""
-        return self._block(self.merges.all_of(core))  # type: ignore[arg-type]
+        return self.add(self.merges.all_of(core))  # type: ignore[arg-type]
 
     def block_point(self, point: tuple[int, ...]) -> bool:
         """No later seed is ``point`` itself (its check was undecided: nothing follows)."""
-        return self._block(self.merges.exactly(point))
+        return self.add(self.merges.exactly(point))
 
     # -- oracle, grow, shrink -----------------------------------------------------
     def check(self, point: tuple[int, ...]) -> Verdict:
@@ -181,8 +168,7 @@ class PartitionSearch:
 
     def _undecided(self, where: str) -> Verdict:
         """A check past --max-beliefs: unknown, never "fails" (counted in ``stats``)."""
-        und = self.stats.setdefault("undecided", {})
-        und[where] = und.get(where, 0) + 1
+        self.undecided(where)
         return Verdict(None)  # type: ignore[arg-type]
 
     def _holds_core(self, point: Sequence[int]) -> bool:
@@ -294,11 +280,10 @@ class PartitionSearch:
     def close(self) -> None:
         self.stats.update(self.oracle.summary())
         self.stats["cores"] = len(self.cores)
-        self.stats["solver_calls"] = self.map.calls
-        self.map.close()
+        super().close()
 
 
-class LocalCoarsest:
+class LocalCoarsest(MapSolver):
     """The coarsest partitions on the all-sensors encoding (``--engine local``), as a setting.
 
     Seeds come from the local partition encoding (SPEC section 9 plus pair
@@ -316,21 +301,21 @@ class LocalCoarsest:
         from ..sensing.beliefs import BeliefGraph
 
         require_plain(world, "--coarsest")
+        super().__init__()
         self.world = world
         self.deadline = deadline or Deadline()  # building the all-sensors graph is bounded too
-        self.stats: dict[str, Any] = {"engine": "local (coarsest partitions)"}
+        self.stats["engine"] = "local (coarsest partitions)"
         self.graph = graph or BeliefGraph(world, deadline=self.deadline.at)
         self.model = PartitionModel(self.graph, "readings", True, None, None, self.deadline.at)
-        self.map = make_backend(backend, self.model.enc)
+        self.open_map(backend, self.model.enc)
         self.stats.update(
             beliefs=len(self.graph),
             local_sets=len(self.model.enc.local_sets),
             backend=self.map.name,
         )
 
-    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
-        st, _ = self.map.solve(time_limit=left)
-        return st, (self.model.sensor(self.map.model()) if st is Status.SAT else ())
+    def point(self, true: set[int]) -> tuple[int, ...]:
+        return self.model.sensor(self.map.model())
 
     def check(self, point: tuple[int, ...]) -> Sufficient:
         return Sufficient()
@@ -350,21 +335,13 @@ class LocalCoarsest:
         raise RuntimeError("encoding bug: the local partition encoding proposed a failing seed")
 
     def block_down(self, point: tuple[int, ...]) -> bool:
-        apart = self.model.merges.apart(point)
-        if not apart:
-            return False
-        self.map.add_clause(apart)
-        return True
+        return self.add(self.model.merges.apart(point))
 
     def block_up(self, core: object) -> bool:
         return True
 
     def block_point(self, point: tuple[int, ...]) -> bool:
         raise RuntimeError("the checker decides every seed of the local engine")
-
-    def close(self) -> None:
-        self.stats["solver_calls"] = self.map.calls
-        self.map.close()
 
 
 class CoarsestPartitions(RunState):

@@ -35,7 +35,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..backends import Status, make_backend
+from ..backends import Status
 from ..errors import InputError, quote
 from ..runtime.run import Deadline, Stop
 from ..sensing.beliefs import Dynamics
@@ -43,7 +43,8 @@ from ..sensing.certify import certified_check
 from ..sensing.oracle import Oracle, Verdict
 from ..world.model import World, refuse_unknown, require_plain
 from .lattice import grow_greedy, shrink_by_deletion
-from .marco import Exploration, Formula
+from .mapsolver import MapSolver
+from .marco import Exploration
 
 
 @dataclass(frozen=True)
@@ -202,21 +203,19 @@ class Design:
         }
 
 
-class _PartsMap:
+class _PartsMap(MapSolver):
     """Map-solver side shared by both settings: a variable per part, ``("omit", i)``."""
 
     def __init__(self, world: World, parts: list[Part], oracle: Oracle, backend: str) -> None:
-        from pysat.formula import IDPool
-
+        super().__init__()
         self.world, self.parts, self.oracle = world, parts, oracle
         self.n = len(world.observations)
-        f = Formula(IDPool())
+        f = self.formula
         self.omit = [f.var(("omit", p.name)) for p in parts]
         f.user_vars = list(self.omit)
-        self.map = make_backend(backend, f)
-        self.deadline = Deadline()
+        self.open_map(backend)
         self.cores: list[tuple[int, ...]] = []  # part indices: buy at least one of them
-        self.stats: dict[str, Any] = {"engine": "oracle (parts)", "backend": self.map.name}
+        self.stats.update(engine="oracle (parts)", backend=self.map.name)
 
     def sensor(self, bought: Sequence[int]) -> tuple[int, ...]:
         return product([self.parts[i] for i in bought], self.n)
@@ -256,25 +255,16 @@ class _PartsMap:
         raise RuntimeError("a parts check is never undecided: it has no belief bound")
 
     def block_up(self, core: object) -> bool:
-        omitted: tuple[int, ...] = core  # type: ignore[assignment]
-        if not omitted:
-            return False  # every part together fails: nothing suffices
-        self.map.add_clause([-self.omit[i] for i in omitted])
-        return True
+        """Buy back one of the core's omitted parts (empty: every part together fails)."""
+        return self.add([-self.omit[i] for i in core])  # type: ignore[attr-defined]
 
     def close(self) -> None:
-        self.stats.update(
-            oracle_calls=self.oracle.calls, cores=len(self.cores), solver_calls=self.map.calls
-        )
-        self.map.close()
+        self.stats.update(oracle_calls=self.oracle.calls, cores=len(self.cores))
+        super().close()
 
 
 class MinimalParts(_PartsMap):
     """MARCO over omitted parts: its maximal sufficient points are the minimal part sets."""
-
-    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
-        st, true = self.map.solve(time_limit=left)
-        return st, (self.point(true) if st is Status.SAT else ())
 
     def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Verdict]:
         """Omit parts (dearest first) while the rest suffices."""
@@ -291,12 +281,9 @@ class MinimalParts(_PartsMap):
         return tuple(sorted(grow_greedy(set(point), dearest, join))), verdict
 
     def block_down(self, point: tuple[int, ...]) -> bool:
-        """No later seed buys a superset of what this one buys."""
-        clause = [self.omit[i] for i in self._bought(point)]
-        if not clause:
-            return False  # no part at all suffices: the only minimal set
-        self.map.add_clause(clause)
-        return True
+        """No later seed buys a superset of what this one buys (empty: no part at all
+        suffices, the only minimal set)."""
+        return self.add([self.omit[i] for i in self._bought(point)])
 
 
 class CheapestParts(_PartsMap):

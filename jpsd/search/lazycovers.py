@@ -58,8 +58,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ..backends import Status, make_backend
-from ..runtime.run import Deadline, RunState
+from ..runtime.run import RunState
 from ..sensing.beliefs import Dynamics, bits, submasks
 from ..sensing.covers import LISTED_Y
 from ..sensing.families import Family, maximal_sets
@@ -67,7 +66,7 @@ from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
 from ..sensing.results import CoverResult
 from ..world.model import World, require_plain
 from .lattice import shrink_by_deletion
-from .marco import Formula
+from .mapsolver import MapSolver
 from .proofs import Proofs  # noqa: F401  (the growth's proof table; tests import it here)
 
 #: a reported upper cover lists at most this many largest readings (MMCS lists 10^5 in
@@ -122,13 +121,12 @@ class LazyCover:
     maximal: bool = True
 
 
-class LazyUpperCovers:
+class LazyUpperCovers(MapSolver):
     """The MARCO setting of the module docstring (see :class:`~jpsd.search.marco.Setting`)."""
 
     def __init__(self, world: World, *, backend: str = "sat", dynamics: Dynamics | None = None):
-        from pysat.formula import IDPool
-
         require_plain(world, "upper covers on the oracle engine")
+        super().__init__()
         self.world = world
         self.n = len(world.observations)
         self.full = (1 << self.n) - 1
@@ -136,9 +134,7 @@ class LazyUpperCovers:
         self.oracle = Oracle(world, self.dyn)
         self.oracle.bound = CHECK_BELIEFS
         self.oracle.adversary_budget = ADVERSARY_BELIEFS
-        self.deadline = Deadline()
-        self.formula = Formula(IDPool())
-        self.map = make_backend(backend, self.formula)
+        self.open_map(backend)
         self.memo: dict = {}  # readings at each Y(B), shared by every family checked
         self.upper: list[tuple[int, ...]] = []  # the upper covers found
         self.known: list[int] = []  # the sets with a variable, in order of arrival
@@ -152,10 +148,7 @@ class LazyUpperCovers:
         #: the conflicts of a sufficient family whose growth was stopped (time limit,
         #: Ctrl-C): coarsened part of the way to an upper cover, and proved sufficient
         self.unfinished: tuple[int, ...] | None = None
-        self.stats: dict[str, Any] = {
-            "engine": "oracle (upper covers, lazy local sets)",
-            "backend": self.map.name,
-        }
+        self.stats.update(engine="oracle (upper covers, lazy local sets)", backend=self.map.name)
 
     # -- the map --------------------------------------------------------------------
     def var(self, s: int) -> int:
@@ -173,27 +166,19 @@ class LazyUpperCovers:
         self.known.append(s)
         return v
 
-    def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
-        st, true = self.map.solve(time_limit=left)
-        if st is not Status.SAT:
-            return st, ()
+    def point(self, true: set[int]) -> tuple[int, ...]:
+        """The coarsest family a model allows: its conflicts, the minimal sets that are out."""
         pool = self.formula.pool
         out = [s for s in self.known if pool.obj2id[("in", s)] not in true]
-        return st, tuple(sorted(s for s in out if not any(t != s and not t & ~s for t in out)))
-
-    def _block(self, clause: list[int]) -> bool:
-        if not clause:
-            return False
-        self.map.add_clause(clause)
-        return True
+        return tuple(sorted(s for s in out if not any(t != s and not t & ~s for t in out)))
 
     def block_down(self, point: tuple[int, ...]) -> bool:
         """Every later family holds some conflict of ``point``."""
-        return self._block([self.var(k) for k in point])
+        return self.add([self.var(k) for k in point])
 
     def block_up(self, core: object) -> bool:
         """Every later family misses some set of ``core`` (empty: the finest fails)."""
-        return self._block([-self.var(s) for s in core])  # type: ignore[attr-defined]
+        return self.add([-self.var(s) for s in core])  # type: ignore[attr-defined]
 
     def block_point(self, point: tuple[int, ...]) -> bool:
         """Not this family again: some conflict joins, or one of its largest readings
@@ -204,10 +189,7 @@ class LazyUpperCovers:
             largest = [m for m in self.sensor(point) if m.bit_count() > 1]
         except Undecided:
             largest = [s for s in self.known if not any(not k & ~s for k in point)]
-        return self._block([self.var(k) for k in point] + [-self.var(m) for m in largest])
-
-    def close(self) -> None:
-        self.map.close()
+        return self.add([self.var(k) for k in point] + [-self.var(m) for m in largest])
 
     # -- the oracle -------------------------------------------------------------------
     def sensor(self, conflicts: Sequence[int]) -> list[int]:
@@ -262,8 +244,7 @@ class LazyUpperCovers:
         if v is not None and v.sufficient and not self._below_found(finer):
             self._instead = (point, finer)
             return v
-        und = self.stats.setdefault("undecided", {})
-        und["seeds"] = und.get("seeds", 0) + 1
+        self.undecided("seeds")
         return Verdict(None)  # type: ignore[arg-type]
 
     def _below_found(self, partition: tuple[int, ...]) -> bool:
@@ -316,8 +297,7 @@ class LazyUpperCovers:
             try:
                 v, drop, new = self._revise(trial, state["conflicts"], proofs, lost)
             except Undecided:
-                und = self.stats.setdefault("undecided", {})
-                und["growth"] = und.get("growth", 0) + 1
+                self.undecided("growth")
                 unproved.append(1)
                 return False
             if v.sufficient:
