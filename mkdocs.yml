@@ -26,6 +26,7 @@ nav:
   - Semantics (what jpsd chose): semantics.md
   - Encodings: encoding.md
   - Benchmarks: benchmarks.md
+  - Benchmark history: history.md
   - Reliability: reliability.md
   - The paper's results: results.md
   - The paper's explicit search: baseline.md

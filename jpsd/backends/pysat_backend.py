@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 from .base import Backend, Status
 
-# measured on the grid family (docs/benchmarks.md): Glucose 3 was fastest and,
+# measured on the grid family (docs/history.md): Glucose 3 was fastest and,
 # unlike CaDiCaL, can be interrupted, so time limits hold inside a call
 DEFAULT_SOLVER = "glucose3"
 #: a call still running after this many seconds is raced (the loop's calls take ~0.01 s:

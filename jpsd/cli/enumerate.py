@@ -250,7 +250,7 @@ def _lazy_upper(world, args, cons: Constraints, custom, mode: str, finest) -> bo
 
 
 #: bytes one belief of the all-sensors graph takes, at least (measured: 1.7-1.8 KiB with
-#: its readings; docs/benchmarks.md)
+#: its readings; docs/history.md)
 BYTES_PER_BELIEF = 1024
 
 

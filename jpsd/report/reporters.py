@@ -169,7 +169,7 @@ class JsonReporter:
         self.w = write
         self.sets = sets
         # SPEC section 8: plans and sensor maps only when asked for (they were 3/4 of
-        # the bytes: docs/benchmarks.md)
+        # the bytes: docs/history.md)
         self.plans = plans
         self.sensor_maps = sensor_maps
         self.n = 0

@@ -137,7 +137,7 @@ class CheapestPartition(PartitionSearch):
         millisecond) and one check (some 40 microseconds a belief). So the choice is
         by what the run's checks have cost so far, in beliefs (counted, not timed, so
         a run is the same run every time): past :data:`DEAR_BELIEFS` beliefs a check, the
-        rounds are cheaper. Measured (``optimize``, docs/benchmarks.md): 32x32 maps
+        rounds are cheaper. Measured (``optimize``, docs/history.md): 32x32 maps
         with harmful walls, about 2 000 beliefs a check: unshrunk, random 31.8 s ->
         17.9 s, maze 14.5 s -> 9.6 s; a 24-colour global-localisation world, about 50
         beliefs a check: shrunk, 0.7 s against 27.6 s (11 498 weak cores unshrunk).

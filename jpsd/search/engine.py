@@ -128,7 +128,7 @@ class Enumeration(RunState):
     incremental attractor (:class:`~jpsd.search.grow.Grower`), or the solver itself
     under custom clauses the checker cannot see; ``"solver"`` always asks the
     solver for a strict superset (one activation literal per step). The
-    choice is by measurement (docs/benchmarks.md, ``scripts/bench_loop.py``).
+    choice is by measurement (docs/history.md, ``scripts/bench_loop.py``).
 
     After iteration: ``stop`` (a :class:`~jpsd.runtime.run.Stop`; ``complete`` and
     ``stop_reason`` follow from it) and ``stats``.

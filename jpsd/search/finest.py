@@ -120,7 +120,7 @@ def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str
     """``oracle`` or ``local`` (the all-sensors engine) for a ``task``: the one place.
 
     ``engine`` is the user's ``--engine``. Under ``auto``, by what is measured
-    to work (docs/benchmarks.md): the questions about partitions (the coarsest
+    to work (docs/history.md): the questions about partitions (the coarsest
     partitions, ``optimize``) always take the oracle engine, which was faster
     on every world tried, small ones included (the reference corpus: 0.41 s
     against 0.59 s in all; a |Y| = 32 grid: 0.48 s against 3.1 s; a 16x16 map

@@ -17,7 +17,7 @@ A reading is counted at its first observation (``("leader", y)``: no earlier
 observation is the same). With stipulations a finer sensor may reveal too
 much, so the general encoding is used with the number of chosen sets bounded.
 
-Methods (all exact; measured in docs/benchmarks.md):
+Methods (all exact; measured in docs/history.md):
 
 ``sat``
     incremental SAT with a totalizer over the cost literals, descending:

@@ -156,7 +156,7 @@ class LocalCover:
 
         The same walk as :meth:`members`, carrying each member's text so far,
         so no member is turned back into labels (what ``--format json`` cost most
-        per cover: docs/benchmarks.md).
+        per cover: docs/history.md).
         """
         n = self.n
         quoted = [json.dumps(y) for y in names]

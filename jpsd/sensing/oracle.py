@@ -73,7 +73,7 @@ _REFUTE_EVERY = 0
 #: at each belief, the smallest of all the losing readings it has met, so the cores the
 #: partition search and optimize learn from them are stronger (on a harmful-walls random
 #: 32x32 map optimize needed 408 cores with the adversary's traps, 315 without, and took
-#: twice as long; on the maze it was 4x faster, docs/benchmarks.md)
+#: twice as long; on the maze it was 4x faster, docs/history.md)
 _ADVERSARY_FIRST = 200_000
 #: where it gives up, the plan search, which lets it try again, with more, once it has
 #: built this many beliefs (then at 4x, 16x, ...) ...
