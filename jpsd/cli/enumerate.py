@@ -11,6 +11,7 @@ from ..encode.encoding import Constraints, Encoding
 from ..errors import InputError
 from ..runtime import interrupts
 from ..runtime.run import Deadline, EmptyRun, Stop
+from ..sensing.covers import finest_cover
 from ..tasks import NoSensor
 from ..world.constraints import load_custom
 from .common import _DeferredInterrupt, _finest, _fmt_sets, _left, constraints_of, load
@@ -187,7 +188,7 @@ def _why_empty(world, run, cons: Constraints, custom: bool) -> str:
     if isinstance(run, NoSensor):
         res = run.finest
     else:
-        finest = tuple(1 << i for i in range(len(world.observations)))
+        finest = finest_cover(len(world.observations))
         try:  # after the run: a few seconds at most
             res = certified_check(world, finest, Deadline.within(3).at)[0]
         except (TimeLimit, GraphTooLarge):

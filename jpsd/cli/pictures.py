@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..encode.encoding import Constraints
 from ..errors import InputError
-from ..sensing.covers import LISTED_Y
+from ..sensing.covers import LISTED_Y, finest_cover
 from ..sensing.words import plural
 from ..world.constraints import load_custom
 from .common import RENDER_SECONDS, constraints_of, load, read_cover
@@ -53,7 +53,7 @@ def _render(args: argparse.Namespace) -> int:
 
         r = optimize(world, time_limit=args.time_limit or RENDER_SECONDS, semantics=args.semantics)
         if r.cover is None:
-            cover = tuple(1 << i for i in range(len(world.observations)))
+            cover = finest_cover(len(world.observations))
             note = "no sensor suffices: this is why even the finest sensor fails"
         else:
             cover = r.cover
@@ -100,7 +100,7 @@ def _render(args: argparse.Namespace) -> int:
             )
             return 3
         else:  # no sufficient sensor at all: draw why the finest one fails
-            cover = tuple(1 << i for i in range(len(world.observations)))
+            cover = finest_cover(len(world.observations))
     if graph is None and args.what == "plan":
         # a plan lives on its certificate's beliefs (the plan's, or the trap's): neither the
         # all-sensors graph nor the sensor's whole graph (a blind robot's explodes)

@@ -16,6 +16,7 @@ from ..encode.bound import CostBound
 from ..encode.partitions import Pair, forest_of, partition_cost
 from ..errors import TimeLimit
 from ..sensing.beliefs import Dynamics
+from ..sensing.covers import finest_cover
 from ..sensing.oracle import Verdict
 from ..world.model import World
 from .coarsest import PartitionSearch
@@ -78,7 +79,7 @@ class CheapestPartition(PartitionSearch):
 
     def start(self) -> bool:
         """Grow the finest sensor: the first upper bound. False if even the finest fails."""
-        finest = tuple(1 << i for i in range(self.n))
+        finest = finest_cover(self.n)
         v = self.oracle.decide(finest)
         if not v.sufficient:
             return False

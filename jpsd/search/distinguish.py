@@ -39,6 +39,7 @@ from ..errors import TimeLimit, Undecided
 from ..runtime.run import Deadline
 from ..sensing.beliefs import GOAL, LOSE, OPEN, BeliefGraph, GraphTooLarge, bits
 from ..sensing.checker import check, explain, suffices, winning_region
+from ..sensing.covers import finest_cover
 from ..sensing.local import LocalSets, order
 from ..world.model import World, require_plain
 from .lattice import shrink_by_deletion
@@ -321,7 +322,7 @@ def fatal_merges(
 
     oracle = Oracle(graph.world, graph.dyn)
     oracle.deadline = None if deadline is None else deadline.at
-    singles = [1 << i for i in range(len(graph.world.observations))] or [1]
+    singles = list(finest_cover(len(graph.world.observations))) or [1]
     try:
         v = oracle.decide([*cover, *singles])
         if v.sufficient or not oracle.decide(singles).sufficient:
@@ -434,7 +435,7 @@ def partition_distinctions(
     n = len(world.observations)
     oracle = Oracle(world, semantics=semantics)
     oracle.deadline = deadline.at  # one sensor's check stops inside, too
-    finest = [1 << i for i in range(n)]
+    finest = list(finest_cover(n))
     essential: list[int] = []
     complete = True
     stopped = ""

@@ -22,6 +22,7 @@ from ..errors import TimeLimit
 from ..runtime.run import Deadline
 from ..sensing.beliefs import Dynamics
 from ..sensing.certify import certified_check
+from ..sensing.covers import finest_cover
 from ..world.model import World, require_plain
 
 # -- finest sensor first, and the choice of engine -------------------------------
@@ -69,7 +70,7 @@ def finest_first(
     """
     from ..sensing.beliefs import OPEN, GraphTooLarge
 
-    finest = tuple(1 << i for i in range(len(world.observations)))
+    finest = finest_cover(len(world.observations))
     try:  # the estimate is over the certificate's beliefs: a lower bound, as before
         deadline = Deadline.within(time_limit).share(0.25, at_least=1.0)
         res, g, _ = certified_check(world, finest, deadline.at, dynamics, semantics=semantics)

@@ -60,7 +60,7 @@ from typing import Any
 
 from ..runtime.run import RunState
 from ..sensing.beliefs import Dynamics, bits, submasks
-from ..sensing.covers import LISTED_Y
+from ..sensing.covers import LISTED_Y, finest_cover
 from ..sensing.families import Family, maximal_sets
 from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
 from ..sensing.results import CoverResult
@@ -390,7 +390,7 @@ class LazyUpperCovers(MapSolver):
         # beliefs won under a family win under every finer one: the seed's, and each failing
         # trial's (later trials are finer than both)
         won = set(verdict.win)
-        singletons = [1 << y for y in range(self.n)]
+        singletons = list(finest_cover(self.n))
 
         def fails(rest: list[int]) -> list[int] | None:
             self.deadline.check("growth")

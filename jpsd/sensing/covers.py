@@ -45,6 +45,12 @@ MAX_LISTED_READINGS = 64
 
 
 @lru_cache(maxsize=1 << 17)
+def finest_cover(n: int) -> Cover:
+    """The finest sensor of ``n`` observations: each its own reading (the one every
+    search checks first: if it fails, nothing suffices)."""
+    return tuple(1 << i for i in range(n))
+
+
 def _order_key(mask: int) -> tuple[int, ...]:
     """Sort sets by their label positions in Y (lexicographic on index lists)."""
     out, i = [], 0

@@ -29,7 +29,7 @@ from typing import Any
 from ..errors import InputError
 from ..world.model import World
 from .checker import Plan
-from .covers import Cover, from_labels, normalize
+from .covers import Cover, finest_cover, from_labels, normalize
 
 
 @dataclass
@@ -70,7 +70,7 @@ def as_cover(world: World, sensor: Any) -> Cover:
     ``"blind"``."""
     ys = world.observations
     if sensor == "finest":
-        return normalize(1 << i for i in range(len(ys)))
+        return finest_cover(len(ys))
     if sensor == "blind":
         return normalize([(1 << len(ys)) - 1])
     sets = list(sensor)
