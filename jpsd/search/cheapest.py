@@ -158,8 +158,8 @@ class CheapestPartition(PartitionSearch):
         ):
             return super().shrink(point, verdict)
         core = tuple(forest_of(verdict.trap))
-        if core and core not in self.cores:
-            self.cores.append(core)
+        if core:
+            self.keep_core(core)
         return core
 
     def block_point(self, point: tuple[int, ...]) -> bool:

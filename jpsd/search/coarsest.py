@@ -138,7 +138,6 @@ class PartitionSearch(MapSolver):
         self.same = self.merges.same
         f.user_vars = list(self.same.values())
         self.open_map(backend)
-        self.cores: list[tuple[Pair, ...]] = []
         self.minimal_cores: list[tuple[Pair, ...]] = []  # shrunk ones: each merge needed
         self.stats.update(engine="oracle (coarsest partitions)", backend=self.map.name)
 
@@ -179,9 +178,8 @@ class PartitionSearch(MapSolver):
         """Keep (and block) the core a failed trial's trap names, when it stands alone."""
         if verdict.trap is not None:
             core = tuple(forest_of(verdict.trap))
-            if core and core not in self.cores:
-                self.cores.append(core)
-                self.block_up(core)
+            if core:
+                self.keep_core(core, block=True)
 
     def _grown(self, point: list[int]) -> None:
         """A growth step that still suffices (the cheapest search keeps it as its best so
@@ -254,8 +252,8 @@ class PartitionSearch(MapSolver):
 
     def _keep_core(self, core: Sequence[Pair]) -> tuple[Pair, ...]:
         out = tuple(core)
-        if out and out not in self.cores:
-            self.cores.append(out)
+        if out:
+            self.keep_core(out)
         if out and out not in self.minimal_cores:
             self.minimal_cores.append(out)
         return out

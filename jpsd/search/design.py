@@ -214,7 +214,7 @@ class _PartsMap(MapSolver):
         self.omit = [f.var(("omit", p.name)) for p in parts]
         f.user_vars = list(self.omit)
         self.open_map(backend)
-        self.cores: list[tuple[int, ...]] = []  # part indices: buy at least one of them
+        # self.cores: part indices, buy at least one of them
         self.stats.update(engine="oracle (parts)", backend=self.map.name)
 
     def sensor(self, bought: Sequence[int]) -> tuple[int, ...]:
@@ -247,8 +247,7 @@ class _PartsMap(MapSolver):
             return trial
 
         out = tuple(shrink_by_deletion(list(point), fails))
-        if out not in self.cores:
-            self.cores.append(out)
+        self.keep_core(out)
         return out
 
     def block_point(self, point: tuple[int, ...]) -> bool:
@@ -296,8 +295,8 @@ class CheapestParts(_PartsMap):
         self.proved = False
 
     def add_core(self, core: tuple[int, ...]) -> None:
-        if core and core not in self.cores:
-            self.cores.append(core)
+        if core:
+            self.keep_core(core)
         self.block_up(core)
 
     def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:

@@ -138,7 +138,7 @@ class LazyUpperCovers(MapSolver):
         self.memo: dict = {}  # readings at each Y(B), shared by every family checked
         self.upper: list[tuple[int, ...]] = []  # the upper covers found
         self.known: list[int] = []  # the sets with a variable, in order of arrival
-        self.cores: list[tuple[int, ...]] = []  # readings whose presence fails, each set
+        # self.cores: readings whose presence fails, each set
         #: growth trials that failed: their conflicts, as a tuple and as a set
         self.failed: list[tuple[tuple[int, ...], frozenset[int]]] = []
         # an undecided seed and the partition below it that was decided instead
@@ -373,10 +373,7 @@ class LazyUpperCovers(MapSolver):
         readings, and a few small sets inside them rule out far more families (32
         colours: all 96 upper covers in 9.2 s instead of 20.4 s, in process)."""
         if verdict.trap:
-            core = tuple(sorted(self.shrink((), verdict)))
-            if core not in self.cores:
-                self.cores.append(core)
-                self.block_up(core)
+            self.keep_core(sorted(self.shrink((), verdict)), block=True)
 
     def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[int, ...]:
         """A minimal core: a few small sets whose presence fails (empty: the finest fails).

@@ -4,9 +4,10 @@ A search over a lattice of sensors (:class:`~jpsd.search.marco.Exploration`'s *s
 keeps a SAT or CP-SAT model whose solutions are the points still to explore. This base
 owns that model: the variables (a :class:`~jpsd.search.marco.Formula` with an
 ``IDPool``, never ids computed by hand), the backend, a seed read from a model, the
-blocking clauses (an empty clause means nothing is left), the count of checks left
-undecided, and the closing. A setting subclasses it and says only what a model's point
-is (:meth:`MapSolver.point`) and what each block means in its lattice.
+blocking clauses (an empty clause means nothing is left), the fatal cores kept once,
+the count of checks left undecided, and the closing. A setting subclasses it and says
+only what a model's point is (:meth:`MapSolver.point`) and what each block means in its
+lattice.
 
 Invariant: the backend holds every clause added through :meth:`MapSolver.add`; once
 :meth:`MapSolver.add` has returned False (an empty clause) the map is empty and the
@@ -36,6 +37,8 @@ class MapSolver:
         self.formula = Formula(IDPool())
         self.deadline = Deadline()
         self.stats: dict[str, Any] = {}
+        #: the fatal cores met so far, each once: a trial holding one fails unasked
+        self.cores: list[tuple[int, ...]] = []
 
     def open_map(self, backend: str, formula: Any = None) -> None:
         """Load the formula (or another encoding, ``formula``) into ``backend``."""
@@ -47,6 +50,20 @@ class MapSolver:
             return False
         self.map.add_clause(list(clause))
         return True
+
+    def keep_core(self, core: Sequence[int], block: bool = False) -> bool:
+        """Keep a fatal core once (True: it is new), and with ``block`` block it too."""
+        core = tuple(core)
+        if core in self.cores:
+            return False
+        self.cores.append(core)
+        if block:
+            self.block_up(core)
+        return True
+
+    def block_up(self, core: object) -> bool:
+        """Nothing at or above ``core`` is proposed again (False: the map is empty)."""
+        raise NotImplementedError
 
     def point(self, true: set[int]) -> tuple[int, ...]:
         """The lattice point a model stands for (the model's true variables)."""
