@@ -213,15 +213,17 @@ def _oracle_page(world: World, why: str, budget: Budget, limit: int):
         parts.append(f"<p>{html.escape(world.description)}</p>")
     parts.append(_cheapest_section(best, ys, data))
     if best.cover is not None:
-        res = certified_check(world, best.cover, expect=True)[0]
+        # optimize re-checked its answer and kept the plan; only a re-check it had no time
+        # for is made here
+        plan = best.plan or certified_check(world, best.cover, expect=True)[0].plan
         parts.append("<h2>A witness plan: the cheapest sensor's</h2>")
         pos = render.grid_cells(world)
-        if pos is not None and res.plan is not None:
+        if pos is not None and plan is not None:
             title = f"{world.name}: the cheapest sensor's plan"
-            pic = render.inline_svg(lambda: render.grid_plan_dot(res.plan, pos, title))
+            pic = render.inline_svg(lambda: render.grid_plan_dot(plan, pos, title))
             if pic:
                 parts.append("<h3>Its plan on the map</h3>" + pic)
-        lines = _plan_text(res.plan)
+        lines = _plan_text(plan)
         parts.append(
             "<details><summary>the plan of the cheapest sensor, as text</summary>"
             f"<pre>{html.escape(lines)}</pre></details>"
