@@ -15,6 +15,7 @@ from jpsd.sensing.certify import certified_check
 from jpsd.sensing.covers import set_partitions
 from jpsd.sensing.oracle import Oracle
 from jpsd.sensing.surely import search
+from jpsd.sensing.verdicts import Verdict
 from jpsd.world.model import world_from_dict
 
 
@@ -152,7 +153,6 @@ def test_a_known_plan_that_does_not_reach_the_goal_is_caught():
     slip back, so only chance wins, and no strong plan answers first): a plan
     that keeps the looping action fails the pair fixpoint there, and that is an error,
     never a "suffices"."""
-    from jpsd.sensing.verdicts import Verdict
 
     world = world_from_dict({
         "name": "loop", "observation_vertices": ["s", "G"], "action_vertices": ["a", "aG"],
@@ -176,3 +176,50 @@ def test_a_known_plan_that_does_not_reach_the_goal_is_caught():
         assert "did not re-check" in str(err)
     else:
         raise AssertionError("a plan that loops forever was taken as a plan")
+
+
+ROOM = "......\n..C...\n......\n"  # slippery: a move may slide one cell further
+
+
+def _room():
+    """The slippery room, every cell a start, and a sensor of two readings that suffices
+    with probability one only."""
+    from jpsd.world.importers import grid
+
+    world = world_from_dict(grid.parse_map(ROOM, "<m>", starts="all", slip=True))
+    n = len(world.observations)
+    return world, Dynamics(world), (0b11, ((1 << n) - 1) ^ 0b11)
+
+
+def test_subsumption_forgets_into_larger_beliefs_and_the_plan_rechecks():
+    """A belief inside an explored one of its kind is forgotten into it (the graph's
+    ``rep``): each is strictly inside, of the same kind; the answer is the whole graph's,
+    and the re-check of the verdict's plan (``certified_check(known=...)``) runs on the
+    chain of remembered beliefs and wins again."""
+    world, dyn, cover = _room()
+    res, graph = search(world, cover, dyn, budget=None)
+    assert res.sufficient
+    assert check_almost_sure(BeliefGraph(world, cover=cover), cover).sufficient
+    assert graph.rep, "no belief was forgotten: the test world no longer exercises it"
+    for small, big in graph.rep.items():
+        assert small != big and not small & ~big
+        assert dyn.is_obs(small) == dyn.is_obs(big)
+        assert small not in graph.index  # every edge into it goes to ``big``
+    known = Verdict(True, policy=graph.pick, rep=dict(graph.rep))
+    assert certified_check(world, cover, semantics="almost-sure", known=known)[0].sufficient
+
+
+def test_forgetting_too_much_is_caught_by_the_recheck():
+    """The re-check checks the forgetting too: the same plan, with every observation
+    belief forgotten into the initial one (the robot learns nothing), does not win."""
+    world, dyn, cover = _room()
+    _, graph = search(world, cover, dyn, budget=None)
+    root = dyn.initial
+    forget = {b.mask: root for b in graph.beliefs if b.is_obs and b.mask != root}
+    bad = Verdict(True, policy=graph.pick, rep=forget)
+    try:
+        certified_check(world, cover, semantics="almost-sure", known=bad)
+    except AssertionError as err:
+        assert "did not re-check" in str(err)
+    else:
+        raise AssertionError("a plan that forgets every reading was taken as a plan")

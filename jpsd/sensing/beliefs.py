@@ -154,6 +154,7 @@ class BeliefGraph:
         surely: bool = False,
         pick=None,
         hope: set[int] | None = None,
+        rep: dict[int, int] | None = None,
     ) -> None:
         self.world = world
         # ``surely``: built for probability one (SPEC section 11), a belief holding an
@@ -171,6 +172,11 @@ class BeliefGraph:
         # here is a loss in the whole graph, a win means nothing)
         self._hope = hope or set()
         self.optimistic = bool(hope)
+        # ``rep``: a belief the robot forgets into a larger one of its kind (probability
+        # one's subsumption, :mod:`jpsd.sensing.surely`): every edge into it goes to that
+        # one instead, so the graph is the chain of (true vertex, remembered belief)
+        # pairs, whose win is a win (the robot plays the larger belief's plan)
+        self.rep = rep or {}
         # a certificate's own beliefs (with ``cover``): ``plan`` keeps the actions into
         # it (all readings stay: winning here wins in the full graph); ``trap`` keeps
         # the readings into it (all actions stay: losing here loses in the full graph)
@@ -271,6 +277,10 @@ class BeliefGraph:
                 return list({t for _, t in b.actions})
             if self._pick is not None:
                 b.actions = self._pick(b.mask, b.actions)
+            rep = self.rep
+            if rep:
+                b.actions = [(a, rep.get(t, t)) for a, t in b.actions]
+            if self._pick is not None or rep:
                 return list({t for _, t in b.actions})
             return list(dyn.targets(b.mask))
         per_y = dyn.per_y(b.mask)
@@ -285,6 +295,8 @@ class BeliefGraph:
                     succ[s] = dyn.after(b.mask, s)
             if self._trap is not None:  # never none: no readings would be a vacuous win
                 succ = {s: t for s, t in succ.items() if t in self._trap} or succ
+            if self.rep:
+                succ = {s: self.rep.get(t, t) for s, t in succ.items()}
             b.readings = succ
             return list(set(succ.values()))
         if len(per_y) > MAX_VISIBLE:

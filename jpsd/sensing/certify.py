@@ -93,7 +93,7 @@ def certified_check(
 
             pick = None if known.policy == "whole" else known.policy
             graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
-                                pick=pick)  # fmt: skip
+                                pick=pick, rep=known.rep)  # fmt: skip
             res = check_almost_sure(graph, cover, converge=pick is not None)
             if not res.sufficient:  # independent of the search: never
                 raise AssertionError("the almost-sure plan search's plan did not re-check")

@@ -113,7 +113,7 @@ class Oracle:
         self.strong_plans = 0
         self.policy_plans = 0
         self.by_search = 0  # almost-sure checks the plan search decided (jpsd.sensing.surely)
-        self._too_large = 0  # sensors in a row whose whole graph was not small (surely.py)
+        self._too_large = 0  # sensors in a row whose whole graph was not small (surely_oracle.py)
         #: the sizes of the whole graphs probability one has built: half their median
         #: bounds the next check's policy graphs (a lattice search asks similar sensors)
         self._whole_sizes: list[int] = []
@@ -507,8 +507,8 @@ class Oracle:
                        held=dict(got.holds))  # fmt: skip
 
     def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
-        """Probability one: :func:`jpsd.sensing.surely.oracle_verdict`."""
-        from .surely import oracle_verdict
+        """Probability one: :func:`jpsd.sensing.surely_oracle.oracle_verdict`."""
+        from .surely_oracle import oracle_verdict
 
         return oracle_verdict(self, sets)
 

@@ -55,7 +55,13 @@ POLICY_WHOLE = 20_000
 
 
 def policy_then_whole(
-    world, cover: Sequence[int], dyn, deadline=None, max_beliefs=None, budget=None
+    world,
+    cover: Sequence[int],
+    dyn,
+    deadline=None,
+    max_beliefs=None,
+    budget=None,
+    whole: bool = True,
 ):
     """Probability one decided on a policy's graph that grows only where it loses:
     ``(result, graph)``.
@@ -71,13 +77,17 @@ def policy_then_whole(
     :data:`POLICY_ROUNDS` rounds, or past ``max_beliefs`` in one, the sensor's whole
     graph decides (its GraphTooLarge is the caller's). ``graph.policy`` says which:
     outside the winning region of a policy's graph a belief is not known to lose, but
-    for those the root reaches through losing beliefs."""
+    for those the root reaches through losing beliefs. ``whole=False``: past the rounds
+    or the budget, GraphTooLarge instead of the whole graph (a lattice search's
+    per-sensor budget)."""
     from .beliefs import GraphTooLarge
 
     kept: dict[int, int] = {}
     pick = ranked_pick(dyn, kept)
     last = spent = 0
     for _ in range(POLICY_ROUNDS if budget is None or budget > 0 else 0):
+        if not whole and budget is not None and spent + 2 * last > budget:
+            break  # the next graph (they about double) would pass the budget
         try:
             graph = BeliefGraph(world, max_beliefs, deadline, cover=cover, dynamics=dyn,
                                 surely=True, pick=pick)  # fmt: skip
@@ -108,5 +118,10 @@ def policy_then_whole(
                     todo.append(t)
         if not grew:
             return res, graph
+    if not whole:
+        raise GraphTooLarge(
+            f"the almost-sure check passed its budget of {budget or max_beliefs} beliefs "
+            "(--max-beliefs N raises it)"
+        )
     graph = BeliefGraph(world, max_beliefs, deadline, cover=cover, dynamics=dyn, surely=True)
     return check_almost_sure(graph, cover), graph

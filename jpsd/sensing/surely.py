@@ -17,6 +17,13 @@ beliefs explored so far, the way LAO* runs value iteration on its explored graph
    explored in one round.
 4. When the plan reaches no unexplored belief, every belief it reaches is in Z and has
    an outcome one rank lower: a plan with probability one on beliefs.
+5. Subsumption: a new belief inside an explored belief of Z of its kind is not explored;
+   the robot forgets into the smallest such and plays its plan (``_Search.rep``;
+   :class:`BeliefGraph`'s ``rep`` sends every edge into it there). Knowing less never
+   helps, so a win is a win; where the larger belief leaves Z, or the root loses while
+   any belief is forgotten into one not known to win, those beliefs are explored after
+   all and never forgotten again. On the slippery room map the 2-reading sensor's plan
+   falls from 25,000 beliefs to 1,700 (33 s to 6 s).
 
 Invariants
 ----------
@@ -30,6 +37,9 @@ Invariants
 - Solver-free; keyed by belief mask, so it shares the world's :class:`Dynamics`.
 - A belief holding an almost-surely doomed vertex (``Dynamics.doomed_surely``) is a
   losing leaf, never explored.
+- A forgotten belief is never in a round's graph; the plan's re-check runs on the chain
+  of (true vertex, remembered belief) pairs, so it checks the forgetting too. A loss is
+  returned only when every forgotten belief rests on a finished plan (known to win).
 """
 
 from __future__ import annotations
@@ -39,26 +49,20 @@ import heapq
 import time
 from collections.abc import Sequence
 
-from ..errors import TimeLimit, Undecided
+from ..errors import TimeLimit
 from ..runtime.interrupts import check_memory
 from .almostsure import check_almost_sure
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, Dynamics, GraphTooLarge, bits
-from .policies import POLICY_WHOLE, policy_then_whole
-from .verdicts import Verdict
 
 INF = float("inf")
 #: the work (beliefs summed over the rounds' fixpoints) after which the search gives way
 #: to the fixpoint on policies' graphs: a loss is proved in a few hundred beliefs (global
 #: localisation with failing moves: 0.01-0.04 s where policies' graphs took 0.5-3 s), a
 #: win may take dozens of rounds over thousands
-WORK = 60_000
+WORK = 200_000
 #: the first round explores this many beliefs (each later one as many as there are): a
 #: sensor's graph this small is built in one round and decided as a whole
 FIRST = 256
-#: a lattice search decides a sensor on its whole graph first where that has at most
-#: this many beliefs, until TOO_LARGE sensors in a row had more
-SMALL_WHOLE = 2048
-TOO_LARGE = 3
 #: a frontier smaller than the explored beliefs over this is explored to the end at once
 TAIL = 8
 #: the plan that walks toward the goal is tried first where it has at most this many beliefs
@@ -89,6 +93,13 @@ class _Search:
         self.frozen_rank: dict[int, int] = {}
         self.h: dict[int, int] = {}
         self._keys: dict[int, tuple[float, float, int]] = {}
+        #: subsumption: an unexplored belief inside an explored belief of Z of its kind is
+        #: not explored but forgotten into the smallest such (the robot plays that one's
+        #: plan: knowing less never helps, so a win there is a win); a belief whose larger
+        #: one leaves Z is explored after all, and never forgotten again (``norep``)
+        self.rep: dict[int, int] = {}
+        self.norep: set[int] = set()
+        self._larger: dict[bool, tuple[list[int], list[int]]] = {}
 
     def state(self, mask: int) -> str:
         got = self.status.get(mask)
@@ -144,8 +155,49 @@ class _Search:
         return succ
 
     def frontier(self) -> set[int]:
-        """The unexplored beliefs an explored one leads to."""
-        return {t for ts in self.succ.values() for t in ts if t not in self.succ}
+        """The unexplored beliefs an explored one leads to (forgotten ones aside)."""
+        rep = self.rep
+        out = {rep.get(t, t) for ts in self.succ.values() for t in ts}
+        return {t for t in out if t not in self.succ}
+
+    def index_larger(self, graph, inz) -> None:
+        """The explored beliefs of this round's Z a new belief may be forgotten into, per
+        kind, by size: open ones, and finished ones (known to win)."""
+        by_kind: dict[bool, list[tuple[int, int]]] = {True: [], False: []}
+        for m, bid in graph.index.items():
+            if (
+                inz[bid]
+                and m in self.succ
+                and m not in self.rep
+                and (graph.beliefs[bid].status == OPEN or m in self.frozen)
+            ):
+                by_kind[self.dyn.is_obs(m)].append((m.bit_count(), m))
+        self._larger = {}
+        for k, pairs in by_kind.items():
+            pairs.sort()
+            self._larger[k] = ([n for n, _ in pairs], [m for _, m in pairs])
+
+    def larger(self, mask: int) -> int | None:
+        """The smallest belief of :meth:`index_larger` strictly holding ``mask``."""
+        if mask in self.norep:
+            return None
+        got = self._larger.get(self.dyn.is_obs(mask))
+        if not got:
+            return None
+        sizes, masks = got
+        for i in range(bisect.bisect_right(sizes, mask.bit_count()), len(masks)):
+            if not mask & ~masks[i]:
+                return masks[i]
+        return None
+
+    def drop_reps(self, keep) -> bool:
+        """Forget no more into the beliefs ``keep`` rejects: those beliefs are explored
+        after all. Whether any was dropped."""
+        bad = [t for t, big in self.rep.items() if not keep(big)]
+        for t in bad:
+            self.norep.add(t)
+            del self.rep[t]
+        return bool(bad)
 
     def pick(self, mask: int) -> int:
         """A new action belief's successor: the best-looking (:meth:`key`)."""
@@ -212,7 +264,8 @@ def _freeze(s: _Search, graph, inz, layers, seen: set[int]) -> None:
         if bid is None or beliefs[bid].status != OPEN or not inz[bid] or m not in s.succ:
             dirty.append(m)  # new this round, a frontier leaf, or outside Z
             continue
-        edges[m] = tuple(s.best.get(m, ())) if not s.dyn.is_obs(m) else s.succ[m]
+        edges[m] = (tuple(s.best.get(m, ())) if not s.dyn.is_obs(m)
+                    else tuple({s.rep.get(t, t) for t in s.succ[m]}))  # fmt: skip
         if not s.dyn.is_obs(m) and m not in s.best:
             dirty.append(m)
     back: dict[int, list[int]] = {}
@@ -304,14 +357,14 @@ def search(
         frontier = s.frontier()
         frozen = s.frozen
         graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
-                            hope=frontier | frozen.keys())  # fmt: skip
+                            hope=frontier | frozen.keys(), rep=s.rep)  # fmt: skip
         work += len(graph)
         if budget is not None and work > budget:
             return None
         if steps is None:
             steps = _Steps(graph, cover)
         s.best = {}
-        if not frontier and not frozen:  # the whole graph: decided there, as without a search
+        if not frontier and not frozen and not s.rep:  # the whole graph: decided as a whole
             graph.searched = len(s.succ)
             return check_almost_sure(graph, cover), graph
         delay = {graph.index[m]: s.hope(m) for m in frontier if m in graph.index}
@@ -320,10 +373,17 @@ def search(
                 delay[graph.index[m]] = r
         region = almost_sure_region(graph, cover, False, delay)
         inz, (won, layers), _, _ = region
+        index, beliefs = graph.index, graph.beliefs
         if not inz[graph.initial]:
+            # forgetting may be what lost: explore what was forgotten into beliefs not
+            # known to win, and go on; without that, the loss is a loss
+            if s.drop_reps(frozen.__contains__):
+                continue
             graph.searched = len(s.succ)
             return check_almost_sure(graph, cover, region=region), graph
-        index, beliefs = graph.index, graph.beliefs
+        s.drop_reps(lambda big, index=index, inz=inz: big not in index or inz[index[big]])
+        s.index_larger(graph, inz)
+        added = 0
         # the plan's beliefs from the root; the unexplored ones are explored next, each
         # new action belief following its own pick, up to a round's quota
         quota = max(FIRST, len(s.succ))
@@ -335,6 +395,14 @@ def search(
             if s.state(m) != OPEN or m in frozen:
                 continue
             if m not in s.succ:
+                big = s.larger(m)
+                if big is not None:
+                    s.rep[m] = big
+                    added += 1
+                    if big not in seen:
+                        seen.add(big)
+                        todo.append(big)
+                    continue
                 if spent >= quota:
                     continue
                 if len(s.succ) >= bound:
@@ -347,16 +415,16 @@ def search(
                 if not spent & 0xFF and deadline is not None and time.monotonic() > deadline:
                     raise TimeLimit("the almost-sure plan search")
             if dyn.is_obs(m):
-                nxt = s.succ[m]
+                nxt = {s.rep.get(t, t) for t in s.succ[m]}
             elif m in index and inz[index[m]] and beliefs[index[m]].status == OPEN:
                 nxt = s.best[m] = _choose(m, graph, inz, layers, steps)
             else:  # explored this round: its best-looking successor
-                nxt = {s.pick(m)}
+                nxt = {s.rep.get(t, t) for t in (s.pick(m),)}
             for t in nxt:
                 if t not in seen:
                     seen.add(t)
                     todo.append(t)
-        if spent:
+        if spent or added:
             _freeze(s, graph, inz, layers, seen)
             # the first round's quota filled on the frontier elsewhere, nearest first (a
             # small world's whole graph at once); later rounds explore only where the
@@ -364,166 +432,36 @@ def search(
             # that the graph is nearly built: then the rest at once, rather than a
             # fixpoint per few beliefs
             rest = [(s.key(t), t) for t in s.frontier() if s.state(t) == OPEN]
-            most = bound if len(rest) * TAIL < len(s.succ) else quota if rounds == 1 else 0
+            # (not while beliefs are forgotten: the frontier is then small because they are)
+            tail = not s.rep and len(rest) * TAIL < len(s.succ)
+            most = bound if tail else quota if rounds == 1 else 0
             heapq.heapify(rest)
             while rest and spent < most and len(s.succ) < bound:
                 _, m = heapq.heappop(rest)
-                if m in s.succ or s.state(m) != OPEN:
+                if m in s.succ or m in s.rep or s.state(m) != OPEN:
                     continue
                 spent += 1
                 for u in s.expand(m):
-                    if u not in s.succ and s.state(u) == OPEN:
+                    if u not in s.succ and u not in s.rep and s.state(u) == OPEN:
                         heapq.heappush(rest, (s.key(u), u))
             continue
         # every belief the plan reaches is explored: the plan, re-checked on pairs
         plan = {**{m: c for m, c in frozen.items() if c is not None}, **s.best}
 
-        def pick(mask: int, actions: list, plan=plan) -> list:
+        rep = dict(s.rep)
+
+        def pick(mask: int, actions: list, plan=plan, rep=rep) -> list:
             ts = plan.get(mask)
-            return [at for at in actions if at[1] in ts] if ts else actions[:1]
+            return [at for at in actions if rep.get(at[1], at[1]) in ts] if ts else actions[:1]
 
         graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
-                            pick=pick)  # fmt: skip
+                            pick=pick, rep=rep)  # fmt: skip
         res = check_almost_sure(graph, cover, converge=True)
         if res.sufficient:
             graph.searched = len(s.succ)
             return res, graph
-        return None  # never: each pair of the plan moves on with a positive chance
-
-
-def _small_whole(oracle, sets: Sequence[int]):
-    """``(result, graph)`` on the sensor's whole graph where it has at most
-    :data:`SMALL_WHOLE` beliefs, else None. A lattice search asks similar sensors, so once
-    :data:`TOO_LARGE` in a row had more, the oracle stops trying (a large world's loss is
-    proved by the search in a few hundred beliefs; a small world's whole graph costs one
-    fixpoint where the search's rounds cost several)."""
-    if oracle._too_large >= TOO_LARGE:
+        # each pair of the plan moves on with a positive chance, so only forgetting can
+        # have lost here: explore what was forgotten, and go on
+        if s.drop_reps(frozen.__contains__):
+            continue
         return None
-    try:
-        graph = BeliefGraph(oracle.world, SMALL_WHOLE, oracle.deadline, cover=sets,
-                            dynamics=oracle.dyn, surely=True)  # fmt: skip
-    except GraphTooLarge:
-        oracle._too_large += 1
-        return None
-    oracle._too_large = 0
-    return check_almost_sure(graph, sets), graph
-
-
-# -- the oracle's probability one (``Oracle.decide`` under almost-sure) --------------
-def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
-    """``oracle.decide(sets)`` with probability one (an :class:`~jpsd.sensing.oracle.Oracle`
-    whose counters it keeps): the strong plan first, then :func:`search`, then policies'
-    graphs and the whole graph. The trap is the merged readings a failure rests on: a
-    finer partition that keeps each of them together fails too (the cores of the
-    partition search). Verdicts are kept per sensor (``oracle.verdicts``)."""
-    key = tuple(sorted(sets))
-    got = oracle.verdicts.get(key)
-    if got is None:
-        got = oracle.verdicts[key] = _oracle_verdict(oracle, sets)
-        if len(oracle.verdicts) > VERDICTS:  # the oldest first (dicts keep their order)
-            del oracle.verdicts[next(iter(oracle.verdicts))]
-    return got
-
-
-#: probability one's verdicts an oracle keeps (each holds its won and lost beliefs)
-VERDICTS = 64
-
-
-def _oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
-    from .almostsure import doomed_readings
-
-    root = oracle.dyn.initial
-    if root & oracle.dyn.doomed_surely:  # a start no sensor can save: no merge to blame
-        oracle.calls += 1
-        return Verdict(False, set(), {root}, None, (), 1, ())
-    strong = _strong_first(oracle, sets)
-    if strong is not None:
-        return strong
-    oracle.calls += 1
-    try:
-        wholes = oracle._whole_sizes
-        median = sorted(wholes)[len(wholes) // 2] if wholes else None
-        budget = None if median is None else 0 if median < POLICY_WHOLE else median // 8
-        got = _small_whole(oracle, sets)
-        if got is None:
-            got = search(oracle.world, sets, oracle.dyn, oracle.deadline)
-        if got is not None:
-            res, graph = got
-            oracle.by_search += 1
-        else:
-            res, graph = policy_then_whole(oracle.world, sets, oracle.dyn, oracle.deadline,
-                                           budget=budget)  # fmt: skip
-            if not graph.policy:
-                wholes.append(len(graph))
-    except GraphTooLarge as err:
-        oracle.undecided += 1
-        raise Undecided(f"one sensor's check: {err}") from None
-    n_nodes = len(graph)
-    oracle.beliefs += n_nodes
-    oracle.most_beliefs = max(oracle.most_beliefs, n_nodes)
-    oracle.sizes.append(n_nodes)
-    masks = [b.mask for b in graph.beliefs]
-    win = {masks[i] for i in res.winning}
-    # an early verdict (almostsure.py stops once the root is out) proves only the root
-    lose = set(masks) - win if win and not graph.policy else {masks[graph.initial]}
-    if graph.optimistic:  # the unexplored taken as won: a loss is a loss, a win nothing
-        win = set()
-    if res.sufficient:
-        if graph.policy:
-            oracle.policy_plans += 1
-            lose = set()
-        return Verdict(True, win, lose, None, None, n_nodes, policy=graph.pick or "whole")
-    # the merged readings the root's losing part uses: first, where a start vertex can
-    # never reach the goal, its futures' readings alone (almostsure.doomed_readings).
-    # Else every belief reachable from the root through beliefs not known to win. A
-    # partition R finer than this one that keeps each of them together reads those
-    # beliefs exactly as this one does, and the winning beliefs they lead to still win
-    # under R (refinement is monotone), so R fails; so does every coarsening of R,
-    # i.e. every partition keeping them together. With no winning region known (the
-    # fixpoint stopped early) that is every belief reached.
-    merged = doomed_readings(graph, sets)
-    if merged is None:
-        known = res.winning
-        seen = {graph.initial}
-        todo = [graph.initial]
-        merged = set()
-        while todo:
-            b = graph.beliefs[todo.pop()]
-            if b.is_obs:
-                merged.update(s for s in b.readings if s.bit_count() > 1)
-            for t in b.successors():
-                if t not in seen and t not in known:
-                    seen.add(t)
-                    todo.append(t)
-    return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes)
-
-
-def _strong_first(oracle, sets: Sequence[int]) -> Verdict | None:
-    """The strong plan search's verdict where it finds a plan (every strong plan
-    reaches the goal with probability one, SPEC section 11), else None: its losses
-    say nothing here, so only its wins are kept (they are won with probability one
-    too). One plan from the root, not the sensor's whole belief-support graph.
-
-    The exception is a sensor of one reading: the belief then follows one path
-    whatever the world does, so chance gives the robot nothing the worst case does
-    not, and "fails" is final, and the trap is that one reading (only the blind sensor keeps
-    it together)."""
-    if oracle.world.stipulations:
-        return None
-    oracle.semantics = "strong"
-    try:
-        got = oracle.decide(sets)
-    except Undecided:  # past the bound in the worst case: the fixpoint may still decide
-        oracle.undecided -= 1
-        oracle.calls -= 1
-        return None
-    finally:
-        oracle.semantics = "almost-sure"
-    if not got.sufficient:
-        if len(sets) == 1:  # one reading: the worst case's "fails" is final here too
-            return Verdict(False, set(), {oracle.dyn.initial}, None, tuple(sets),
-                           got.beliefs, tuple(sets))  # fmt: skip
-        oracle.calls -= 1  # one question asked: the fixpoint counts it
-        return None
-    oracle.strong_plans += 1
-    return Verdict(True, got.win, set(), got.plan, None, got.beliefs)

@@ -76,6 +76,9 @@ class Verdict:
     #: sensor's whole graph won; the re-check rebuilds that graph and runs the pair
     #: fixpoint there, with no search again
     policy: Callable | str | None = None
+    #: with ``policy``: the beliefs the plan forgets into larger ones (mask -> that one,
+    #: :class:`~jpsd.sensing.beliefs.BeliefGraph`'s ``rep``)
+    rep: dict[int, int] = field(default_factory=dict)
 
     def plan_beliefs(self, deadline: float | None = None) -> tuple[set[int], dict[int, int]]:
         """A win's plan beliefs (masks), and those of them that play the plan of a larger
