@@ -175,6 +175,10 @@ def _into(graph: BeliefGraph, choice: dict[int, int] | None = None):
     return into
 
 
+#: vertex sets whose steps :func:`_reach` keeps per world before it starts again
+SRC_CACHE = 200_000
+
+
 def _reach(graph, inz: list[bool], into, delay: dict[int, int] | None = None):
     """Per belief, the vertices v whose pair (v, B) reaches a goal belief through beliefs
     of Z (observation beliefs by any reading, action beliefs by the steps ``into`` lists),
@@ -188,6 +192,11 @@ def _reach(graph, inz: list[bool], into, delay: dict[int, int] | None = None):
     Backwards and incremental: only the vertices a belief gained last round are
     followed, through the world's inverse edges, as masks."""
     inv, _ = _inverse(graph)
+    # the step into a vertex set, per label, is the world's alone: kept on its Dynamics,
+    # since each round (and each search round) meets the same beliefs' layers again
+    cache = graph.dyn.__dict__.setdefault("_almost_sure_src", {})
+    if len(cache) > SRC_CACHE:
+        cache.clear()
     beliefs = graph.beliefs
     won = [0] * len(beliefs)
     layers: list[list[tuple[int, int]]] = [[] for _ in beliefs]
@@ -213,14 +222,19 @@ def _reach(graph, inz: list[bool], into, delay: dict[int, int] | None = None):
         for a in pending.pop(r, ()):
             gain[a] = masks[a]
         for t, new in frontier:
-            src: dict[int, int] = {}  # label id -> vertices stepping into ``new`` by it
-            have = 0  # the label ids of ``src``, as a mask
-            while new:
-                low = new & -new
-                new ^= low
-                for lid, vs in inv[low.bit_length() - 1]:
-                    src[lid] = src.get(lid, 0) | vs
-                    have |= 1 << lid
+            got = cache.get(new)
+            if got is None:
+                src: dict[int, int] = {}  # label id -> vertices stepping into ``new`` by it
+                have = 0  # the label ids of ``src``, as a mask
+                rest = new
+                while rest:
+                    low = rest & -rest
+                    rest ^= low
+                    for lid, vs in inv[low.bit_length() - 1]:
+                        src[lid] = src.get(lid, 0) | vs
+                        have |= 1 << lid
+                got = cache[new] = (src, have)
+            src, have = got
             for a, lids in into[t]:
                 common = lids & have
                 if not common or not inz[a]:

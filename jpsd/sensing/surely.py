@@ -217,10 +217,8 @@ def _choose(m: int, graph, inz, layers, steps) -> set[int]:
     beliefs = graph.beliefs
     bid = graph.index[m]
     node = beliefs[bid]
-    mine: dict[int, int] = {}
-    for r, mk in layers[bid]:
-        for v in bits(mk):
-            mine[v] = r
+    mine = layers[bid]  # m's vertices by the round they joined in
+    act = steps.act
     options = []
     for acts, t in node.actions:
         if not inz[t]:
@@ -231,10 +229,14 @@ def _choose(m: int, graph, inz, layers, steps) -> set[int]:
             rounds.append(r)
             cum.append(union)
         moved = 0
-        for v in bits(m):
-            k = bisect.bisect_left(rounds, mine.get(v, INF)) - 1
-            if k >= 0 and steps.act(v, acts) & cum[k]:
-                moved |= 1 << v
+        for r, mk in mine:  # a vertex of round r moves on into t's rounds below r
+            k = bisect.bisect_left(rounds, r) - 1
+            if k < 0:
+                continue
+            below = cum[k]
+            for v in bits(mk):
+                if act(v, acts) & below:
+                    moved |= 1 << v
         options.append((moved, beliefs[t].mask))
     need, chosen = m, set()
     while need and options:
