@@ -70,7 +70,10 @@ def certified_check(
         from .surely import search
 
         dyn = dynamics or Dynamics(world)
-        if not world.stipulations and not dyn.initial & dyn.doomed_surely:
+        # (not where a start is doomed in the worst case: no strong plan exists, and
+        # with more than one reading its failure says nothing here)
+        strong_hopeless = len(cover) > 1 and dyn.initial & dyn.doomed
+        if not world.stipulations and not dyn.initial & dyn.doomed_surely and not strong_hopeless:
             # a strong plan, re-checked, is a plan with probability one: one plan from the
             # root instead of the sensor's whole belief-support graph
             try:

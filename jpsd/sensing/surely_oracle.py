@@ -179,6 +179,8 @@ def _strong_first(oracle, sets: Sequence[int]) -> Verdict | None:
     it together)."""
     if oracle.world.stipulations:
         return None
+    if len(sets) > 1 and oracle.dyn.initial & oracle.dyn.doomed:
+        return None  # a start doomed in the worst case: no strong plan, and no trap here
     oracle.semantics = "strong"
     try:
         got = oracle.decide(sets)
