@@ -5,7 +5,8 @@ For each PRISM model of ``instances/prism/`` and each size, the model's own obse
 (the finest sensor of the imported world), each in a fresh process:
 
 - ``jpsd check --semantics strong`` and ``--semantics almost-sure`` (seconds, peak MiB);
-- ``jpsd.decide`` with probability one timed in its process once the world is loaded (the
+- ``jpsd.decide`` with probability one timed in its process once the world and every
+  module of ``jpsd.sensing`` are loaded (the
   counterpart of Storm's search alone);
 - the fixpoint alone on the sensor's whole belief-support graph, as every almost-sure
   check ran before the strong plan search went first (in a process of its own,
@@ -55,7 +56,9 @@ _DECIDE = """
 import sys, time
 from jpsd.world.model import load_world
 from jpsd.sensing.decide import decide
-import jpsd.sensing.certify, jpsd.sensing.oracle, jpsd.sensing.surely  # noqa: E401
+import importlib, pkgutil, jpsd.sensing  # noqa: E401 - every module of sensing/ loaded
+for m in pkgutil.iter_modules(jpsd.sensing.__path__):  # first, as stormpy is for Storm
+    importlib.import_module("jpsd.sensing." + m.name)
 w = load_world(sys.argv[1])
 t0 = time.perf_counter()
 d = decide(w, "finest", semantics="almost-sure", time_limit=float(sys.argv[2]))
