@@ -108,15 +108,10 @@ class Oracle:
         self.deadline: float | None = None
         #: a plan search past this many beliefs is Undecided (None: --max-beliefs)
         self.bound: int | None = None
-        #: almost-sure checks answered by a strong plan (no fixpoint needed), and by the
-        #: fixpoint on the greedy policy's graph (not the sensor's whole graph)
+        #: almost-sure checks answered by a strong plan (no fixpoint needed)
         self.strong_plans = 0
-        self.policy_plans = 0
         self.by_search = 0  # almost-sure checks the plan search decided (jpsd.sensing.surely)
         self._too_large = 0  # sensors in a row whose whole graph was not small (surely_oracle.py)
-        #: the sizes of the whole graphs probability one has built: half their median
-        #: bounds the next check's policy graphs (a lattice search asks similar sensors)
-        self._whole_sizes: list[int] = []
         #: probability one's verdicts by sensor (sorted sets): a lattice search asks the
         #: same sensor again (the hitting sets' seed after growth found it), and each
         #: may take a plan of 10^4 beliefs

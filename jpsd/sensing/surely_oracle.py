@@ -2,8 +2,8 @@
 
 One sensor of a lattice search: the strong plan first (a strong plan reaches the goal with
 probability one), the sensor's whole graph where it is small, then the plan search of
-:mod:`jpsd.sensing.surely`, then policies' graphs (:mod:`jpsd.sensing.policies`), each
-within :func:`_lattice_cap`: past it the sensor is undecided, never "fails".
+:mod:`jpsd.sensing.surely` within :func:`_lattice_cap`: past it the sensor is undecided,
+never "fails" (``check`` alone goes on to policies' graphs, :mod:`jpsd.sensing.policies`).
 
 Invariants
 ----------
@@ -20,17 +20,15 @@ from collections.abc import Sequence
 from ..errors import Undecided
 from .almostsure import check_almost_sure
 from .beliefs import BeliefGraph, GraphTooLarge
-from .policies import POLICY_WHOLE, policy_then_whole
 from .surely import search
 from .verdicts import Verdict
 
-#: a lattice search's budget per sensor (the search's, then each policy's graph's):
-#: past it the sensor is undecided there (``check`` alone has no such budget but
-#: :data:`~jpsd.sensing.surely.WORK` and the belief bound). The slippery room map's
-#: wins take up to 27,000; one sensor there is undecided at 500,000 beliefs, and cost
-#: optimize 45 s of 54 before this budget. Global localisation with failing moves, 24
-#: colours, has one win at 63,000: undecided here, growth skips it, the optimum is
-#: still proved
+#: a lattice search's budget per sensor (the plan search's work): past it the sensor is
+#: undecided there (``check`` alone has no such budget but
+#: :data:`~jpsd.sensing.surely.WORK` and the belief bound). The slippery room map's wins
+#: take up to 27,000; one sensor there is undecided at 500,000 beliefs, and cost optimize
+#: 45 s of 54 before this budget. Global localisation with failing moves, 24 colours, has
+#: one win at 63,000: undecided here, growth skips it, the optimum is still proved
 LATTICE_WORK = 50_000
 #: ``--max-beliefs`` above this raises the lattice budget to it (beliefs.MAX_BELIEFS)
 DEFAULT_MAX_BELIEFS = 500_000
@@ -61,10 +59,10 @@ def _small_whole(oracle, sets: Sequence[int]):
 # -- the oracle's probability one (``Oracle.decide`` under almost-sure) --------------
 def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
     """``oracle.decide(sets)`` with probability one (an :class:`~jpsd.sensing.oracle.Oracle`
-    whose counters it keeps): the strong plan first, then :func:`search`, then policies'
-    graphs and the whole graph. The trap is the merged readings a failure rests on: a
-    finer partition that keeps each of them together fails too (the cores of the
-    partition search). Verdicts are kept per sensor (``oracle.verdicts``)."""
+    whose counters it keeps): the strong plan first, the whole graph where it is small,
+    then :func:`search` within the lattice budget. The trap is the merged readings a
+    failure rests on: a finer partition that keeps each of them together fails too (the
+    cores of the partition search). Verdicts are kept per sensor (``oracle.verdicts``)."""
     key = tuple(sorted(sets))
     got = oracle.verdicts.get(key)
     if got is None:
@@ -90,27 +88,21 @@ def _oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
         return strong
     oracle.calls += 1
     try:
-        wholes = oracle._whole_sizes
-        median = sorted(wholes)[len(wholes) // 2] if wholes else None
-        budget = None if median is None else 0 if median < POLICY_WHOLE else median // 8
         got = _small_whole(oracle, sets)
         if got is None:
-            got = search(oracle.world, sets, oracle.dyn, oracle.deadline,
-                         budget=_lattice_cap(oracle))  # fmt: skip
-        if got is not None:
-            res, graph = got
-            oracle.by_search += 1
-        else:
-            # a lattice search asks hundreds of sensors: one past the search's budget gets
-            # policies' graphs of at most as many beliefs, else it is undecided (the
-            # slippery room map's {open} against the rest: 45 s to the belief bound)
             cap = _lattice_cap(oracle)
-            budget = cap if budget is None else min(budget, cap)
-            res, graph = policy_then_whole(oracle.world, sets, oracle.dyn, oracle.deadline,
-                                           max_beliefs=cap, budget=budget,
-                                           whole=False)  # fmt: skip
-            if not graph.policy:
-                wholes.append(len(graph))
+            got = search(oracle.world, sets, oracle.dyn, oracle.deadline, budget=cap)
+            if got is None:
+                # a lattice search asks hundreds of sensors: past the search's budget one
+                # is undecided (policies' graphs after it decided nothing more on the
+                # slippery room map nor on global localisation with failing moves, and
+                # took 1.5-26 s a sensor; ``check`` alone still builds them)
+                raise GraphTooLarge(
+                    f"the almost-sure plan search passed its budget of {cap} beliefs "
+                    "(--max-beliefs N above its default raises it)"
+                )
+        res, graph = got
+        oracle.by_search += 1
     except GraphTooLarge as err:
         oracle.undecided += 1
         raise Undecided(f"one sensor's check: {err}") from None
@@ -126,7 +118,6 @@ def _oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
         win = set()
     if res.sufficient:
         if graph.policy:
-            oracle.policy_plans += 1
             lose = set()
         return Verdict(True, win, lose, None, None, n_nodes, policy=graph.pick or "whole",
                        rep=dict(graph.rep))  # fmt: skip
