@@ -218,7 +218,7 @@ def _choose(m: int, graph, inz, layers, steps) -> set[int]:
     bid = graph.index[m]
     node = beliefs[bid]
     mine = layers[bid]  # m's vertices by the round they joined in
-    act = steps.act
+    act, table = steps.act, steps._act  # (the table read inline: the search's hot loop)
     options = []
     for acts, t in node.actions:
         if not inz[t]:
@@ -234,9 +234,15 @@ def _choose(m: int, graph, inz, layers, steps) -> set[int]:
             if k < 0:
                 continue
             below = cum[k]
-            for v in bits(mk):
-                if act(v, acts) & below:
-                    moved |= 1 << v
+            while mk:
+                low = mk & -mk
+                mk ^= low
+                v = low.bit_length() - 1
+                got = table.get((v, acts))
+                if got is None:
+                    got = act(v, acts)
+                if got & below:
+                    moved |= low
         options.append((moved, beliefs[t].mask))
     need, chosen = m, set()
     while need and options:
