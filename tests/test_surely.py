@@ -223,3 +223,24 @@ def test_forgetting_too_much_is_caught_by_the_recheck():
         assert "did not re-check" in str(err)
     else:
         raise AssertionError("a plan that forgets every reading was taken as a plan")
+
+
+def test_a_lattice_search_gives_each_sensor_a_budget_then_undecided():
+    """Oracle.decide with probability one (what optimize and --coarsest ask): past the
+    plan search's budget the sensor is undecided, never "fails"; within it, the answer."""
+    from jpsd.errors import Undecided
+    from jpsd.sensing import surely_oracle
+
+    world, dyn, cover = _room()
+    oracle = Oracle(world, dyn, semantics="almost-sure")
+    oracle._too_large = surely_oracle.TOO_LARGE  # not the small world's whole graph
+    oracle.bound = 10
+    try:
+        oracle.decide(cover)
+    except Undecided as err:
+        assert "budget of 10 beliefs" in str(err)
+    else:
+        raise AssertionError("a check past its budget answered")
+    assert oracle.undecided == 1
+    oracle.bound = None
+    assert oracle.decide(cover).sufficient
