@@ -244,3 +244,25 @@ def test_a_lattice_search_gives_each_sensor_a_budget_then_undecided():
     assert oracle.undecided == 1
     oracle.bound = None
     assert oracle.decide(cover).sufficient
+
+
+def test_forgetting_answers_as_the_whole_graph_on_random_slippery_maps():
+    """scripts/fuzz_surely.py's campaign, a fast slice: random slippery maps, every cell a
+    start, their partitions; the search with forgetting and the oracle say what the
+    whole graph's fixpoint says (the script ran 4,712 worlds, 171,190 sensors, at its
+    writing)."""
+    import importlib.util
+    import random
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "scripts" / "fuzz_surely.py"
+    spec = importlib.util.spec_from_file_location("fuzz_surely", path)
+    fuzz = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fuzz)
+    rng = random.Random(7)
+    sensors = 0
+    for _ in range(80):
+        done, bad = fuzz.one_world(rng, most=12)
+        assert not bad, bad
+        sensors += done
+    assert sensors > 200
