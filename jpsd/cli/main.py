@@ -43,9 +43,14 @@ def cmd_check(args: argparse.Namespace) -> int:
         # one plan (or one trap) searched for, and re-checked on its own beliefs
         res, graph, verdict = certified_check(world, cover, deadline.at, semantics=args.semantics)
         if args.semantics == "almost-sure" and verdict is None and graph.policy:
+            forgot = (
+                f", where the robot forgets {len(graph.rep)} others into larger ones"
+                if graph.rep
+                else ""
+            )
             engine = (
-                f"almost-sure, SPEC section 11 (the fixpoint on one greedy policy's "
-                f"{len(graph)} beliefs, not the sensor's whole graph)"
+                f"almost-sure, SPEC section 11 (the pair fixpoint on one plan's "
+                f"{plural(len(graph), 'belief')}{forgot}; not the sensor's whole graph)"
             )
         elif args.semantics == "almost-sure" and verdict is None:
             engine = f"almost-sure, SPEC section 11 (this sensor's {len(graph)} beliefs)"
