@@ -87,18 +87,19 @@ class _Steps:
             for y in bits(g):
                 sets_at[y].append(g)
         self.sets_at = sets_at
-        self._act: dict[tuple[int, tuple[str, ...]], int] = {}
+        #: (v, labels) -> the vertices v reaches by them: read inline by hot loops
+        self.steps: dict[tuple[int, tuple[str, ...]], int] = {}
 
     def act(self, v: int, acts: tuple[str, ...]) -> int:
         """The vertices action vertex ``v`` can reach under the labels ``acts``."""
         key = (v, acts)
-        got = self._act.get(key)
+        got = self.steps.get(key)
         if got is None:
             row = self.by_label[v]
             got = 0
             for a in acts:
                 got |= row.get(a, 0)
-            self._act[key] = got
+            self.steps[key] = got
         return got
 
 

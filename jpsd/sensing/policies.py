@@ -47,22 +47,11 @@ def ranked_pick(dyn, kept: dict[int, int]):
 #: slowly is closing in on a failure, which the whole graph proves faster)
 POLICY_ROUNDS = 6
 POLICY_GROWTH = 1.1
-#: a lattice search whose whole graphs are smaller than this (their median) builds them
-#: at once: there a policy's graphs save nothing and cost up to twice as much (24-colour
-#: global localisation with failing moves: optimize 26 s against 19 s); above it, an
-#: eighth of that median bounds the policy's graphs of one check
-POLICY_WHOLE = 20_000
 
 
 def policy_then_whole(
-    world,
-    cover: Sequence[int],
-    dyn,
-    deadline=None,
-    max_beliefs=None,
-    budget=None,
-    whole: bool = True,
-):
+    world, cover: Sequence[int], dyn, deadline=None, max_beliefs=None, budget=None
+):  # ``budget``: the beliefs summed over the policies' graphs (None: no bound)
     """Probability one decided on a policy's graph that grows only where it loses:
     ``(result, graph)``.
 
@@ -77,17 +66,13 @@ def policy_then_whole(
     :data:`POLICY_ROUNDS` rounds, or past ``max_beliefs`` in one, the sensor's whole
     graph decides (its GraphTooLarge is the caller's). ``graph.policy`` says which:
     outside the winning region of a policy's graph a belief is not known to lose, but
-    for those the root reaches through losing beliefs. ``whole=False``: past the rounds
-    or the budget, GraphTooLarge instead of the whole graph (a lattice search's
-    per-sensor budget)."""
+    for those the root reaches through losing beliefs."""
     from .beliefs import GraphTooLarge
 
     kept: dict[int, int] = {}
     pick = ranked_pick(dyn, kept)
     last = spent = 0
     for _ in range(POLICY_ROUNDS if budget is None or budget > 0 else 0):
-        if not whole and budget is not None and spent + 2 * last > budget:
-            break  # the next graph (they about double) would pass the budget
         try:
             graph = BeliefGraph(world, max_beliefs, deadline, cover=cover, dynamics=dyn,
                                 surely=True, pick=pick)  # fmt: skip
@@ -118,10 +103,5 @@ def policy_then_whole(
                     todo.append(t)
         if not grew:
             return res, graph
-    if not whole:
-        raise GraphTooLarge(
-            f"the almost-sure check passed its budget of {budget or max_beliefs} beliefs "
-            "(--max-beliefs N raises it)"
-        )
     graph = BeliefGraph(world, max_beliefs, deadline, cover=cover, dynamics=dyn, surely=True)
     return check_almost_sure(graph, cover), graph

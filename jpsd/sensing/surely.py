@@ -55,10 +55,11 @@ from .almostsure import check_almost_sure
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, Dynamics, GraphTooLarge, bits
 
 INF = float("inf")
-#: the work (beliefs summed over the rounds' fixpoints) after which the search gives way
+#: the work (beliefs summed over the rounds' fixpoints) after which ``check`` gives way
 #: to the fixpoint on policies' graphs: a loss is proved in a few hundred beliefs (global
 #: localisation with failing moves: 0.01-0.04 s where policies' graphs took 0.5-3 s), a
-#: win may take dozens of rounds over thousands
+#: win may take dozens of rounds over thousands (with forgetting, a slippery map's win
+#: takes up to 27,000 and is far cheaper here than on policies' graphs, so 200,000)
 WORK = 200_000
 #: the first round explores this many beliefs (each later one as many as there are): a
 #: sensor's graph this small is built in one round and decided as a whole
@@ -154,10 +155,14 @@ class _Search:
             self.state(t)
         return succ
 
+    def remembered(self, ts) -> set[int]:
+        """The beliefs the robot holds after ``ts``: each forgotten one as the larger."""
+        rep = self.rep
+        return {rep.get(t, t) for t in ts}
+
     def frontier(self) -> set[int]:
         """The unexplored beliefs an explored one leads to (forgotten ones aside)."""
-        rep = self.rep
-        out = {rep.get(t, t) for ts in self.succ.values() for t in ts}
+        out = self.remembered(t for ts in self.succ.values() for t in ts)
         return {t for t in out if t not in self.succ}
 
     def index_larger(self, graph, inz) -> None:
@@ -218,7 +223,7 @@ def _choose(m: int, graph, inz, layers, steps) -> set[int]:
     bid = graph.index[m]
     node = beliefs[bid]
     mine = layers[bid]  # m's vertices by the round they joined in
-    act, table = steps.act, steps._act  # (the table read inline: the search's hot loop)
+    act, table = steps.act, steps.steps  # the table read inline: the search's hot loop
     options = []
     for acts, t in node.actions:
         if not inz[t]:
@@ -273,7 +278,7 @@ def _freeze(s: _Search, graph, inz, layers, seen: set[int]) -> None:
             dirty.append(m)  # new this round, a frontier leaf, or outside Z
             continue
         edges[m] = (tuple(s.best.get(m, ())) if not s.dyn.is_obs(m)
-                    else tuple({s.rep.get(t, t) for t in s.succ[m]}))  # fmt: skip
+                    else tuple(s.remembered(s.succ[m])))  # fmt: skip
         if not s.dyn.is_obs(m) and m not in s.best:
             dirty.append(m)
     back: dict[int, list[int]] = {}
@@ -423,11 +428,11 @@ def search(
                 if not spent & 0xFF and deadline is not None and time.monotonic() > deadline:
                     raise TimeLimit("the almost-sure plan search")
             if dyn.is_obs(m):
-                nxt = {s.rep.get(t, t) for t in s.succ[m]}
+                nxt = s.remembered(s.succ[m])
             elif m in index and inz[index[m]] and beliefs[index[m]].status == OPEN:
                 nxt = s.best[m] = _choose(m, graph, inz, layers, steps)
             else:  # explored this round: its best-looking successor
-                nxt = {s.rep.get(t, t) for t in (s.pick(m),)}
+                nxt = s.remembered((s.pick(m),))
             for t in nxt:
                 if t not in seen:
                     seen.add(t)
