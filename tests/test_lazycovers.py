@@ -136,19 +136,41 @@ def test_the_numbers_of_an_upper_cover_mean_one_thing():
     assert got[0].properties["outputs"] == local[0].properties["outputs"]
 
 
+_small_families = st.lists(st.lists(st.integers(1, 31), max_size=4), min_size=1, max_size=4)
+
+
+def _family(conflicts):
+    return {g for g in range(1, 32) if not any(not k & ~g for k in conflicts)}
+
+
 @settings(max_examples=200)
-@given(st.lists(st.integers(1, 31), max_size=4), st.lists(st.integers(1, 31), max_size=4))
-def test_coarser_than_a_failed_family_means_every_set_of_it(a, b):
+@given(_small_families, _small_families)
+def test_coarser_than_a_failed_family_means_every_set_of_it(failed, trials):
     """Growth skips a trial coarser than a family that failed: the test on conflicts is
-    exactly "every set the failed family allows, this one allows" (|Y| = 5, all sets)."""
+    exactly "every set the failed family allows, this one allows" (|Y| = 5, all sets),
+    trial after trial, with the witnesses kept from one trial to the next."""
     from jpsd.search.lazycovers import LazyUpperCovers
 
-    def family(conflicts):
-        return {g for g in range(1, 32) if not any(not k & ~g for k in conflicts)}
-
     setting = LazyUpperCovers.__new__(LazyUpperCovers)
-    setting.failed = [(tuple(a), frozenset(a))]
-    assert setting._above_failed(b) == (family(a) <= family(b))
+    setting.failed = [(tuple(a), frozenset(a)) for a in failed]
+    setting._not_above = {}
+    for b in trials:
+        want = any(_family(a) <= _family(b) for a in failed)
+        assert setting._above_failed(b) == want
+
+
+@settings(max_examples=200)
+@given(st.lists(st.lists(st.integers(1, 31), min_size=1, max_size=3), max_size=3), _small_families)
+def test_a_family_holds_a_core_when_it_holds_each_of_its_sets(cores, trials):
+    """A trial holding every set of a core fails unasked: the test, trial after trial with
+    the witnesses kept, is exactly "each set of some core holds no conflict"."""
+    from jpsd.search.lazycovers import _holds_any
+
+    seen: dict = {}
+    for b in trials:
+        want = any(all(r in _family(b) for r in core) for core in cores)
+        assert _holds_any(b, cores, seen) == want
+        assert _holds_any(b, cores) == want
 
 
 _conflict_lists = st.lists(st.integers(1, 127).filter(lambda k: k.bit_count() >= 2), max_size=9)

@@ -141,6 +141,7 @@ class LazyUpperCovers(MapSolver):
         # self.cores: readings whose presence fails, each set
         #: growth trials that failed: their conflicts, as a tuple and as a set
         self.failed: list[tuple[tuple[int, ...], frozenset[int]]] = []
+        self._not_above: dict[int, int] = {}  # index in ``failed`` -> its witness (below)
         # an undecided seed and the partition below it that was decided instead
         self._instead: tuple[tuple[int, ...], tuple[int, ...]] | None = None
         # the last seed checked and the proofs of what won under it
@@ -287,10 +288,11 @@ class LazyUpperCovers(MapSolver):
         # the merged readings of this growth's failed trials, their traps resting on
         # beliefs assumed lost: cores for every later trial (coarser, so those lose too)
         here: list[tuple[int, ...]] = []
+        seen: dict[tuple[int, ...], int] = {}  # core -> a conflict that shows it is not held
 
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
-            if _holds_any(trial, self.cores) or _holds_any(trial, here):
+            if _holds_any(trial, self.cores, seen) or _holds_any(trial, here, seen):
                 return False  # it holds every set of a core met: it fails
             if self._above_failed(trial):  # it is coarser than a family that failed
                 return False
@@ -361,10 +363,20 @@ class LazyUpperCovers(MapSolver):
     def _above_failed(self, conflicts: Sequence[int]) -> bool:
         """Is the family of ``conflicts`` coarser than one that failed? (Every set of that
         family is in this one: each of these conflicts holds one of its conflicts.)"""
-        # a conflict both share holds itself: the set test first (trials share most)
-        return any(
-            all(k in fs or any(not c & ~k for c in ff) for k in conflicts) for ff, fs in self.failed
-        )
+        # each failed family keeps its witness: a conflict of a trial that holds none of
+        # its conflicts, so a trial keeping it is not coarser. Growth trials share most
+        # conflicts, so it is asked first (the scan of every family per trial took a
+        # seventh of a 32-colour growth)
+        has = conflicts if isinstance(conflicts, set | frozenset) else set(conflicts)
+        for i, (ff, fs) in enumerate(self.failed):
+            w = self._not_above.get(i)
+            if w is not None and w in has:
+                continue
+            w = next((k for k in conflicts if k not in fs and all(c & ~k for c in ff)), None)
+            if w is None:
+                return True
+            self._not_above[i] = w
+        return False
 
     def _learn(self, verdict: Verdict) -> None:
         """Keep (and block) the core a failed trial's trap names, when it stands alone: every
@@ -453,9 +465,27 @@ def partition_below(conflicts: Sequence[int], full: int) -> tuple[int, ...]:
     )
 
 
-def _holds_any(conflicts: Sequence[int], cores: Sequence[Sequence[int]]) -> bool:
-    """Does the family of ``conflicts`` hold every set of one of ``cores``?"""
-    return any(all(not any(not k & ~r for k in conflicts) for r in core) for core in cores)
+def _holds_any(
+    conflicts: Sequence[int],
+    cores: Sequence[Sequence[int]],
+    seen: dict[tuple[int, ...], int] | None = None,
+) -> bool:
+    """Does the family of ``conflicts`` hold every set of one of ``cores``?
+
+    ``seen``: per core, a conflict inside one of its sets (so that set is out of the
+    family), from an earlier family: asked first, and kept up to date."""
+    has = set(conflicts) if seen is not None else ()
+    for core in cores:
+        core = tuple(core)
+        w = seen.get(core) if seen is not None else None
+        if w is not None and w in has:
+            continue
+        w = next((k for r in core for k in conflicts if not k & ~r), None)
+        if w is None:
+            return True
+        if seen is not None:
+            seen[core] = w
+    return False
 
 
 class LazyResult(CoverResult):
