@@ -61,6 +61,7 @@ import time
 from collections.abc import Sequence
 
 from ..errors import TimeLimit
+from .attractor import Attractor
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
 from .checker import CheckResult, Plan
 from .covers import normalize
@@ -275,39 +276,30 @@ def almost_sure_region(
     """
     steps = _Steps(graph, cover)
     beliefs = graph.beliefs
-    inz = [b.status != LOSE for b in beliefs]
-    pred = _predecessors(graph)
+    inz = [True] * len(beliefs)
     into = _into(graph)
-    left = [len(b.actions) if b.status == OPEN and not b.is_obs else 0 for b in beliefs]
+    # leaving Z is the losing side's attractor: a reading that leaves takes an observation
+    # belief out, an action belief leaves once its last choice has (one entry per choice)
+    outside = Attractor(
+        _predecessors(graph),
+        (len(b.actions) if b.status == OPEN and not b.is_obs else 1 for b in beliefs),
+    )
 
     def shrink(out: list[int]) -> None:
-        """Take ``out`` (already marked outside Z) and everything that must follow."""
-        while out:
-            t = out.pop()
-            for a in pred[t]:
-                if not inz[a]:
-                    continue
-                if beliefs[a].is_obs:
-                    inz[a] = False
-                    out.append(a)
-                else:
-                    left[a] -= 1
-                    if not left[a]:
-                        inz[a] = False
-                        out.append(a)
+        """Take ``out`` and everything that must follow out of Z."""
+        for a in outside.add(out):
+            inz[a] = False
 
-    for b in beliefs:
-        if b.status == OPEN and not b.is_obs and not b.actions:
-            inz[b.id] = False
-    shrink([b.id for b in beliefs if not inz[b.id]])
+    shrink([b.id for b in beliefs if b.status == LOSE or (b.status == OPEN and not b.is_obs
+                                                           and not b.actions)])  # fmt: skip
     while True:
         won, layers = _reach(graph, inz, into, delay)
         out = [b.id for b in beliefs if inz[b.id] and won[b.id] != b.mask]
-        for a in out:
-            inz[a] = False
         if not out or (not converge and graph.initial in out):
             # Z only shrinks: once the initial belief is out, the verdict is known (Z is
             # then not final, and says nothing of the other beliefs: ``converged`` False)
+            for a in out:
+                inz[a] = False
             return inz, (won, layers), steps, not out
         shrink(out)
 

@@ -25,13 +25,13 @@ True
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from ..world.constraints import Constraints
 from ..world.model import World
+from .attractor import Attractor
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
 from .covers import MAX_LISTED_READINGS, Cover, adjacency_of, is_contiguous, max_overlap, normalize
 
@@ -187,43 +187,30 @@ def winning_region(graph: BeliefGraph, cover: Sequence[int]) -> tuple[list[int],
     n = len(graph)
     req = required_successors(graph, cover)
     preds: list[list[int]] = [[] for _ in range(n)]
-    missing = [0] * n
+    need = [0] * n
     for b in graph.beliefs:
         if b.status != OPEN:
             continue
         if b.within is not None:  # wins once the belief it lies inside wins
-            missing[b.id] = 1
+            need[b.id] = 1
             preds[b.within].append(b.id)
         elif b.is_obs:
             succ = req[b.id]
-            missing[b.id] = len(succ)
+            need[b.id] = len(succ)
             for t in succ:
                 preds[t].append(b.id)
         else:
+            need[b.id] = 1
             for t in {t for _, t in b.actions}:
                 preds[t].append(b.id)
-    rank = [-1] * n
+    att = Attractor(preds, need)
+    att.add(b.id for b in graph.beliefs if b.status == GOAL)
     choice: dict[int, int] = {}
-    queue = deque()
     for b in graph.beliefs:
-        if b.status == GOAL:
-            rank[b.id] = 0
-            queue.append(b.id)
-    while queue:
-        t = queue.popleft()
-        for p in preds[t]:
-            if rank[p] >= 0:
-                continue
-            pb = graph.beliefs[p]
-            if pb.is_obs or pb.within is not None:
-                missing[p] -= 1
-                if missing[p]:
-                    continue
-            else:
-                choice[p] = next(i for i, (_, s) in enumerate(pb.actions) if s == t)
-            rank[p] = rank[t] + 1
-            queue.append(p)
-    return rank, choice
+        if att.rank[b.id] > 0 and not b.is_obs and b.within is None:
+            t = att.by[b.id]
+            choice[b.id] = next(i for i, (_, s) in enumerate(b.actions) if s == t)
+    return att.rank, choice
 
 
 def check(graph: BeliefGraph, cover: Sequence[int]) -> CheckResult:

@@ -15,11 +15,11 @@ still found early, a win only after the sensor's whole graph is built.
 from __future__ import annotations
 
 import time
-from collections import deque
 from collections.abc import Iterable, Sequence
 
 from ..errors import MemoryLimit, TimeLimit
 from . import beliefs as _beliefs
+from .attractor import Attractor
 from .beliefs import GOAL, LOSE, bits
 from .oracle import _ACT, _LOSE, _OBS, _WIN, Oracle, Verdict, trap_of
 
@@ -54,8 +54,9 @@ def decide_exhaustive(
     proj: list[list[int]] = []  # obs nodes: the reading projections
     ymasks: list[int] = []
     preds: list[list[int]] = []
-    alive: list[int] = []  # action nodes: successors not yet proved losing
-    dead: list[int] = []  # -1 alive; else the successor id that killed it (-2: a leaf)
+    # the losses, as the graph grows: an observation node falls with one successor, an
+    # action node once every successor has (its count is set when it is expanded)
+    lost = Attractor(preds, ())
     assumed = False  # a proof of loss used an assumed loser
 
     def node(m: int) -> int:
@@ -77,29 +78,13 @@ def decide_exhaustive(
         proj.append([])
         ymasks.append(0)
         preds.append([])
-        alive.append(0)
-        dead.append(-2 if k == _LOSE else -1)
+        lost.extend(1)
+        if k == _LOSE:
+            lost.add([i])  # (no predecessor yet: it falls alone)
         return i
 
-    def kill(i: int) -> bool:
-        """Propagate the loss of node i to its predecessors; True if the root falls."""
-        work = [i]
-        while work:
-            t = work.pop()
-            if t == 0:
-                return True
-            for p in preds[t]:
-                if dead[p] != -1:
-                    continue
-                if kind[p] == _OBS:
-                    dead[p] = t
-                    work.append(p)
-                else:
-                    alive[p] -= 1
-                    if alive[p] == 0:
-                        dead[p] = t
-                        work.append(p)
-        return False
+    def dead(i: int) -> bool:
+        return lost.rank[i] >= 0
 
     root = node(dyn.initial)
     fell = kind[root] == _LOSE
@@ -138,23 +123,13 @@ def decide_exhaustive(
                 out.append(node(dyn.after(m, s)))
         else:
             out.extend([node(t) for t in dyn.targets(m)])
-            alive[i] = len(out)
+            lost.missing[i] = len(out)
         for t in out:
             preds[t].append(i)
-            if dead[t] != -1:
-                if kind[i] == _OBS:
-                    if dead[i] == -1:
-                        dead[i] = t
-                        if kill(i):
-                            fell = True
-                            break
-                else:
-                    alive[i] -= 1
-                    if alive[i] == 0:
-                        dead[i] = t
-                        if kill(i):
-                            fell = True
-                            break
+            if dead(t):
+                if lost.arrive(i, t) and root in lost.add([i]):
+                    fell = True
+                    break
             elif kind[t] >= _OBS and not succ[t]:
                 stack.append(t)
     n_nodes = len(masks)
@@ -162,37 +137,18 @@ def decide_exhaustive(
     self.most_beliefs = max(self.most_beliefs, n_nodes)
     self.sizes.append(n_nodes)
     if fell:
-        lose = {masks[i] for i in range(n_nodes) if dead[i] != -1}
-        trap, assumed, _ = trap_of(
-            root, kind, succ, proj, masks, assume_lose, lambda t: dead[t] != -1
-        )
+        lose = {masks[i] for i in range(n_nodes) if dead(i)}
+        trap, assumed, _ = trap_of(root, kind, succ, proj, masks, assume_lose, dead)
         return Verdict(False, set(), lose, None, None if assumed else trap, n_nodes)
-    # complete exploration: the least fixpoint by a backward attractor
-    rank = [-1] * n_nodes
-    missing = [0] * n_nodes
-    queue: deque[int] = deque()
-    for i in range(n_nodes):
-        if kind[i] == _WIN:
-            rank[i] = 0
-            queue.append(i)
-        elif kind[i] == _OBS:
-            missing[i] = len(set(succ[i]))
+    # complete exploration: the least fixpoint by the backward attractor of the wins
     back: list[list[int]] = [[] for _ in range(n_nodes)]
     for i in range(n_nodes):
         if kind[i] >= _OBS:
             for t in set(succ[i]):
                 back[t].append(i)
-    while queue:
-        t = queue.popleft()
-        for p in back[t]:
-            if rank[p] >= 0:
-                continue
-            if kind[p] == _OBS:
-                missing[p] -= 1
-                if missing[p]:
-                    continue
-            rank[p] = rank[t] + 1
-            queue.append(p)
+    wins = Attractor(back, (len(set(succ[i])) if kind[i] == _OBS else 1 for i in range(n_nodes)))
+    wins.add(i for i in range(n_nodes) if kind[i] == _WIN)
+    rank = wins.rank
     win = {masks[i] for i in range(n_nodes) if rank[i] >= 0}
     lose = {masks[i] for i in range(n_nodes) if rank[i] < 0}
     if rank[root] >= 0:
