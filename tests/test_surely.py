@@ -266,3 +266,21 @@ def test_forgetting_answers_as_the_whole_graph_on_random_slippery_maps():
         assert not bad, bad
         sensors += done
     assert sensors > 200
+
+
+@settings(max_examples=150, deadline=None)
+@given(random_worlds(labels=(2, 4)))
+def test_the_exhaustive_twin_answers_as_the_oracle_under_both_semantics(world):
+    """decide_exhaustive is the naive twin of Oracle.decide under either semantics: the
+    same call, the same verdict on every partition; a probability-one win holds the
+    initial belief among its won ones, and a loss among its lost ones."""
+    from jpsd.sensing.beliefs import Dynamics
+    from jpsd.sensing.exhaustive import decide_exhaustive
+
+    initial = Dynamics(world).initial
+    for semantics in ("strong", "almost-sure"):
+        for cover in set_partitions(len(world.observations)):
+            twin = decide_exhaustive(Oracle(world, semantics=semantics), cover)
+            assert twin.sufficient == Oracle(world, semantics=semantics).decide(cover).sufficient
+            if semantics == "almost-sure":
+                assert (initial in twin.win) == twin.sufficient != (initial in twin.lose)

@@ -2,8 +2,11 @@
 
 The independent reference :meth:`jpsd.sensing.oracle.Oracle.decide` (the plan
 search) is tested against (``tests/test_plansearch.py``) and measured against
-(``scripts/bench_plansearch.py``). Same question, same :class:`Verdict`; a loss is
-still found early, a win only after the sensor's whole graph is built.
+(``scripts/bench_plansearch.py``). Same question, same call, same :class:`Verdict`, under
+either semantics (an almost-sure oracle's twin builds the sensor's whole graph and runs
+the plain fixpoint of SPEC section 11); a strong loss is still found early, a win only
+after the sensor's whole graph is built. Both fixpoints are the one attractor of
+:mod:`jpsd.sensing.attractor`.
 
 >>> from jpsd.sensing.oracle import Oracle
 >>> from jpsd.world.examples import door
@@ -35,7 +38,15 @@ def decide_exhaustive(
     Kept as the independent reference the plan search is tested against
     (and measured against in ``scripts/bench_plansearch.py``); a loss is
     still found early, a win only after the whole graph is built.
+
+    Under an almost-sure oracle (SPEC section 11) the sensor's whole graph is built and
+    decided by the plain fixpoint (:func:`~jpsd.sensing.almostsure.check_almost_sure`):
+    the naive twin of the probability-one search, with the same call and the same
+    :class:`Verdict`'s ``sufficient``, ``win`` and ``lose`` (assumptions are ignored,
+    which is always sound).
     """
+    if self.semantics == "almost-sure":
+        return _almost_sure(self, sets)
     self.calls += 1
     dyn = self.dyn
     dyn.trim()
@@ -174,3 +185,20 @@ def decide_exhaustive(
         return Verdict(True, win, lose, masks_of_plan, None, n_nodes)
     trap, assumed, _ = trap_of(root, kind, succ, proj, masks, assume_lose, lambda t: rank[t] < 0)
     return Verdict(False, win, lose, None, None if assumed else trap, n_nodes)
+
+
+def _almost_sure(self: Oracle, sets: Sequence[int]) -> Verdict:
+    """:func:`decide_exhaustive` under probability one: the whole graph, the fixpoint."""
+    from .almostsure import check_almost_sure
+    from .beliefs import BeliefGraph
+
+    self.calls += 1
+    graph = BeliefGraph(self.world, deadline=self.deadline, cover=sets, dynamics=self.dyn,
+                        surely=True)  # fmt: skip
+    res = check_almost_sure(graph, sets, converge=True)
+    masks = [b.mask for b in graph.beliefs]
+    win = {masks[i] for i in res.winning}
+    self.beliefs += len(masks)
+    self.most_beliefs = max(self.most_beliefs, len(masks))
+    self.sizes.append(len(masks))
+    return Verdict(res.sufficient, win, set(masks) - win, None, None, len(masks))

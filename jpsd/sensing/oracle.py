@@ -168,9 +168,12 @@ class Oracle:
         ``replay`` hands it beliefs whose readings it need not list (see
         :func:`~jpsd.sensing.adversary.adversary_search`).
 
-        Under ``semantics="almost-sure"`` (SPEC section 11) the sensor's whole
-        lazy graph is built and decided by :mod:`jpsd.sensing.almostsure` (assumptions
-        are not used there: ignoring them is always sound).
+        Under ``semantics="almost-sure"`` (SPEC section 11): the strong plan first, the
+        sensor's whole graph where it is small, then the plan search of
+        :mod:`jpsd.sensing.surely` within a budget
+        (:func:`~jpsd.sensing.surely_oracle.oracle_verdict`; assumptions are not used
+        there: ignoring them is always sound). Its naive twin is
+        :func:`~jpsd.sensing.exhaustive.decide_exhaustive` under either semantics.
         """
         check_memory("one sensor's check")
         dyn = self.dyn
