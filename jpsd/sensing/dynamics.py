@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator
+from functools import cached_property
 
 from ..world.model import World
 
@@ -107,7 +108,7 @@ class Dynamics:
         self._targets: dict[int, tuple[int, ...]] = {}
         self._far: dict[int, int] = {}
 
-    @property
+    @cached_property  # (read per belief by the searches: a dict hit, not a call)
     def goal_distance(self) -> list[float]:
         """Per vertex: the fewest world edges to a goal vertex (``inf``: none).
 
@@ -119,11 +120,7 @@ class Dynamics:
         got = self.__dict__.get("_goal_distance")
         if got is None:
             n = len(self.vertex_names)
-            into: list[list[int]] = [[] for _ in range(n)]
-            for i, d in enumerate(self.by_label):
-                for t in set(d.values()):
-                    for j in bits(t):
-                        into[j].append(i)
+            into = self.into
             got = [float("inf")] * n
             frontier = list(bits(self.goal_mask))
             for j in frontier:
@@ -172,14 +169,14 @@ class Dynamics:
         self._far[mask] = lo
         return lo
 
-    @property
+    @cached_property
     def hopeless(self) -> int:
         """Vertices from which no path of the world graph reaches a goal vertex (a mask)."""
         if "_hopeless" not in self.__dict__:
             self.goal_distance  # noqa: B018 - computes both
         return self.__dict__["_hopeless"]
 
-    @property
+    @cached_property
     def into(self) -> list[set[int]]:
         """Per vertex, the vertices with an edge into it (built once per world)."""
         got = self.__dict__.get("_into")
@@ -191,7 +188,7 @@ class Dynamics:
                         got[j].add(i)
         return got
 
-    @property
+    @cached_property
     def doomed(self) -> int:
         """Vertices from which even a robot that always knows its vertex cannot force a
         goal vertex in the worst case (a mask; every hopeless vertex is one).
@@ -225,7 +222,7 @@ class Dynamics:
             got = self.__dict__["_doomed"] = ((1 << n) - 1) & ~win
         return got
 
-    @property
+    @cached_property
     def doomed_surely(self) -> int:
         """Vertices from which even a robot that always knows its vertex cannot reach a
         goal vertex with probability 1 when what branches is chance (SPEC section 11): a
