@@ -60,12 +60,13 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from itertools import chain, islice
+from itertools import chain
 
 from ..errors import TimeLimit
 from .beliefs import GOAL, LOSE, Dynamics
 from .families import Family
 from .families import projections as set_projections
+from .subsume import Holders, Inside
 
 #: a subsumption query tries at most this many candidates ...
 _TRIES = 256
@@ -171,10 +172,10 @@ def adversary_search(
     rests: dict[int, int] = {}
     passes: dict[int, int] = {}
     open_frames: set[int] = set()
-    by_low: dict[int, list[int]] = {}  # trap beliefs by their lowest vertex
+    in_trap_index = Inside(_TRIES)  # trap beliefs, asked for one inside a belief
     chosen: dict[int, int] = {}  # observation belief -> the reading it keeps
     won: set[int] = set()
-    won_by_bit: dict[int, list[int]] = {}  # this search's wins, by each of their vertices
+    won_index = Holders(_WON_TRIES)  # this search's wins, asked for one holding a belief
     # how each win was proved, for the plan: its rank (goals 0), the successors it rests
     # on (an observation belief: every reading's; an action belief: the winning one),
     # and for a belief inside a win, that win (its plan plays the holder's choices)
@@ -183,15 +184,11 @@ def adversary_search(
     holder: dict[int, int] = {}
     touched = 0
 
-    lows = [0]  # the lowest vertices with trap beliefs (a stale one only costs a look)
-
     def add(m: int, is_sure: bool = False) -> None:
         if m not in in_trap:
             in_trap.add(m)
             order.append(m)
-            low = m & -m
-            by_low.setdefault(low, []).append(m)
-            lows[0] |= low
+            in_trap_index.add(m)
             if is_sure:
                 sure.add(m)
 
@@ -204,11 +201,7 @@ def adversary_search(
                 kept.append(m)
                 continue
             in_trap.discard(m)
-            same = by_low[m & -m]
-            if same[-1] == m:  # (the latest joined last: no scan)
-                same.pop()
-            else:
-                same.remove(m)
+            in_trap_index.remove(m)
             chosen.pop(m, None)
             rests.pop(m, None)
         order.extend(reversed(kept))
@@ -224,50 +217,22 @@ def adversary_search(
 
     def holds_one(m: int) -> int:
         """A trap belief inside ``m`` (0: none found), a sure one if met first."""
-        cand, left, found, out = m & lows[0], _TRIES, 0, ~m
-        while cand and left > 0:
-            low = cand & -cand
-            cand ^= low
-            got = by_low.get(low)
-            if not got:
-                continue
-            if len(got) > left:
-                got = got[:left]
-            left -= len(got)
-            # (most queries find nothing: one comprehension over the list, then a look)
-            for t in [t for t in got if not t & out]:
-                if t in sure:
-                    return t
-                found = found or t
-        return found
+        return in_trap_index.find(m, sure)
 
     def inside_won(m: int) -> bool:
-        # a win holding m holds its lowest and its highest vertex: the shorter list
-        a = won_by_bit.get(m & -m)
-        if not a:
-            return False
-        b = won_by_bit.get(1 << (m.bit_length() - 1))
-        if not b:
-            return False
-        got = a if len(a) <= len(b) else b
-        # the latest wins first: most queries are a reading inside the lemma just won
-        for j in reversed(got) if len(got) <= _WON_TRIES else islice(reversed(got), _WON_TRIES):
-            if j & m == m:
-                # the first holder only: it won before the first belief resting on m, so
-                # the plan stays acyclic (a later, higher-ranked holder could lead back)
-                holder.setdefault(m, j)
-                return True
+        j = won_index.find(m)
+        if j:
+            # the first holder only: it won before the first belief resting on m, so the
+            # plan stays acyclic (a later, higher-ranked holder could lead back)
+            holder.setdefault(m, j)
+            return True
         return False
 
     def win(m: int, rests_on: list[int]) -> None:
         won.add(m)
         rank[m] = len(rank) + 1
         why[m] = rests_on
-        x = m
-        while x:
-            low = x & -x
-            x ^= low
-            won_by_bit.setdefault(low, []).append(m)
+        won_index.add(m)
 
     def leaf(m: int) -> int | None:
         """-1: wins; else closed, resting on that open frame (``never``: on none); None:

@@ -45,6 +45,7 @@ from . import beliefs as _beliefs
 from .adversary import Trap, Win, adversary_search
 from .beliefs import GOAL, LOSE, Dynamics, bits
 from .families import Family
+from .subsume import Holders, Inside
 from .verdicts import (  # noqa: F401 - Proof, Verdict and trap_of: read from here too
     _ACT,
     _LOSE,
@@ -214,43 +215,27 @@ class Oracle:
         # expanded beliefs are indexed by their lowest vertex; ``via`` names the
         # lost belief a subsumed one contains (the trap goes on through it)
         via: dict[int, int] = {}
-        by_low: dict[int, list[int]] = {}
-        lows = [0]
+        lost_index = Inside(_SUBSUME_TRIES)
 
         def lost_inside(m: int) -> int:
             """A lost node whose belief lies inside ``m`` (-1: none found; bounded work)."""
-            cand = m & lows[0]
-            tried = 0
-            while cand and tried < _SUBSUME_TRIES:
-                low = cand & -cand
-                cand ^= low
-                for j in by_low[low]:
-                    tried += 1
-                    if not masks[j] & ~m:
-                        return j
-            return -1
+            t = lost_index.find(m)
+            return ids[t] if t else -1
 
         # and a belief inside a won one wins (its plan follows the larger one's): won
         # expanded beliefs are indexed by each of their vertices; ``wvia`` names the holder
-        won_by_bit: dict[int, list[int]] = {}
+        won_index = Holders(_SUBSUME_TRIES)
         wvia: dict[int, int] = {}
 
         def won_over(m: int) -> int:
             """A won expanded node whose belief holds ``m`` (-1: none found; newest first)."""
-            cands = won_by_bit.get(m & -m)
-            if cands:
-                for j in reversed(cands[-_SUBSUME_TRIES:]):
-                    if not m & ~masks[j]:
-                        return j
-            return -1
+            t = won_index.find(m)
+            return ids[t] if t else -1
 
         def index_won(i: int) -> None:
             m = masks[i]
             if m.bit_count() <= _SUBSUME_SIZE:
-                while m:
-                    low = m & -m
-                    m ^= low
-                    won_by_bit.setdefault(low, []).append(i)
+                won_index.add(m)
 
         def node(m: int) -> int:
             i = ids.get(m)
@@ -271,12 +256,12 @@ class Oracle:
                     k = _LOSE
                 else:
                     k = _OBS if dyn.is_obs(m) else _ACT
-                    if lows[0]:
+                    if lost_index:
                         j = lost_inside(m)
                         if j >= 0:
                             k = _LOSE
                             via[i] = j
-                    if k != _LOSE and won_by_bit:
+                    if k != _LOSE and won_index:
                         j = won_over(m)
                         if j >= 0 and kind[j] == k:
                             wvia[i] = j
@@ -299,9 +284,7 @@ class Oracle:
         def index_lost(i: int) -> None:
             m = masks[i]
             if m.bit_count() <= _SUBSUME_SIZE:
-                low = m & -m
-                by_low.setdefault(low, []).append(i)
-                lows[0] |= low
+                lost_index.add(m)
 
         def settle(i: int, s: int) -> None:
             """Node i is decided (1 won, 2 lost): pass it on to its parents."""
@@ -402,7 +385,7 @@ class Oracle:
             if i != root and all(state[p] for p in preds[i]):
                 continue  # nothing undecided needs it (pushed again if something does)
             m = masks[i]
-            if lows[0]:
+            if lost_index:
                 j = lost_inside(m)
                 if j >= 0:  # a belief lost since this one was made lies inside it
                     via[i] = j

@@ -1,0 +1,46 @@
+"""The subsumption tables (jpsd.sensing.subsume) against brute force."""
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from jpsd.sensing.subsume import Holders, Inside
+
+_masks = st.lists(st.integers(1, 255), max_size=12)
+
+
+@settings(max_examples=300)
+@given(_masks, _masks, st.integers(1, 64))
+def test_inside_finds_a_kept_belief_inside_when_the_bound_allows(kept, asked, tries):
+    """A belief found lies inside the one asked; with a bound above what is kept, one is
+    found whenever one exists; what is taken back is never found."""
+    idx = Inside(tries)
+    for m in dict.fromkeys(kept):
+        idx.add(m)
+    gone = set(kept[::2])
+    for m in gone:
+        idx.remove(m)
+    left = [m for m in dict.fromkeys(kept) if m not in gone]
+    for m in asked:
+        got = idx.find(m)
+        if got:
+            assert not got & ~m and got in left
+        elif tries >= len(kept):
+            assert not any(not t & ~m for t in left)
+        prefer = {t for t in left if t & 1}
+        got = idx.find(m, prefer)
+        if got and any(not t & ~m for t in prefer) and tries >= len(kept):
+            assert got in prefer
+
+
+@settings(max_examples=300)
+@given(_masks, _masks, st.integers(1, 64))
+def test_holders_find_a_kept_belief_holding_when_the_bound_allows(kept, asked, tries):
+    idx = Holders(tries)
+    for m in kept:
+        idx.add(m)
+    for m in asked:
+        got = idx.find(m)
+        if got:
+            assert not m & ~got and got in kept
+        elif tries >= len(kept):
+            assert not any(not m & ~t for t in kept)
