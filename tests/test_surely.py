@@ -284,3 +284,28 @@ def test_the_exhaustive_twin_answers_as_the_oracle_under_both_semantics(world):
             assert twin.sufficient == Oracle(world, semantics=semantics).decide(cover).sufficient
             if semantics == "almost-sure":
                 assert (initial in twin.win) == twin.sufficient != (initial in twin.lose)
+
+
+@settings(max_examples=150, deadline=None)
+@given(random_worlds(labels=(2, 4)), st.data())
+def test_beliefs_known_to_win_or_lose_change_no_verdict(world, data):
+    """A lattice search hands probability one's search beliefs it knows to win or lose
+    under the sensor (by monotonicity): leaves there, the same verdict. A verdict resting
+    on them is not kept for callers that assume nothing (its trap or plan is not its own)."""
+    for cover in set_partitions(len(world.observations)):
+        whole = BeliefGraph(world, cover=cover)
+        res = check_almost_sure(whole, cover, converge=True)
+        masks = [b.mask for b in whole.beliefs]
+        winners = sorted(masks[i] for i in res.winning)
+        losers = sorted(set(masks) - set(winners))
+        won = set(data.draw(st.lists(st.sampled_from(winners), max_size=4))) if winners else set()
+        lost = set(data.draw(st.lists(st.sampled_from(losers), max_size=4))) if losers else set()
+        got = search(world, cover, Dynamics(world), budget=None, won=won, lost=lost)
+        assert got is not None and got[0].sufficient == res.sufficient, cover
+        oracle = Oracle(world, semantics="almost-sure")
+        v = oracle.decide(cover, assume_lose=lost, assume_win=won)
+        assert v.sufficient == res.sufficient, cover
+        alone = oracle.decide(cover)
+        assert alone.sufficient == res.sufficient
+        if not alone.sufficient:
+            assert alone.trap is not None  # a core of its own, never one resting on `lost`

@@ -155,8 +155,14 @@ class BeliefGraph:
         pick=None,
         hope: set[int] | None = None,
         rep: dict[int, int] | None = None,
+        won: set[int] | frozenset[int] = frozenset(),
+        lost: set[int] | frozenset[int] = frozenset(),
     ) -> None:
         self.world = world
+        # ``won`` / ``lost``: beliefs the caller knows to win / lose under this sensor (a
+        # lattice search's, by monotonicity: won under a coarser sensor, lost under a
+        # finer one): leaves here, so a verdict on this graph rests on them
+        self._won, self._lost = won, lost
         # ``surely``: built for probability one (SPEC section 11), a belief holding an
         # almost-surely doomed vertex is a losing leaf (the fixpoint would find it lost)
         self._surely = surely
@@ -259,6 +265,11 @@ class BeliefGraph:
             status, reason = LOSE, self.dyn.doomed_reason(mask)
         elif self._surely and status == OPEN and mask & self.dyn.doomed_surely:
             status, reason = LOSE, self.dyn.doomed_surely_reason(mask)
+        if status == OPEN and (self._won or self._lost):  # (known before hoped)
+            if mask in self._won:
+                status, reason = GOAL, "it wins under a coarser sensor (so under this one)"
+            elif mask in self._lost:
+                status, reason = LOSE, "it loses under a finer sensor (so under this one)"
         if status == OPEN and mask in self._hope:
             status, reason = GOAL, "not explored (taken as won)"
         self.beliefs.append(Belief(bid, mask, self.dyn.is_obs(mask), status, reason))

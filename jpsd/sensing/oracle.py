@@ -172,8 +172,9 @@ class Oracle:
         Under ``semantics="almost-sure"`` (SPEC section 11): the strong plan first, the
         sensor's whole graph where it is small, then the plan search of
         :mod:`jpsd.sensing.surely` within a budget
-        (:func:`~jpsd.sensing.surely_oracle.oracle_verdict`; assumptions are not used
-        there: ignoring them is always sound). Its naive twin is
+        (:func:`~jpsd.sensing.surely_oracle.oracle_verdict`; the assumptions are leaves
+        of the plan search, where a win resting on them carries no plan of its own).
+        Its naive twin is
         :func:`~jpsd.sensing.exhaustive.decide_exhaustive` under either semantics.
         """
         check_memory("one sensor's check")
@@ -183,7 +184,7 @@ class Oracle:
         if self.semantics == "almost-sure":
             if family is not None:
                 raise ValueError("probability one needs an explicit cover, not a Family")
-            return self._decide_almost_sure(sets)  # type: ignore[arg-type]
+            return self._decide_almost_sure(sets, assume_lose, assume_win)  # type: ignore[arg-type]
         self.calls += 1
         assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
         assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
@@ -487,11 +488,11 @@ class Oracle:
                        proofs=lambda: proofs_of_win(self.dyn, got), trap_beliefs=beliefs,
                        held=dict(got.holds))  # fmt: skip
 
-    def _decide_almost_sure(self, sets: Sequence[int]) -> Verdict:
+    def _decide_almost_sure(self, sets: Sequence[int], assume_lose=(), assume_win=()) -> Verdict:
         """Probability one: :func:`jpsd.sensing.surely_oracle.oracle_verdict`."""
         from .surely_oracle import oracle_verdict
 
-        return oracle_verdict(self, sets)
+        return oracle_verdict(self, sets, assume_lose, assume_win)
 
     def summary(self) -> dict[str, int]:
         """What the calls so far cost: the numbers ``stats`` reports."""

@@ -73,8 +73,14 @@ GREEDY = 1024
 class _Search:
     """The explored beliefs of one cover: their successors, and the plan's choices."""
 
-    def __init__(self, world, cover: Sequence[int], dyn: Dynamics) -> None:
+    def __init__(self, world, cover: Sequence[int], dyn: Dynamics, won=frozenset(),
+                 lost=frozenset()) -> None:  # fmt: skip
         self.world, self.cover, self.dyn = world, tuple(cover), dyn
+        #: beliefs the caller knows to win / lose under this cover: leaves (``search``)
+        self.won, self.lost = won, lost
+        #: how every round's graph is built (the assumptions made leaves there too)
+        self.graph_kw = {"cover": self.cover, "dynamics": dyn, "surely": True, "won": won,
+                         "lost": lost}  # fmt: skip
         self.sets_at: list[list[int]] = [[] for _ in world.observations]
         for i, g in enumerate(self.cover):
             for y in bits(g):
@@ -107,6 +113,10 @@ class _Search:
         if got is None:
             got, _ = self.dyn.classify(mask)
             if got == OPEN and mask & self.dyn.doomed_surely:
+                got = LOSE
+            elif got == OPEN and mask in self.won:
+                got = GOAL
+            elif got == OPEN and mask in self.lost:
                 got = LOSE
             self.status[mask] = got
         return got
@@ -325,8 +335,7 @@ def _greedy(s: _Search, world, cover: Sequence[int], deadline):
     def pick(mask: int, actions: list) -> list:
         return [at for at in actions if at[1] == plan[mask][0]][:1] or actions[:1]
 
-    graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=s.dyn, surely=True,
-                        pick=pick)  # fmt: skip
+    graph = BeliefGraph(world, None, deadline, pick=pick, **s.graph_kw)
     res = check_almost_sure(graph, cover, converge=True)
     if not res.sufficient:
         return None
@@ -341,10 +350,14 @@ def search(
     deadline: float | None = None,
     max_beliefs: int | None = None,
     budget: int | None = WORK,
+    won: set[int] | frozenset[int] = frozenset(),
+    lost: set[int] | frozenset[int] = frozenset(),
 ):
     """``(result, graph)``, or None past ``budget`` (beliefs summed over the rounds'
     fixpoints): see the module docstring. Past ``max_beliefs`` explored beliefs
-    GraphTooLarge, past ``deadline`` TimeLimit.
+    GraphTooLarge, past ``deadline`` TimeLimit. ``won`` / ``lost``: beliefs known to win /
+    lose under this cover (a lattice search's, by monotonicity), leaves of every graph:
+    the verdict then rests on them.
 
     A win's graph is the plan's own (``graph.policy``: the choices kept at each belief);
     a loss's is the explored beliefs with the frontier as won leaves
@@ -353,7 +366,7 @@ def search(
     from .beliefs import MAX_BELIEFS
 
     bound = MAX_BELIEFS if max_beliefs is None else max_beliefs
-    s = _Search(world, cover, dyn)
+    s = _Search(world, cover, dyn, won, lost)
     root = dyn.initial
     steps = None
     work = rounds = 0
@@ -369,8 +382,8 @@ def search(
         rounds += 1
         frontier = s.frontier()
         frozen = s.frozen
-        graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
-                            hope=frontier | frozen.keys(), rep=s.rep)  # fmt: skip
+        graph = BeliefGraph(world, None, deadline, hope=frontier | frozen.keys(), rep=s.rep,
+                            **s.graph_kw)  # fmt: skip
         work += len(graph)
         if budget is not None and work > budget:
             return None
@@ -467,8 +480,7 @@ def search(
             ts = plan.get(mask)
             return [at for at in actions if rep.get(at[1], at[1]) in ts] if ts else actions[:1]
 
-        graph = BeliefGraph(world, None, deadline, cover=cover, dynamics=dyn, surely=True,
-                            pick=pick, rep=rep)  # fmt: skip
+        graph = BeliefGraph(world, None, deadline, pick=pick, rep=rep, **s.graph_kw)
         res = check_almost_sure(graph, cover, converge=True)
         if res.sufficient:
             graph.searched = len(s.succ)

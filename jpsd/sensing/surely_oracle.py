@@ -57,16 +57,24 @@ def _small_whole(oracle, sets: Sequence[int]):
 
 
 # -- the oracle's probability one (``Oracle.decide`` under almost-sure) --------------
-def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
+def oracle_verdict(oracle, sets: Sequence[int], assume_lose=(), assume_win=()) -> Verdict:
     """``oracle.decide(sets)`` with probability one (an :class:`~jpsd.sensing.oracle.Oracle`
     whose counters it keeps): the strong plan first, the whole graph where it is small,
     then :func:`search` within the lattice budget. The trap is the merged readings a
     failure rests on: a finer partition that keeps each of them together fails too (the
-    cores of the partition search). Verdicts are kept per sensor (``oracle.verdicts``)."""
+    cores of the partition search). Verdicts are kept per sensor (``oracle.verdicts``).
+
+    ``assume_lose`` / ``assume_win``: beliefs known to lose / win under this sensor (a
+    lattice search's, by monotonicity, SPEC section 11): leaves of the plan search. A
+    win resting on them has no plan of its own (``policy`` None: a certificate is
+    searched afresh), and a trap resting on one is no core (``trap`` None)."""
     key = tuple(sorted(sets))
     got = oracle.verdicts.get(key)
     if got is None:
-        got = oracle.verdicts[key] = _oracle_verdict(oracle, sets)
+        got, rests = _oracle_verdict(oracle, sets, assume_lose, assume_win)
+        if rests:  # (kept only where it stands alone: a later caller may assume nothing)
+            return got
+        oracle.verdicts[key] = got
         if len(oracle.verdicts) > VERDICTS:  # the oldest first (dicts keep their order)
             del oracle.verdicts[next(iter(oracle.verdicts))]
     return got
@@ -76,22 +84,30 @@ def oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
 VERDICTS = 64
 
 
-def _oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
+def _oracle_verdict(
+    oracle, sets: Sequence[int], assume_lose=(), assume_win=()
+) -> tuple[Verdict, bool]:
+    """The verdict, and whether it rests on the assumptions."""
     from .almostsure import doomed_readings
+
+    won = assume_win if isinstance(assume_win, set | frozenset) else frozenset(assume_win)
+    lost = assume_lose if isinstance(assume_lose, set | frozenset) else frozenset(assume_lose)
 
     root = oracle.dyn.initial
     if root & oracle.dyn.doomed_surely:  # a start no sensor can save: no merge to blame
         oracle.calls += 1
-        return Verdict(False, set(), {root}, None, (), 1, ())
+        return Verdict(False, set(), {root}, None, (), 1, ()), False
     strong = _strong_first(oracle, sets)
     if strong is not None:
-        return strong
+        return strong, False
     oracle.calls += 1
     try:
         got = _small_whole(oracle, sets)
+        assumed = got is None and bool(won or lost)  # (the whole graph assumes nothing)
         if got is None:
             cap = _lattice_cap(oracle)
-            got = search(oracle.world, sets, oracle.dyn, oracle.deadline, budget=cap)
+            got = search(oracle.world, sets, oracle.dyn, oracle.deadline, budget=cap,
+                         won=won, lost=lost)  # fmt: skip
             if got is None:
                 # a lattice search asks hundreds of sensors: past the search's budget one
                 # is undecided (policies' graphs after it decided nothing more on the
@@ -116,11 +132,18 @@ def _oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
     lose = set(masks) - win if win and not graph.policy else {masks[graph.initial]}
     if graph.optimistic:  # the unexplored taken as won: a loss is a loss, a win nothing
         win = set()
+    # a verdict resting on the caller's assumptions: a win without a plan of its own, a
+    # loss without a core (a finer partition need not lose where the assumed loser did)
+    rests = assumed and any(m in won or m in lost for m in masks)
     if res.sufficient:
         if graph.policy:
             lose = set()
+        if rests:
+            return Verdict(True, win, lose, None, None, n_nodes), True
         return Verdict(True, win, lose, None, None, n_nodes, policy=graph.pick or "whole",
-                       rep=dict(graph.rep))  # fmt: skip
+                       rep=dict(graph.rep)), False  # fmt: skip
+    if rests and any(m in lost for m in masks):
+        return Verdict(False, win, lose, None, None, n_nodes), True
     # the merged readings the root's losing part uses: first, where a start vertex can
     # never reach the goal, its futures' readings alone (almostsure.doomed_readings).
     # Else every belief reachable from the root through beliefs not known to win. A
@@ -143,7 +166,7 @@ def _oracle_verdict(oracle, sets: Sequence[int]) -> Verdict:
                 if t not in seen and t not in known:
                     seen.add(t)
                     todo.append(t)
-    return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes)
+    return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes), False
 
 
 def _lattice_cap(oracle) -> int:
