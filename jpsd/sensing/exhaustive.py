@@ -23,8 +23,9 @@ from collections.abc import Iterable, Sequence
 from ..errors import MemoryLimit, TimeLimit
 from . import beliefs as _beliefs
 from .attractor import Attractor
-from .beliefs import GOAL, LOSE, bits
+from .beliefs import bits
 from .oracle import _ACT, _LOSE, _OBS, _WIN, Oracle, Verdict, trap_of
+from .verdicts import node_kind
 
 
 def decide_exhaustive(
@@ -77,13 +78,7 @@ def decide_exhaustive(
         i = len(masks)
         ids[m] = i
         masks.append(m)
-        if m in assume_win:
-            k = _WIN
-        elif m in assume_lose:
-            k = _LOSE
-        else:
-            st = dyn.classify(m)[0]
-            k = _WIN if st == GOAL else _LOSE if st == LOSE else _OBS if dyn.is_obs(m) else _ACT
+        k = node_kind(dyn, m, assume_win, assume_lose)
         kind.append(k)
         succ.append([])
         proj.append([])

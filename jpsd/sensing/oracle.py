@@ -43,7 +43,7 @@ from ..runtime.interrupts import check_memory
 from ..world.model import World, require_plain
 from . import beliefs as _beliefs
 from .adversary import Trap, Win, adversary_search
-from .beliefs import GOAL, LOSE, Dynamics, bits
+from .beliefs import Dynamics, bits
 from .families import Family
 from .subsume import Holders, Inside
 from .verdicts import (  # noqa: F401 - Proof, Verdict and trap_of: read from here too
@@ -56,6 +56,7 @@ from .verdicts import (  # noqa: F401 - Proof, Verdict and trap_of: read from he
     _plan_masks,
     _plan_walk,
     _proofs_of,
+    node_kind,
     proofs_of_win,
     trap_of,
     walk_of_win,
@@ -245,33 +246,23 @@ class Oracle:
             i = len(masks)
             ids[m] = i
             masks.append(m)
-            if m in assume_win:
-                k = _WIN
-            elif m in assume_lose:
-                k = _LOSE
-            else:
-                st = dyn.classify(m)[0]
-                if st == GOAL:
-                    k = _WIN
-                elif st == LOSE or m & doomed:
-                    k = _LOSE
-                else:
-                    k = _OBS if dyn.is_obs(m) else _ACT
-                    if lost_index:
-                        j = lost_inside(m)
-                        if j >= 0:
-                            k = _LOSE
-                            via[i] = j
-                    if k != _LOSE and won_index:
-                        j = won_over(m)
-                        if j >= 0 and kind[j] == k:
-                            wvia[i] = j
-                            kind.append(k)
-                            state.append(1)
-                            order[i] = won[0]
-                            won[0] += 1
-                            preds.append([])
-                            return i
+            k = node_kind(dyn, m, assume_win, assume_lose, doomed)
+            if k >= _OBS:
+                if lost_index:
+                    j = lost_inside(m)
+                    if j >= 0:
+                        k = _LOSE
+                        via[i] = j
+                if k != _LOSE and won_index:
+                    j = won_over(m)
+                    if j >= 0 and kind[j] == k:
+                        wvia[i] = j
+                        kind.append(k)
+                        state.append(1)
+                        order[i] = won[0]
+                        won[0] += 1
+                        preds.append([])
+                        return i
             kind.append(k)
             if k == _WIN:
                 state.append(1)

@@ -19,11 +19,27 @@ from dataclasses import dataclass, field
 
 from ..errors import TimeLimit
 from .adversary import Trap, Win
-from .beliefs import GOAL, Dynamics
+from .beliefs import GOAL, LOSE, Dynamics
 from .families import Family, projections
 
 # node kinds of one exploration
 _WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
+
+
+def node_kind(dyn: Dynamics, m: int, assume_win, assume_lose, doomed: int = 0) -> int:
+    """A new node's kind in an exploration of one sensor's beliefs: won or lost as the
+    caller assumes, a goal, a loser (no move left, or holding a ``doomed`` vertex), else
+    an observation or an action belief to explore."""
+    if m in assume_win:
+        return _WIN
+    if m in assume_lose:
+        return _LOSE
+    st = dyn.classify(m)[0]
+    if st == GOAL:
+        return _WIN
+    if st == LOSE or m & doomed:
+        return _LOSE
+    return _OBS if dyn.is_obs(m) else _ACT
 
 
 #: how one belief was proved won: (whether the proof reads the belief's own readings, the
