@@ -159,11 +159,10 @@ def run_world(task: Task) -> tuple[Result, Files]:
             "stats": {"engine": "finest-sensor check"},
             "seconds": round(time.perf_counter() - t0, 4),
         }, files
-    if cons == Constraints() and not custom:
-        from ..search.finest import choose_engine
+    from ..search.finest import upper_engine
 
-        if choose_engine(world, "auto", None, task="upper") == "oracle":  # as enumerate's
-            return _lazy_upper(world, settings, base, t0, files), files
+    if upper_engine(world, constraints=cons, custom=custom) == "oracle":  # as enumerate's
+        return _lazy_upper(world, settings, base, t0, files), files
     try:
         graph = BeliefGraph(world, deadline=Deadline.within(limit).at)
     except TimeLimit:

@@ -221,25 +221,17 @@ def _coarsest_run(world, args, finest, progress):
 
 
 def _lazy_upper(world, args, cons: Constraints, custom, mode: str, finest) -> bool:
-    """Upper covers on the oracle engine (lazy local sets, no all-sensors graph)? Asked
-    for by ``--engine oracle``; under ``auto`` where that graph would not fit. Plain
-    upper covers only: no constraint, no --all, no stipulation."""
-    from ..search.finest import choose_engine
+    """Upper covers on the oracle engine (lazy local sets, no all-sensors graph)?
+    :func:`~jpsd.search.finest.upper_engine` says."""
+    from ..search.finest import upper_engine
     from ..sensing.covers import LISTED_Y
 
-    plain = cons == Constraints() and not custom and mode == "upper" and not world.stipulations
-    if args.engine == "oracle":
-        if not plain:
-            raise InputError(
-                "",
-                "--engine",
-                "the oracle engine lists plain upper covers (no constraints, no --all, no "
-                "stipulations) or partitions (--partition --coarsest)",
-            )
-        use = True
-    else:
-        use = args.engine == "auto" and plain
-        use = use and choose_engine(world, "auto", finest, task="upper") == "oracle"
+    use = (
+        upper_engine(
+            world, engine=args.engine, finest=finest, constraints=cons, custom=custom, mode=mode
+        )
+        == "oracle"
+    )
     if use and args.sets and len(world.observations) > LISTED_Y:
         raise InputError(
             "",

@@ -94,9 +94,9 @@ def build_report(
                 {"instance": world.name, "observations": list(ys), "complete": True,
                  "covers": [], "hopeless": fin.reason, "budget": {}},
             )  # fmt: skip
-        from ..search.finest import ALL_SENSORS_BELIEFS, choose_engine
+        from ..search.finest import ALL_SENSORS_BELIEFS, upper_engine
 
-        if plain and choose_engine(world, "auto", fin, task="upper") == "oracle":
+        if upper_engine(world, finest=fin, constraints=cons, custom=custom) == "oracle":
             why = f"past {ALL_SENSORS_BELIEFS} beliefs"
             return _oracle_page(world, why, budget, limit)
     from ..sensing.beliefs import GraphTooLarge

@@ -491,11 +491,10 @@ def count_covers(
         return CountResult(n, "enumeration of every solution", run.complete, None, run.stats)
     k = c.outputs
     base = Constraints(c.partition, c.contiguous, c.overlap, c.width, None)
-    if base == Constraints():
-        from .finest import choose_engine
+    from .finest import upper_engine
 
-        if choose_engine(world, "auto", finest, task="upper") == "oracle":
-            return _count_lazily(world, k, t0, kw)
+    if upper_engine(world, finest=finest, constraints=base) == "oracle":
+        return _count_lazily(world, k, t0, kw)
     run = Enumeration(world, base, mode="upper", **kw)
     uppers = [r.cover for r in run]
     if run.stop_reason == "interrupted":

@@ -148,6 +148,48 @@ def choose_engine(world: World, engine: str, finest: Finest | None, *, task: str
     return "local" if all_sensors_fits(world, finest) else "oracle"
 
 
+def upper_engine(
+    world: World,
+    *,
+    engine: str = "auto",
+    finest: Finest | None = None,
+    constraints=None,
+    custom=(),
+    mode: str = "upper",
+) -> str:
+    """The engine that lists upper covers: ``oracle`` (lazy local sets, no all-sensors
+    graph: :mod:`jpsd.search.lazycovers`) or ``local``. The one place ``enumerate``,
+    ``count``, ``report`` and ``batch`` ask.
+
+    The oracle engine lists *plain* upper covers only: no constraint, no custom clause,
+    no ``--all``, no stipulation. ``--engine oracle`` on any other question is refused
+    (InputError); under ``auto`` a plain question takes :func:`choose_engine`'s answer,
+    any other the local engine.
+    """
+    from ..errors import InputError
+    from ..world.constraints import Constraints
+
+    plain = (
+        (constraints is None or constraints == Constraints())
+        and not custom
+        and mode == "upper"
+        and not world.stipulations
+    )
+    if engine == "oracle":
+        if not plain:
+            raise InputError(
+                "",
+                "--engine",
+                "the oracle engine lists plain upper covers (no constraints, no --all, no "
+                "stipulations) or partitions (--partition --coarsest)",
+            )
+        require_plain(world, "the oracle engine")
+        return "oracle"
+    if engine != "auto" or not plain:
+        return "local"
+    return choose_engine(world, "auto", finest, task="upper")
+
+
 def finest(world: World, time_limit: float | None = None, semantics: str = "strong"):
     """The finest sensor's lazy check, first (None with stipulations: nothing is monotone)."""
     if world.stipulations:
