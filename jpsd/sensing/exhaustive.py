@@ -23,7 +23,7 @@ from collections.abc import Iterable, Sequence
 from ..errors import MemoryLimit, TimeLimit
 from . import beliefs as _beliefs
 from .attractor import Attractor
-from .beliefs import bits
+from .families import Readings
 from .oracle import _ACT, _LOSE, _OBS, _WIN, Oracle, Verdict, trap_of
 from .verdicts import node_kind
 
@@ -53,12 +53,7 @@ def decide_exhaustive(
     dyn.trim()
     assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
     assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
-    partition = sum(m.bit_count() for m in sets) == self.n
-    blockof = [0] * self.n
-    if partition:
-        for m in sets:
-            for y in bits(m):
-                blockof[y] = m
+    readings = Readings(sets, self.n)
     ids: dict[int, int] = {}
     masks: list[int] = []
     kind: list[int] = []
@@ -111,20 +106,7 @@ def decide_exhaustive(
         out = succ[i]
         if k == _OBS:
             ymasks[i] = ym = dyn.ymask(m)
-            ps = proj[i]
-            if partition:
-                rest = ym
-                while rest:
-                    s = blockof[(rest & -rest).bit_length() - 1] & ym
-                    rest &= ~s
-                    ps.append(s)
-            else:
-                seen = set()
-                for g in sets:
-                    s = g & ym
-                    if s and s not in seen:
-                        seen.add(s)
-                        ps.append(s)
+            ps = proj[i] = readings.at(ym)
             for s in ps:
                 out.append(node(dyn.after(m, s)))
         else:

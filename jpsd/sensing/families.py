@@ -224,3 +224,35 @@ class Family:
     def cached(self, ym: int) -> list[int] | None:
         """The readings at ``ym`` if they were all listed already."""
         return self._done.get(ym)
+
+
+class Readings:
+    """A sensor's readings at a belief seeing ``ym``, as an exploration of its beliefs asks
+    them: a partition's blocks met by Y(B) (through a table per observation), a
+    :class:`Family`'s (found lazily), else each set's distinct non-empty projection (SPEC
+    section 4: one transition per G ∩ Y(B) ≠ ∅), in the cover's order."""
+
+    __slots__ = ("sets", "family", "partition", "_blockof")
+
+    def __init__(self, sets: Sequence[int] | Family, n: int) -> None:
+        self.sets = sets
+        self.family = sets if isinstance(sets, Family) else None
+        #: every observation in one set: the sensor is a partition
+        self.partition = self.family is None and sum(m.bit_count() for m in sets) == n  # type: ignore[union-attr]
+        self._blockof = [0] * n
+        if self.partition:
+            for m in sets:  # type: ignore[union-attr]
+                for y in bits(m):
+                    self._blockof[y] = m
+
+    def at(self, ym: int) -> list[int]:
+        if self.partition:
+            blockof, out, rest = self._blockof, [], ym
+            while rest:
+                sub = blockof[(rest & -rest).bit_length() - 1] & ym
+                rest &= ~sub
+                out.append(sub)
+            return out
+        if self.family is not None:
+            return self.family.every(ym)
+        return projections(self.sets, ym)  # type: ignore[arg-type]

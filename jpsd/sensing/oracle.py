@@ -43,8 +43,8 @@ from ..runtime.interrupts import check_memory
 from ..world.model import World, require_plain
 from . import beliefs as _beliefs
 from .adversary import Trap, Win, adversary_search
-from .beliefs import Dynamics, bits
-from .families import Family
+from .beliefs import Dynamics
+from .families import Family, Readings
 from .subsume import Holders, Inside
 from .verdicts import (  # noqa: F401 - Proof, Verdict and trap_of: read from here too
     _ACT,
@@ -189,15 +189,11 @@ class Oracle:
         self.calls += 1
         assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)
         assume_win = assume_win if isinstance(assume_win, set | frozenset) else set(assume_win)
-        partition = family is None and sum(m.bit_count() for m in sets) == self.n  # type: ignore[union-attr]
+        readings = Readings(sets, self.n)
+        partition = readings.partition
         # overlapping readings give nested beliefs (a reading showing less: a subset): there
         # wins are worth indexing; on partitions it measured no gain (bench_plansearch)
         noisy = not partition
-        blockof = [0] * self.n
-        if partition:
-            for m in sets:
-                for y in bits(m):
-                    blockof[y] = m
         doomed = dyn.doomed  # every belief holding one loses, whatever the sensor
         ids: dict[int, int] = {}
         masks: list[int] = []
@@ -385,22 +381,7 @@ class Oracle:
                     continue
             if kind[i] == _OBS:
                 ym = dyn.ymask(m)
-                ps = proj[i] = []
-                if partition:
-                    rest = ym
-                    while rest:
-                        sub = blockof[(rest & -rest).bit_length() - 1] & ym
-                        rest &= ~sub
-                        ps.append(sub)
-                elif family is not None:
-                    ps.extend(family.every(ym))
-                else:
-                    seen = set()
-                    for g in sets:
-                        sub = g & ym
-                        if sub and sub not in seen:
-                            seen.add(sub)
-                            ps.append(sub)
+                ps = proj[i] = readings.at(ym)
                 step[i] = [node(dyn.after(m, sub)) for sub in ps]
                 out = list(dict.fromkeys(step[i]))
             else:
