@@ -202,18 +202,20 @@ class LocalCover:
     def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
         """The maximal members (None if more than ``limit``, or too costly to list).
 
-        They are the complements of the minimal transversals of the
-        conflicts, found by Berge's multiplication with a bound on every
-        intermediate family.
+        They are the complements of the minimal transversals of the conflicts, listed
+        lazily by MMCS (:func:`~jpsd.sensing.families.maximal_sets`, the one
+        minimal-transversal algorithm of the package).
         """
+        from ..errors import Undecided
+        from .families import maximal_sets
+
         key = f"maximal{limit}"
         if key not in self._cache:
-            full = (1 << self.n) - 1
-            tr = minimal_transversals(self.conflicts, cap=max(20 * limit, 5000))
-            if tr is None or len(tr) > limit:
+            try:
+                got = maximal_sets(self.conflicts, (1 << self.n) - 1, cap=limit)
+                self._cache[key] = normalize(got)
+            except Undecided:
                 self._cache[key] = None
-            else:
-                self._cache[key] = normalize(full & ~t for t in tr)
         return self._cache[key]
 
     def size_and_width(self) -> tuple[int | None, int | None]:
@@ -329,26 +331,6 @@ def _minimal(sets: Iterable[int]) -> frozenset[int]:
         if not any(o & s == o for o in out):
             out.append(s)
     return frozenset(out)
-
-
-def minimal_transversals(edges: Sequence[int], cap: int = 5000) -> list[int] | None:
-    """Minimal hitting sets of ``edges`` (Berge), or None once a step passes ``cap``.
-
-    >>> sorted(minimal_transversals([0b011, 0b110]))
-    [2, 5]
-    """
-    tr = [0]
-    for e in sorted(_minimal(edges), key=lambda m: (m.bit_count(), m)):
-        keep = [t for t in tr if t & e]
-        grow = [t | 1 << i for t in tr if not t & e for i in bits(e)]
-        tr = list(_minimal_list(keep + grow))
-        if len(tr) > cap:
-            return None
-    return tr
-
-
-def _minimal_list(sets: list[int]) -> Iterator[int]:
-    return iter(_minimal(sets))
 
 
 def is_local_upper(graph: BeliefGraph, ls: LocalSets, local: Sequence[int]) -> bool:
