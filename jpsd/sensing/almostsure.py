@@ -138,12 +138,21 @@ def _inverse(graph: BeliefGraph) -> tuple[list[list[tuple[int, int]]], dict[str,
         n_y = len(graph.world.observations)
         act_id: dict[str, int] = {}
         inv: list[dict[int, int]] = [{} for _ in dyn.by_label]
+        # (label ids in the order of dyn.by_label's rows, then the world's own edge list:
+        # no pass over the bits of every target mask)
         for v, row in enumerate(dyn.by_label):
+            if not dyn.obs_mask >> v & 1:
+                for lab in row:
+                    act_id.setdefault(lab, n_y + len(act_id))
+        vindex, yindex = dyn.vindex, graph.yindex
+        for name, edges in graph.world.out_edges.items():
+            v = vindex[name]
             is_obs = dyn.obs_mask >> v & 1
-            for lab, tmask in row.items():
-                lid = graph.yindex[lab] if is_obs else act_id.setdefault(lab, n_y + len(act_id))
-                for u in bits(tmask):
-                    inv[u][lid] = inv[u].get(lid, 0) | 1 << v
+            for labels, t in edges:
+                d = inv[vindex[t]]
+                for lab in labels:
+                    lid = yindex[lab] if is_obs else act_id[lab]
+                    d[lid] = d.get(lid, 0) | 1 << v
         got = ([list(d.items()) for d in inv], act_id)
         dyn._almost_sure_inverse = got
     return got

@@ -181,11 +181,13 @@ class Dynamics:
         """Per vertex, the vertices with an edge into it (built once per world)."""
         got = self.__dict__.get("_into")
         if got is None:
+            # (from the world's own edge list: no pass over the bits of every target mask)
             got = self.__dict__["_into"] = [set() for _ in self.vertex_names]
-            for i, d in enumerate(self.by_label):
-                for t in d.values():
-                    for j in bits(t):
-                        got[j].add(i)
+            vindex = self.vindex
+            for v, edges in self.world.out_edges.items():
+                i = vindex[v]
+                for _, t in edges:
+                    got[vindex[t]].add(i)
         return got
 
     @cached_property
