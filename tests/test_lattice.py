@@ -1,0 +1,90 @@
+"""The lattice algorithms (jpsd.search.lattice) against brute force, on monotone
+predicates over small sets: a set "fails" when it holds one of a few hidden cores."""
+
+from itertools import combinations
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from jpsd.backends import Status
+from jpsd.search.lattice import cheapest_hitting_set, grow_greedy, shrink_by_deletion
+
+_cores = st.lists(st.frozensets(st.integers(0, 7), min_size=1, max_size=3), min_size=1, max_size=4)
+
+
+def _failing(cores):
+    return lambda s: any(c <= set(s) for c in cores)
+
+
+@settings(max_examples=300)
+@given(_cores, st.booleans())
+def test_shrink_by_deletion_gives_a_minimal_failing_subset(cores, hand_back_smaller):
+    """The result fails and every element is needed; with ``fails`` handing back a
+    smaller failing core (a trap), the same holds."""
+    fails_set = _failing(cores)
+    start = sorted(set().union(*cores) | {0, 5})
+    calls = []
+
+    def fails(trial):
+        calls.append(trial)
+        if not fails_set(trial):
+            return None
+        if hand_back_smaller:
+            return sorted(next(c for c in cores if c <= set(trial)))
+        return trial
+
+    core = shrink_by_deletion(start, fails)
+    assert fails_set(core)
+    assert all(not fails_set([x for x in core if x != y]) for y in core)
+    assert len(calls) <= len(start)  # each element tried once at most
+
+
+@settings(max_examples=300)
+@given(_cores)
+def test_grow_greedy_gives_a_maximal_point(cores):
+    """Growing the empty set by single elements while it does not fail: a maximal
+    non-failing set (no element can join)."""
+    fails = _failing(cores)
+
+    def join(point, x):
+        bigger = point | {x}
+        return None if fails(bigger) else bigger
+
+    if fails(set()):
+        return
+    top = grow_greedy(frozenset(), range(8), join)
+    assert not fails(top)
+    assert all(fails(top | {x}) for x in range(8) if x not in top)
+
+
+@settings(max_examples=200)
+@given(_cores, st.lists(st.integers(1, 5), min_size=8, max_size=8))
+def test_cheapest_hitting_set_finds_the_cheapest_sufficient_point(cores, cost):
+    """A point is sufficient when it meets every core (hits them all); the loop proposes
+    the cheapest point that hits every core learnt so far, learns a missed core from each
+    failure, and ends at the true optimum (brute force over all 2^8 points)."""
+    learnt: list[frozenset[int]] = []
+
+    def price(p):
+        return sum(cost[x] for x in p)
+
+    every = [frozenset(c) for r in range(9) for c in combinations(range(8), r)]
+
+    def cheapest():
+        ok = [p for p in every if all(p & c for c in learnt)]
+        if not ok:
+            return Status.UNSAT, None
+        return Status.SAT, min(ok, key=lambda p: (price(p), sorted(p)))
+
+    class Verdict:
+        def __init__(self, point):
+            self.sufficient = all(point & c for c in cores)
+            self.missed = next((c for c in cores if not point & c), None)
+
+    def learn(point, verdict):
+        learnt.append(verdict.missed)
+        return True
+
+    st_, point, verdict = cheapest_hitting_set(cheapest, Verdict, learn)
+    best = min(price(p) for p in every if all(p & c for c in cores))
+    assert st_ is Status.SAT and verdict.sufficient and price(point) == best
