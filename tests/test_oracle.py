@@ -15,7 +15,7 @@ from jpsd.errors import TimeLimit
 from jpsd.search.cheapest import CheapestPartition
 from jpsd.search.coarsest import CoarsestPartitions, PartitionSearch
 from jpsd.search.finest import finest_first
-from jpsd.search.marco import Exploration
+from jpsd.search.marco import LatticeLoop
 from jpsd.search.optimizer import optimize
 from jpsd.sensing.beliefs import BeliefGraph
 from jpsd.sensing.checker import check, suffices
@@ -99,7 +99,7 @@ def _coarsest_by_brute_force(world):
 @settings(max_examples=60)
 @given(random_worlds(labels=(2, 5)))
 def test_coarsest_partitions_equal_brute_force_and_the_local_engine(world):
-    run = Exploration(PartitionSearch(world))
+    run = LatticeLoop(PartitionSearch(world))
     found = sorted(f.point for f in run)
     assert run.complete
     assert found == _coarsest_by_brute_force(world)
@@ -133,7 +133,7 @@ def test_coarsest_on_a_global_localisation_world_equals_the_local_engine():
     """The family of the issue, small enough for the all-sensors engine (4x4, 8 colours)."""
     world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
     assert len(BeliefGraph(world)) > 1000  # every sensor's beliefs at once
-    mine = sorted(f.point for f in Exploration(PartitionSearch(world)))
+    mine = sorted(f.point for f in LatticeLoop(PartitionSearch(world)))
     assert mine == sorted(r.cover for r in CoarsestPartitions(world, engine="local"))
     assert len(mine) > 10
 
@@ -167,11 +167,11 @@ def test_weighted_hitting_sets_on_cpsat():
 def test_cheapest_partition_holds_its_bound_under_a_time_limit():
     world = world_from_dict(global_localisation(24, seed=0, width=6, height=6))
     s = CheapestPartition(world, minimize="distinctions")
-    run = Exploration(s, algorithm="hitting sets", time_limit=1e-9)
+    run = LatticeLoop(s, algorithm="hitting sets", time_limit=1e-9)
     with pytest.raises(TimeLimit):  # even the finest sensor's check is bounded now
         s.start()
     s = CheapestPartition(world, minimize="distinctions")
-    run = Exploration(s, algorithm="hitting sets", time_limit=30)
+    run = LatticeLoop(s, algorithm="hitting sets", time_limit=30)
     s.start()  # the finest sensor takes milliseconds here: the first upper bound
     assert s.deadline is run.deadline  # one clock, shared
     run.deadline.at = s.oracle.deadline = time.monotonic()  # then time runs out
@@ -315,7 +315,7 @@ def test_a_new_backend_is_one_adapter_and_one_registry_line(monkeypatch):
     assert "toy" in backends.names()
     args = build_parser().parse_args(["enumerate", "w.json", "--backend", "toy"])
     assert args.backend == "toy"
-    run = Exploration(PartitionSearch(door(), backend="toy"))
+    run = LatticeLoop(PartitionSearch(door(), backend="toy"))
     assert [f.point for f in run] == [(1, 2)] and run.stats["backend"] == "toy"
     with pytest.raises(ValueError, match="takes no --solver"):
         backends.lookup("toy", "glucose3")
@@ -332,7 +332,7 @@ def test_one_guard_for_worlds_with_stipulations(tmp_path):
         lambda: distinctions(world),
         lambda: optimize(world, engine="oracle"),
         lambda: CoarsestPartitions(world, engine="local"),
-        lambda: Exploration(PartitionSearch(world)),
+        lambda: LatticeLoop(PartitionSearch(world)),
     ]
     for call in calls:
         with pytest.raises(InputError, match="needs a world without stipulations") as err:

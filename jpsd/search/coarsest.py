@@ -8,9 +8,9 @@ answer with the solver-free checker.
 
 Examples
 --------
->>> from jpsd.search.marco import Exploration
+>>> from jpsd.search.marco import LatticeLoop
 >>> from jpsd.world.examples import door
->>> run = Exploration(PartitionSearch(door()))
+>>> run = LatticeLoop(PartitionSearch(door()))
 >>> [found.point for found in run], run.complete
 ([(1, 2)], True)
 """
@@ -40,7 +40,7 @@ from ..world.model import World, require_plain
 from .finest import Finest
 from .lattice import grow_greedy, shrink_by_deletion
 from .mapsolver import MapSolver
-from .marco import Exploration, Sufficient
+from .marco import LatticeLoop, Sufficient
 
 
 def merge_blocks(
@@ -374,7 +374,7 @@ class CoarsestPartitions(RunState):
         t0 = time.perf_counter()
         deadline = Deadline.within(time_limit)
         self.graph = None  # the oracle engine has no one graph: each sensor has its own
-        self.run: Exploration | None = None
+        self.run: LatticeLoop | None = None
         self.stats: dict[str, Any] = {}
         self.covers: list[tuple[int, ...]] = []
         self._stop = Stop.RUNNING
@@ -395,7 +395,7 @@ class CoarsestPartitions(RunState):
                 "seconds": round(time.perf_counter() - t0, 4),
             }
             return
-        self.run = Exploration(setting, limit=limit, deadline=deadline, progress=progress)
+        self.run = LatticeLoop(setting, limit=limit, deadline=deadline, progress=progress)
         self.stats = self.run.stats
         if finest is not None:
             self.stats["finest_beliefs"] = finest.beliefs

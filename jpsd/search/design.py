@@ -44,7 +44,7 @@ from ..sensing.oracle import Oracle, Verdict
 from ..world.model import World, refuse_unknown, require_plain
 from .lattice import grow_greedy, shrink_by_deletion
 from .mapsolver import MapSolver
-from .marco import Exploration
+from .marco import LatticeLoop
 
 
 @dataclass(frozen=True)
@@ -345,7 +345,7 @@ def design(
         }
         return Design(world=world, parts=parts, hopeless=why, stats=stats, semantics=semantics)
     setting = MinimalParts(world, parts, oracle, "sat")
-    run = Exploration(setting, deadline=deadline)
+    run = LatticeLoop(setting, deadline=deadline)
     minimal = []
     for found in run:
         bought = setting._bought(found.point)
@@ -364,7 +364,7 @@ def design(
         cheap = CheapestParts(world, parts, oracle)
         for core in setting.cores:
             cheap.add_core(core)
-        crun = Exploration(cheap, algorithm="hitting sets", time_limit=deadline.left(at_least=0.01))
+        crun = LatticeLoop(cheap, algorithm="hitting sets", time_limit=deadline.left(at_least=0.01))
         for found in crun:
             bought = cheap._bought(found.point)
             cost = sum(parts[i].cost for i in bought)

@@ -276,7 +276,7 @@ class Enumeration(RunState):
 
     def __iter__(self) -> Iterator[CoverResult]:
         """The loop of :mod:`jpsd.search.marco`, with :class:`UpperCovers` as its setting."""
-        from .marco import Exploration
+        from .marco import LatticeLoop
 
         if self._used:
             raise RuntimeError("an Enumeration runs once; build a new one to run again")
@@ -300,7 +300,7 @@ class Enumeration(RunState):
             self.stats["solver_calls"] = 0
             return
         setting = UpperCovers(self, MapSolver(enc, self.backend, grow=how, deadline=self.deadline))
-        loop = Exploration(
+        loop = LatticeLoop(
             setting, limit=self.limit, deadline=self.deadline, progress=self.progress
         )
         it = iter(loop)

@@ -122,7 +122,7 @@ class LazyCover:
 
 
 class LazyUpperCovers(MapSolver):
-    """The MARCO setting of the module docstring (see :class:`~jpsd.search.marco.Setting`)."""
+    """The MARCO setting of the module docstring (a :class:`~jpsd.search.marco.LatticeProblem`)."""
 
     def __init__(self, world: World, *, backend: str = "sat", dynamics: Dynamics | None = None):
         require_plain(world, "upper covers on the oracle engine")
@@ -565,11 +565,11 @@ class LazyEnumeration(RunState):
 
     def __init__(self, world: World, *, backend: str = "sat", limit: int | None = None,
                  time_limit: float | None = None, progress=None) -> None:  # fmt: skip
-        from .marco import Exploration
+        from .marco import LatticeLoop
 
         self.world = world
         self.setting = LazyUpperCovers(world, backend=backend)
-        self.loop = Exploration(self.setting, time_limit=time_limit, limit=limit,
+        self.loop = LatticeLoop(self.setting, time_limit=time_limit, limit=limit,
                                 progress=progress)  # fmt: skip
         self.stats = self.loop.stats
         self.covers: list[tuple[int, ...]] = []

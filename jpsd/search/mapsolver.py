@@ -1,6 +1,6 @@
 """The map solver's half of a lattice search, written once (MARCO's ``mapsolvers.py``).
 
-A search over a lattice of sensors (:class:`~jpsd.search.marco.Exploration`'s *setting*)
+A search over a lattice of sensors (:class:`~jpsd.search.marco.LatticeLoop`'s *setting*)
 keeps a SAT or CP-SAT model whose solutions are the points still to explore. This base
 owns that model: the variables (a :class:`~jpsd.search.marco.Formula` with an
 ``IDPool``, never ids computed by hand), the backend, a seed read from a model, the

@@ -1,4 +1,4 @@
-"""The exploration loop, shaped like MARCO's: seed → oracle → grow | shrink → block.
+"""The lattice loop, shaped like MARCO's: seed → oracle → grow | shrink → block.
 
 Three roles, handed in by a *setting*:
 
@@ -15,7 +15,7 @@ grow / shrink
     shrunk to a minimal core. Both may ask the oracle many times; neither
     touches the map solver, except to hand it the cores they meet on the way.
 
-:class:`Exploration` is the one loop: it owns the deadline, the UNKNOWN
+:class:`LatticeLoop` is the one loop: it owns the deadline, the UNKNOWN
 status, Ctrl-C, the statistics and the closing of the map solver, so every
 setting stops the same way (one :class:`~jpsd.runtime.run.Stop`). It runs
 MARCO, or the implicit-hitting-set loop of :mod:`jpsd.search.lattice` for a
@@ -29,7 +29,7 @@ Examples
 --------
 >>> from jpsd.search.coarsest import PartitionSearch
 >>> from jpsd.world.examples import door
->>> run = Exploration(PartitionSearch(door()))
+>>> run = LatticeLoop(PartitionSearch(door()))
 >>> [found.point for found in run], run.complete
 ([(1, 2)], True)
 """
@@ -89,8 +89,8 @@ class Sufficient:
     sufficient = True
 
 
-class Setting(Protocol):
-    """What :class:`Exploration` needs from a search: a map solver, an oracle, growth and
+class LatticeProblem(Protocol):
+    """What :class:`LatticeLoop` needs from a search: a map solver, an oracle, growth and
     shrinking. ``deadline`` is set by the loop before it starts."""
 
     stats: dict[str, Any]
@@ -127,14 +127,14 @@ class Setting(Protocol):
     def close(self) -> None: ...
 
 
-class Cheapest(Setting, Protocol):
+class Cheapest(LatticeProblem, Protocol):
     """A setting for :func:`~jpsd.search.lattice.cheapest_hitting_set`: ``next_seed`` is
     the cheapest point outside every core, and ``accept`` records the optimum."""
 
     def accept(self, point: tuple[int, ...]) -> None: ...
 
 
-class Exploration(RunState):
+class LatticeLoop(RunState):
     """Run a setting's search: its maximal sufficient points (``algorithm="marco"``) or
     its cheapest sufficient point (``"hitting sets"``), under one clock and one Ctrl-C.
 
@@ -144,7 +144,7 @@ class Exploration(RunState):
 
     def __init__(
         self,
-        setting: Setting,
+        setting: LatticeProblem,
         *,
         algorithm: str = "marco",
         limit: int | None = None,
@@ -169,7 +169,7 @@ class Exploration(RunState):
 
     def __iter__(self) -> Iterator[Found]:
         if self._used:
-            raise RuntimeError("an Exploration runs once; build a new one to run again")
+            raise RuntimeError("a LatticeLoop runs once; build a new one to run again")
         self._used = True
         if self.progress is not None:
             self.progress.phase("searching")

@@ -269,14 +269,14 @@ def _by_oracle(
     """The implicit-hitting-set loop of :class:`~jpsd.search.cheapest.CheapestPartition`."""
     from ..sensing.certify import certified_check
     from .cheapest import CheapestPartition
-    from .marco import Exploration
+    from .marco import LatticeLoop
 
     setting = CheapestPartition(
         world, minimize=minimize, weights=weights, method=method, semantics=semantics
     )
     if time_limit is not None:  # what the finest sensor's check left
         time_limit = max(0.01, time_limit - (time.perf_counter() - t0))
-    run = Exploration(setting, algorithm="hitting sets", time_limit=time_limit)
+    run = LatticeLoop(setting, algorithm="hitting sets", time_limit=time_limit)
     try:
         setting.start()
         for _ in run:
