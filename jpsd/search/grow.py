@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 from ..encode.encoding import Encoding
 from ..errors import TimeLimit
+from ..sensing.attractor import Attractor
 from ..sensing.beliefs import GOAL, OPEN, BeliefGraph, bits
 from ..sensing.covers import normalize
 from ..world.constraints import Constraints
@@ -65,44 +66,24 @@ class Grower:
         self._forced: dict[tuple[int, int], list[tuple[int, int]]] = {}
 
     def _wins(
-        self, req_len: list[int], obs_preds: list[list[int]], whole: bool = False
+        self, req_len: list[int], obs_preds: list[list[int]], whole: bool = True
     ) -> list[int] | None:
-        """A winning certificate for the initial belief, or None if it loses.
+        """The whole winning region's ranks (-1: losing), or None if the initial belief
+        loses: the one backward attractor (:class:`~jpsd.sensing.attractor.Attractor`)
+        over the requirements the cover forces (an observation belief needs each, an
+        action belief one successor). ``whole`` is kept for callers; the region is always
+        ranked whole, which :meth:`_repair` relies on (unranked means losing).
 
-        ``whole``: rank the whole winning region, not just up to the initial belief
-        (unranked then means losing, which :meth:`_repair` relies on).
-
-        The certificate ranks beliefs in the order they were won (−1: not
-        needed): every ranked belief's requirements are met by lower ranks, so
-        it stays valid when requirements are added only to unranked beliefs or
-        are met by lower-ranked ones — the grower's fast path.
+        Every ranked belief's requirements are met by lower ranks, so the ranks stay valid
+        when requirements are added only to unranked beliefs or are met by lower-ranked
+        ones: the grower's fast path.
         """
-        n = len(self.g)
-        missing = req_len.copy()  # kept by the grower: a C-level copy, not a rebuild
-        rank = [-1] * n
-        stack = list(self.goals)
-        clock = 0
-        for t in stack:
-            rank[t] = clock
-        init = self.g.initial
-        act_preds = self.act_preds
-        while stack:
-            t = stack.pop()
-            if t == init and not whole:
-                return rank
-            for p in obs_preds[t]:
-                if rank[p] < 0:
-                    missing[p] -= 1
-                    if missing[p] == 0:
-                        clock += 1
-                        rank[p] = clock
-                        stack.append(p)
-            for p in act_preds[t]:
-                if rank[p] < 0:
-                    clock += 1
-                    rank[p] = clock
-                    stack.append(p)
-        return rank if rank[init] >= 0 else None
+        act_preds, is_obs, act_succ = self.act_preds, self.is_obs, self.act_succ
+        preds = [o + a if a else o for o, a in zip(obs_preds, act_preds, strict=True)]
+        need = [req_len[b] if is_obs[b] else int(bool(act_succ[b])) for b in range(len(preds))]
+        att = Attractor(preds, need)
+        att.add(self.goals)
+        return att.rank if att.rank[self.g.initial] >= 0 else None
 
     def _projections(self, m: int, every_mask: bool) -> list[tuple[int, int, list]]:
         """(mask, m & mask, the (belief, successor) pairs that reading forces) for the masks

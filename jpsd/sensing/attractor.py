@@ -5,9 +5,10 @@ An AND-OR graph is given backwards: ``preds[t]`` lists the nodes with an edge in
 the attractor before p joins it: all of them at an AND node, one at an OR node (0: p
 joins only as a seed). The same function serves both semantics and both players:
 
-- the strong winning region (:func:`jpsd.sensing.checker.winning_region`, and the
-  exhaustive twin :func:`jpsd.sensing.exhaustive.decide_exhaustive`): goals seed it; an
-  observation belief needs every successor its readings give, an action belief one;
+- the strong winning region (:func:`jpsd.sensing.checker.winning_region`, the exhaustive
+  twin :func:`jpsd.sensing.exhaustive.decide_exhaustive`, and the local engine's grower
+  once per cover, :class:`jpsd.search.grow.Grower`): goals seed it; an observation belief
+  needs every successor its readings give, an action belief one;
 - the losing side: under probability one the beliefs that leave the region Z
   (:func:`jpsd.sensing.almostsure.almost_sure_region`: a reading that leaves takes an
   observation belief out, an action belief leaves once every choice has), and the
