@@ -6,20 +6,23 @@ the attractor before p joins it: all of them at an AND node, one at an OR node (
 joins only as a seed). The same function serves both semantics and both players:
 
 - the strong winning region (:func:`jpsd.sensing.checker.winning_region`, the exhaustive
-  twin :func:`jpsd.sensing.exhaustive.decide_exhaustive`, and the local engine's grower
-  once per cover, :class:`jpsd.search.grow.Grower`): goals seed it; an observation belief
-  needs every successor its readings give, an action belief one;
+  twin :func:`jpsd.sensing.exhaustive.decide_exhaustive`, the local engine's grower
+  once per cover, :class:`jpsd.search.grow.Grower`, and the plan search's wins as it
+  meets its beliefs, :meth:`jpsd.sensing.oracle.Oracle.decide`): goals seed it; an
+  observation belief needs every successor its readings give, an action belief one;
 - the losing side: under probability one the beliefs that leave the region Z
   (:func:`jpsd.sensing.almostsure.almost_sure_region`: a reading that leaves takes an
   observation belief out, an action belief leaves once every choice has), and the
-  exhaustive twin's losses as its graph grows.
+  losses of the exhaustive twin and of the plan search as their graphs grow.
 
 Invariants
 ----------
 - Nodes join breadth first, each with rank one more than the successor whose arrival
   completed it (``by``), seeds at the rank they are given: a node's rank is above the
   ranks of the successors it rests on (at an AND node all of them), so the ranks read
-  as an acyclic plan (SPEC section 4's least fixpoint).
+  as an acyclic plan (SPEC section 4's least fixpoint). Over a graph explored lazily
+  that holds while each :meth:`Attractor.add` seeds at a rank above every rank so far
+  (the plan search does), since a node's other successors joined earlier.
 - The attractor only grows: :meth:`Attractor.add` may be called again with new seeds,
   and ``preds`` and ``missing`` may grow between calls (a graph explored lazily), as
   long as a node's edges are counted in ``missing`` before they are in ``preds``.

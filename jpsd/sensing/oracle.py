@@ -43,6 +43,7 @@ from ..runtime.interrupts import check_memory
 from ..world.model import World, require_plain
 from . import beliefs as _beliefs
 from .adversary import Trap, Win, adversary_search
+from .attractor import Attractor
 from .beliefs import Dynamics
 from .families import Family, Readings
 from .subsume import Holders, Inside
@@ -158,9 +159,11 @@ class Oracle:
           that overlap: nested beliefs) a belief inside a won one wins, its plan playing
           the holder's choices on its own vertices (:func:`_plan_walk`).
 
-        Winning in the order wins are found is a ranking (every win rests on
-        earlier wins only), so the plan is acyclic: the least fixpoint of
-        SPEC section 4. When the frontier runs out, the undecided beliefs
+        Wins and losses propagate through two backward attractors
+        (:class:`~jpsd.sensing.attractor.Attractor`, the one the exhaustive twin and the
+        winning region use), and wins join at ranks that never fall as the search goes on:
+        every win rests on lower ranks only, so the plan is acyclic (the least fixpoint of
+        SPEC section 4). When the frontier runs out, the undecided beliefs
         reachable from the root through undecided beliefs form a trap (each
         keeps a successor inside or has every successor lost), so they lose:
         the verdict is exact, as :func:`~jpsd.sensing.exhaustive.decide_exhaustive`'s.
@@ -201,14 +204,21 @@ class Oracle:
         state: list[int] = []  # 0 undecided, 1 won, 2 lost
         # what only some nodes have lives in dicts (a node is made far more often than
         # it is expanded): ``i in succ`` is "expanded"
-        order: dict[int, int] = {}  # when a node won: the plan steps to earlier wins only
         succ: dict[int, list[int]] = {}  # distinct successor ids
         proj: dict[int, list[int]] = {}  # obs nodes: reading projections, parallel to ``step``
         step: dict[int, list[int]] = {}  # obs nodes: the successor of each projection
         preds: list[list[int]] = []
-        need: dict[int, int] = {}  # obs: successors not yet won; act: not yet lost
+        # wins and losses propagate up through one backward attractor each (SPEC section
+        # 4's fixpoint, met lazily): a node's counts are set when it is expanded (an
+        # observation belief needs every successor won, one lost; an action belief one
+        # won, every one lost), before it is among its successors' ``preds``. Wins join
+        # at ranks that never fall as the search goes on, so a win rests on lower ranks
+        # only: the plan steps down (``wins.rank`` is the plan walk's order)
+        wins = Attractor(preds, ())
+        losses = Attractor(preds, ())
+        order, wmiss, lmiss, lrank = wins.rank, wins.missing, losses.missing, losses.rank
+        top = [0]  # the highest win rank so far
         heap: list[tuple[int, float, int, int]] = []
-        won = [0]  # the win counter
         # subsumption (SPEC section 10): a belief holding a lost belief loses. Lost
         # expanded beliefs are indexed by their lowest vertex; ``via`` names the
         # lost belief a subsumed one contains (the trap goes on through it)
@@ -230,11 +240,6 @@ class Oracle:
             t = won_index.find(m)
             return ids[t] if t else -1
 
-        def index_won(i: int) -> None:
-            m = masks[i]
-            if m.bit_count() <= _SUBSUME_SIZE:
-                won_index.add(m)
-
         def node(m: int) -> int:
             i = ids.get(m)
             if i is not None:
@@ -243,73 +248,47 @@ class Oracle:
             ids[m] = i
             masks.append(m)
             k = node_kind(dyn, m, assume_win, assume_lose, doomed)
+            s = 1 if k == _WIN else 2 if k == _LOSE else 0
             if k >= _OBS:
                 if lost_index:
                     j = lost_inside(m)
                     if j >= 0:
-                        k = _LOSE
+                        k, s = _LOSE, 2
                         via[i] = j
-                if k != _LOSE and won_index:
+                if not s and won_index:
                     j = won_over(m)
                     if j >= 0 and kind[j] == k:
                         wvia[i] = j
-                        kind.append(k)
-                        state.append(1)
-                        order[i] = won[0]
-                        won[0] += 1
-                        preds.append([])
-                        return i
+                        s = 1
             kind.append(k)
-            if k == _WIN:
-                state.append(1)
-                order[i] = won[0]
-                won[0] += 1
-            else:
-                state.append(2 if k == _LOSE else 0)
+            state.append(s)
             preds.append([])
+            wmiss.append(0)
+            lmiss.append(0)
+            wins.by.append(-1)
+            losses.by.append(-1)
+            # a leaf: a goal (or assumed winner) rests on nothing, a belief inside a
+            # win on its holder (so above it)
+            order.append(0 if k == _WIN else top[0] + 1 if s == 1 else -1)
+            lrank.append(0 if s == 2 else -1)
+            if s == 1 and k != _WIN:
+                top[0] += 1
             return i
-
-        def index_lost(i: int) -> None:
-            m = masks[i]
-            if m.bit_count() <= _SUBSUME_SIZE:
-                lost_index.add(m)
 
         def settle(i: int, s: int) -> None:
             """Node i is decided (1 won, 2 lost): pass it on to its parents."""
-            state[i] = s
             if s == 1:
-                order[i] = won[0]
-                won[0] += 1
-                if noisy:
-                    index_won(i)
-            elif kind[i] >= _OBS:
-                index_lost(i)
-            work = [i]
-            while work:
-                t = work.pop()
-                st = state[t]
-                for p in preds[t]:
-                    if state[p]:
-                        continue
-                    obs = kind[p] == _OBS
-                    if st == 1:
-                        if obs:
-                            need[p] -= 1
-                            if need[p]:
-                                continue
-                        state[p] = 1
-                        order[p] = won[0]
-                        won[0] += 1
-                        if noisy:
-                            index_won(p)
-                    else:
-                        if not obs:
-                            need[p] -= 1
-                            if need[p]:
-                                continue
-                        state[p] = 2
-                        index_lost(p)
-                    work.append(p)
+                joined = wins.add((i,), top[0] + 1)
+                top[0] = order[joined[-1]]
+                for p in joined:
+                    state[p] = 1
+                    if noisy and masks[p].bit_count() <= _SUBSUME_SIZE:
+                        won_index.add(masks[p])
+            else:
+                for p in losses.add((i,)):
+                    state[p] = 2
+                    if kind[p] >= _OBS and masks[p].bit_count() <= _SUBSUME_SIZE:
+                        lost_index.add(masks[p])
 
         farthest = dyn.farthest
 
@@ -393,16 +372,18 @@ class Oracle:
                 if any(state[t] == 2 for t in out):
                     settle(i, 2)
                     continue
-                need[i] = sum(1 for t in out if not state[t])
-                if not need[i]:
+                wmiss[i] = left = sum(1 for t in out if not state[t])
+                lmiss[i] = 1
+                if not left:
                     settle(i, 1)
                     continue
             else:
                 if any(state[t] == 1 for t in out):
                     settle(i, 1)
                     continue
-                need[i] = sum(1 for t in out if not state[t])
-                if not need[i]:
+                lmiss[i] = left = sum(1 for t in out if not state[t])
+                wmiss[i] = 1
+                if not left:
                     settle(i, 2)
                     continue
             for t in out:
