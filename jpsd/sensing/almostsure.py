@@ -65,6 +65,7 @@ from .attractor import Attractor
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
 from .checker import CheckResult, Plan
 from .covers import normalize
+from .families import Readings
 
 SEMANTICS = ("strong", "almost-sure")
 
@@ -83,11 +84,9 @@ class _Steps:
         dyn = graph.dyn
         self.by_label = dyn.by_label
         self.per_y = dyn._per_vertex_y
-        sets_at: list[list[int]] = [[] for _ in range(len(graph.world.observations))]
-        for g in cover:
-            for y in bits(g):
-                sets_at[y].append(g)
-        self.sets_at = sets_at
+        #: per observation, the sets holding it (their masks: read inline below)
+        at = Readings(cover, len(graph.world.observations)).index()
+        self.sets_at = [[cover[i] for i in pos] for pos in at]
         #: (v, labels) -> the vertices v reaches by them: read inline by hot loops
         self.steps: dict[tuple[int, tuple[str, ...]], int] = {}
 

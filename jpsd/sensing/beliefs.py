@@ -41,6 +41,7 @@ from .dynamics import (  # noqa: F401 - re-exported: the package reads them from
     natural,
     submasks,
 )
+from .families import Readings
 
 if TYPE_CHECKING:  # networkx costs 0.13 s to import: only to_networkx needs it
     import networkx as nx
@@ -198,15 +199,10 @@ class BeliefGraph:
         max_beliefs = MAX_BELIEFS if max_beliefs is None else max_beliefs
         self.dyn = dyn = dynamics or Dynamics(world)
         self.cover = None if cover is None else tuple(cover)
-        #: per observation, the positions of the cover's sets that hold it: a belief's
-        #: readings come from the sets its Y(B) meets, not from a pass over every set
-        #: (a sensor of 10^4 readings made that the whole cost)
-        self.sets_at: list[list[int]] | None = None
+        #: the cover's readings at a belief (through the sets its Y(B) meets)
+        self.readings: Readings | None = None
         if self.cover is not None:
-            self.sets_at = [[] for _ in range(len(world.observations))]
-            for i, g in enumerate(self.cover):
-                for y in bits(g):
-                    self.sets_at[y].append(i)
+            self.readings = Readings(self.cover, len(world.observations))
         self._deadline = deadline
         self.vertex_names = dyn.vertex_names
         self.vindex = dyn.vindex
@@ -298,12 +294,9 @@ class BeliefGraph:
         b.ymask = ymask = dyn.ymask(b.mask)
         succ: dict[int, int] = {}
         if self.cover is not None:
-            sets_at, cover = self.sets_at, self.cover
-            assert sets_at is not None
-            for i in sorted({i for y in bits(ymask) for i in sets_at[y]}):  # cover order
-                s = cover[i] & ymask
-                if s not in succ:
-                    succ[s] = dyn.after(b.mask, s)
+            assert self.readings is not None
+            for s in self.readings.ordered(ymask):
+                succ[s] = dyn.after(b.mask, s)
             if self._trap is not None:  # never none: no readings would be a vacuous win
                 succ = {s: t for s, t in succ.items() if t in self._trap} or succ
             if self.rep:

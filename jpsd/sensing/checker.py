@@ -32,8 +32,9 @@ from typing import Any
 from ..world.constraints import Constraints
 from ..world.model import World
 from .attractor import Attractor
-from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, bits
+from .beliefs import GOAL, LOSE, OPEN, BeliefGraph
 from .covers import MAX_LISTED_READINGS, Cover, adjacency_of, is_contiguous, max_overlap, normalize
+from .families import Readings
 
 
 @dataclass
@@ -240,7 +241,7 @@ def certified_plan(graph: BeliefGraph, cover: Sequence[int], rank: Sequence[int]
         return None
     plan = Plan(graph, cover, graph.initial)
     by_mask: dict[int, dict[int, tuple[int, ...]]] = {}  # Y(B) -> projection -> readings
-    sets_at: list[list[int]] | None = None
+    readings: Readings | None = None
     todo = [graph.initial]
     while todo:
         b = todo.pop()
@@ -270,18 +271,12 @@ def certified_plan(graph: BeliefGraph, cover: Sequence[int], rank: Sequence[int]
         else:
             groups = by_mask.get(node.ymask)
             if groups is None:
-                if sets_at is None:  # per observation, the readings (1-based) that show it
-                    sets_at = [[] for _ in range(graph.full_y.bit_length())]
-                    for i, m in enumerate(cover, start=1):
-                        for y in bits(m):
-                            sets_at[y].append(i)
-                acc: dict[int, list[int]] = {}
+                if readings is None:
+                    readings = Readings(cover, graph.full_y.bit_length())
                 # only the sets that meet Y(B): a wide cover is not walked per belief
-                for i in sorted({i for y in bits(node.ymask) for i in sets_at[y]}):
-                    m = cover[i - 1]
-                    acc.setdefault(m & node.ymask, []).append(i)
+                acc = readings.grouped(node.ymask)
                 # one tuple per (Y(B), S), shared by every belief with that Y(B)
-                groups = by_mask[node.ymask] = {s: tuple(v) for s, v in acc.items()}
+                groups = by_mask[node.ymask] = {s: tuple(i + 1 for i in v) for s, v in acc.items()}
             branches = [(s, node.readings[s], idx) for s, idx in groups.items()]
             if not all(0 <= rank[t] < r for _, t, _ in branches):
                 return None

@@ -29,7 +29,7 @@ from collections.abc import Callable, Iterator, Sequence
 from itertools import islice
 
 from ..errors import Undecided
-from .beliefs import bits
+from .dynamics import bits
 
 #: a family whose sensor would have more readings than this is undecided, not listed
 MAX_READINGS = 4096
@@ -230,9 +230,15 @@ class Readings:
     """A sensor's readings at a belief seeing ``ym``, as an exploration of its beliefs asks
     them: a partition's blocks met by Y(B) (through a table per observation), a
     :class:`Family`'s (found lazily), else each set's distinct non-empty projection (SPEC
-    section 4: one transition per G ∩ Y(B) ≠ ∅), in the cover's order."""
+    section 4: one transition per G ∩ Y(B) ≠ ∅), in the cover's order.
 
-    __slots__ = ("sets", "family", "partition", "_blockof")
+    :meth:`grouped` and :meth:`ordered` read an explicit cover through one index, per
+    observation the positions of the sets that hold it (a belief's readings come from the
+    sets its Y(B) meets, not from a pass over every set: a sensor of 10^4 readings made
+    that the whole cost). Every exploration of a cover's beliefs reads them here: the plan
+    search, the belief graphs and the probability-one search, the certificate's plan."""
+
+    __slots__ = ("sets", "family", "partition", "_blockof", "_at")
 
     def __init__(self, sets: Sequence[int] | Family, n: int) -> None:
         self.sets = sets
@@ -244,6 +250,7 @@ class Readings:
             for m in sets:  # type: ignore[union-attr]
                 for y in bits(m):
                     self._blockof[y] = m
+        self._at: list[list[int]] | None = None
 
     def at(self, ym: int) -> list[int]:
         if self.partition:
@@ -256,3 +263,28 @@ class Readings:
         if self.family is not None:
             return self.family.every(ym)
         return projections(self.sets, ym)  # type: ignore[arg-type]
+
+    def index(self) -> list[list[int]]:
+        """Per observation, the positions (in the cover's order) of the sets holding it."""
+        if self._at is None:
+            at: list[list[int]] = [[] for _ in self._blockof]
+            for i, g in enumerate(self.sets):  # type: ignore[arg-type]
+                for y in bits(g):
+                    at[y].append(i)
+            self._at = at
+        return self._at
+
+    def grouped(self, ym: int) -> dict[int, list[int]]:
+        """Each distinct non-empty projection on ``ym``, with the positions of the sets
+        giving it, in the cover's order (an explicit cover only)."""
+        at, sets = self.index(), self.sets
+        out: dict[int, list[int]] = {}
+        for i in sorted({i for y in bits(ym) for i in at[y]}):
+            out.setdefault(sets[i] & ym, []).append(i)  # type: ignore[index]
+        return out
+
+    def ordered(self, ym: int) -> list[int]:
+        """The distinct non-empty projections on ``ym``, in the cover's order."""
+        at, sets = self.index(), self.sets
+        met = sorted({i for y in bits(ym) for i in at[y]})
+        return list(dict.fromkeys(sets[i] & ym for i in met))  # type: ignore[index]

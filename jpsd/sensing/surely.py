@@ -53,6 +53,7 @@ from ..errors import TimeLimit
 from ..runtime.interrupts import check_memory
 from .almostsure import check_almost_sure
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, Dynamics, GraphTooLarge, bits
+from .families import Readings
 
 INF = float("inf")
 #: the work (beliefs summed over the rounds' fixpoints) after which ``check`` gives way
@@ -81,10 +82,7 @@ class _Search:
         #: how every round's graph is built (the assumptions made leaves there too)
         self.graph_kw = {"cover": self.cover, "dynamics": dyn, "surely": True, "won": won,
                          "lost": lost}  # fmt: skip
-        self.sets_at: list[list[int]] = [[] for _ in world.observations]
-        for i, g in enumerate(self.cover):
-            for y in bits(g):
-                self.sets_at[y].append(i)
+        self.readings = Readings(self.cover, len(world.observations))
         self.status: dict[int, str] = {}
         #: explored beliefs: an observation belief's reading successors, an action
         #: belief's action successors (distinct masks)
@@ -149,15 +147,8 @@ class _Search:
     def expand(self, mask: int) -> tuple[int, ...]:
         dyn = self.dyn
         if dyn.is_obs(mask):
-            ym = dyn.ymask(mask)
-            out: dict[int, None] = {}
-            seen: set[int] = set()
-            for i in sorted({i for y in bits(ym) for i in self.sets_at[y]}):
-                s = self.cover[i] & ym
-                if s not in seen:
-                    seen.add(s)
-                    out[dyn.after(mask, s)] = None
-            succ = tuple(out)
+            subs = self.readings.ordered(dyn.ymask(mask))
+            succ = tuple(dict.fromkeys(dyn.after(mask, s) for s in subs))
         else:
             succ = dyn.targets(mask)
         self.succ[mask] = succ
