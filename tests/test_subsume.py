@@ -3,7 +3,7 @@
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from jpsd.sensing.subsume import Holders, Inside
+from jpsd.sensing.subsume import Holders, Inside, Smallest
 
 _masks = st.lists(st.integers(1, 255), max_size=12)
 
@@ -44,3 +44,18 @@ def test_holders_find_a_kept_belief_holding_when_the_bound_allows(kept, asked, t
             assert not m & ~got and got in kept
         elif tries >= len(kept):
             assert not any(not m & ~t for t in kept)
+
+
+@settings(max_examples=300)
+@given(_masks, _masks)
+def test_smallest_is_the_smallest_strict_holder(kept, asked):
+    """Unbounded: the answer is a strict superset of the one asked, none smaller exists,
+    and 0 only when no kept belief strictly holds it."""
+    idx = Smallest(kept)
+    for m in asked:
+        holders = [t for t in kept if t != m and not m & ~t]
+        got = idx.find(m)
+        if not holders:
+            assert got == 0
+        else:
+            assert got in holders and got.bit_count() == min(t.bit_count() for t in holders)

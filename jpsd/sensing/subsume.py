@@ -12,8 +12,11 @@ plan search (:mod:`jpsd.sensing.oracle`) and the adversary's trap search
 - :class:`Holders`: a kept belief holding ``m`` (a won one), indexed by every vertex: a
   holder has ``m``'s lowest and highest vertex, so the shorter of those two lists is read,
   newest first (most questions are a belief met just after its holder won).
+- :class:`Smallest`: the smallest kept belief strictly holding ``m`` (the probability-one
+  search forgets a belief into it, :mod:`jpsd.sensing.surely`), kept by size; unbounded,
+  so "none" is a true answer there.
 
-Both are bounded (``tries`` candidates per question), so a miss is not a proof that none
+The first two are bounded (``tries`` candidates per question), so a miss is not a proof that none
 exists: callers treat "none found" as "not known", never as a verdict. A belief found is
 always a true answer.
 
@@ -25,11 +28,14 @@ always a true answer.
 >>> won.add(0b1110)
 >>> won.find(0b0110), won.find(0b0111)
 (14, 0)
+>>> Smallest([0b1111, 0b0111, 0b0110]).find(0b0110)  # strictly holding: not itself
+7
 """
 
 from __future__ import annotations
 
-from collections.abc import Container
+import bisect
+from collections.abc import Container, Iterable
 from itertools import islice
 
 
@@ -122,4 +128,24 @@ class Holders:
         for j in reversed(got) if len(got) <= self.tries else islice(reversed(got), self.tries):
             if j & m == m:
                 return j
+        return 0
+
+
+class Smallest:
+    """Beliefs kept by size, asked for the smallest strictly holding a mask (module
+    docstring)."""
+
+    __slots__ = ("sizes", "masks")
+
+    def __init__(self, masks: Iterable[int]) -> None:
+        pairs = sorted((m.bit_count(), m) for m in masks)
+        self.sizes = [n for n, _ in pairs]
+        self.masks = [m for _, m in pairs]
+
+    def find(self, m: int) -> int:
+        """The smallest kept belief strictly holding ``m`` (0: none)."""
+        masks = self.masks
+        for i in range(bisect.bisect_right(self.sizes, m.bit_count()), len(masks)):
+            if not m & ~masks[i]:
+                return masks[i]
         return 0

@@ -54,6 +54,7 @@ from ..runtime.interrupts import check_memory
 from .almostsure import check_almost_sure
 from .beliefs import GOAL, LOSE, OPEN, BeliefGraph, Dynamics, GraphTooLarge, bits
 from .families import Readings
+from .subsume import Smallest
 
 INF = float("inf")
 #: the work (beliefs summed over the rounds' fixpoints) after which ``check`` gives way
@@ -104,7 +105,7 @@ class _Search:
         #: one leaves Z is explored after all, and never forgotten again (``norep``)
         self.rep: dict[int, int] = {}
         self.norep: set[int] = set()
-        self._larger: dict[bool, tuple[list[int], list[int]]] = {}
+        self._larger: dict[bool, Smallest] = {}
 
     def state(self, mask: int) -> str:
         got = self.status.get(mask)
@@ -169,7 +170,7 @@ class _Search:
     def index_larger(self, graph, inz) -> None:
         """The explored beliefs of this round's Z a new belief may be forgotten into, per
         kind, by size: open ones, and finished ones (known to win)."""
-        by_kind: dict[bool, list[tuple[int, int]]] = {True: [], False: []}
+        by_kind: dict[bool, list[int]] = {True: [], False: []}
         for m, bid in graph.index.items():
             if (
                 inz[bid]
@@ -177,24 +178,15 @@ class _Search:
                 and m not in self.rep
                 and (graph.beliefs[bid].status == OPEN or m in self.frozen)
             ):
-                by_kind[self.dyn.is_obs(m)].append((m.bit_count(), m))
-        self._larger = {}
-        for k, pairs in by_kind.items():
-            pairs.sort()
-            self._larger[k] = ([n for n, _ in pairs], [m for _, m in pairs])
+                by_kind[self.dyn.is_obs(m)].append(m)
+        self._larger = {k: Smallest(ms) for k, ms in by_kind.items() if ms}
 
     def larger(self, mask: int) -> int | None:
         """The smallest belief of :meth:`index_larger` strictly holding ``mask``."""
         if mask in self.norep:
             return None
         got = self._larger.get(self.dyn.is_obs(mask))
-        if not got:
-            return None
-        sizes, masks = got
-        for i in range(bisect.bisect_right(sizes, mask.bit_count()), len(masks)):
-            if not mask & ~masks[i]:
-                return masks[i]
-        return None
+        return (got.find(mask) or None) if got is not None else None
 
     def drop_reps(self, keep) -> bool:
         """Forget no more into the beliefs ``keep`` rejects: those beliefs are explored
