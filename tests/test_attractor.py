@@ -86,3 +86,27 @@ def test_a_graph_met_lazily_gives_the_same_attractor(g):
             if att.rank[t] >= 0 and att.arrive(p, t):
                 att.add([p])
     assert {i for i, r in enumerate(att.rank) if r >= 0} == _naive(succ, is_and, seeds)
+
+
+@settings(max_examples=200)
+@given(and_or_graphs(), st.data())
+def test_a_resumed_attractor_joins_only_the_nodes_it_may(g, data):
+    """resume(): nodes already ranked stay as they are; of the rest only those given a
+    count may join, and they join exactly as the fixpoint with the others held out."""
+    succ, is_and, seeds = g
+    n = len(succ)
+    ranked = set(data.draw(st.lists(st.integers(0, n - 1), max_size=4)))
+    may = set(data.draw(st.lists(st.integers(0, n - 1), max_size=6))) - ranked
+    rank = [0 if i in ranked else -1 for i in range(n)]
+    preds = [[] for _ in succ]
+    for p, ts in enumerate(succ):
+        for t in ts:
+            preds[t].append(p)
+    need = {p: sum(1 for t in succ[p] if rank[t] < 0) if is_and[p] else 1 for p in may if succ[p]}
+    start = [p for p in need if (need[p] == 0 if is_and[p] else any(rank[t] >= 0 for t in succ[p]))]
+    att = Attractor.resume(preds, rank, need)
+    att.add(start, 1)
+    held_out = [ts if i in may or i in ranked else [] for i, ts in enumerate(succ)]
+    want = _naive(held_out, is_and, sorted(ranked))
+    assert {i for i, r in enumerate(rank) if r >= 0} == want
+    assert all(rank[i] == 0 for i in ranked)

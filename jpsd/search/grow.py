@@ -25,6 +25,19 @@ from ..world.constraints import Constraints
 from .lattice import grow_greedy
 
 
+class _Both:
+    """The predecessors of a belief through a requirement and through an action, as one
+    list per belief (read only for the beliefs that join the attractor)."""
+
+    __slots__ = ("obs", "act")
+
+    def __init__(self, obs: list[list[int]], act: list[list[int]]) -> None:
+        self.obs, self.act = obs, act
+
+    def __getitem__(self, t: int) -> list[int]:
+        return self.obs[t] + self.act[t]
+
+
 class Grower:
     """Adds candidate sets to a sufficient cover while it stays a solution.
 
@@ -126,8 +139,9 @@ class Grower:
         Only the beliefs whose certificate rested on a broken requirement lose their
         rank (upwards, through the beliefs that relied on them); the rest keep theirs,
         which stay valid. The unranked ones are then won again where they can be, above
-        every kept rank. Complete because requirements were only added: the winning
-        region can only shrink, so a belief ``rank`` left unranked still loses.
+        every kept rank, by the one attractor. Complete because requirements were only
+        added: the winning region can only shrink, so a belief ``rank`` left unranked
+        still loses.
         """
         new = rank.copy()
         act_succ = self.act_succ
@@ -149,32 +163,20 @@ class Grower:
                 if r >= 0 and not any(0 <= new[t] < r for t in act_succ[p]):
                     new[p] = -1
                     lost.append(p)
-        out = set(lost)
-        is_obs = self.is_obs
-        # every count first: a belief ranked below is then counted once, when it is popped
-        missing = {u: sum(1 for t in req[u] if new[t] < 0) for u in out if is_obs[u]}
-        clock = max(rank)
-        stack = []
-        for u in out:
-            if missing[u] == 0 if is_obs[u] else any(new[t] >= 0 for t in act_succ[u]):
-                clock += 1
-                new[u] = clock
-                stack.append(u)
+        # the one attractor, over the beliefs that lost their rank only (every other one
+        # needs nothing: it joins only as a seed, so a belief unranked before stays so)
+        is_obs, need, seeds = self.is_obs, {}, []
+        for u in set(lost):
+            if is_obs[u]:
+                need[u] = left = sum(1 for t in req[u] if new[t] < 0)
+            else:
+                need[u] = 1
+                left = not any(new[t] >= 0 for t in act_succ[u])
+            if not left:
+                seeds.append(u)
+        att = Attractor.resume(_Both(obs_preds, self.act_preds), new, need)
+        att.add(seeds, max(rank) + 1)  # above every kept rank: the ranks stay a plan
         init = self.g.initial
-        while stack:
-            t = stack.pop()
-            for p in obs_preds[t]:
-                if new[p] < 0 and p in out:
-                    missing[p] -= 1
-                    if missing[p] == 0:
-                        clock += 1
-                        new[p] = clock
-                        stack.append(p)
-            for p in self.act_preds[t]:
-                if new[p] < 0 and p in out:
-                    clock += 1
-                    new[p] = clock
-                    stack.append(p)
         return new if new[init] >= 0 else None
 
     def _compatible(self, cover: list[int], m: int) -> bool:

@@ -35,6 +35,7 @@ Invariants
 
 from __future__ import annotations
 
+from collections import defaultdict
 from collections.abc import Iterable, Sequence
 
 
@@ -50,6 +51,19 @@ class Attractor:
         self.missing = list(need)
         self.rank = [-1] * len(self.missing)
         self.by = [-1] * len(self.missing)
+
+    @classmethod
+    def resume(
+        cls, preds: Sequence[Sequence[int]], rank: list[int], need: dict[int, int]
+    ) -> Attractor:
+        """An attractor that already holds the nodes ``rank`` ranks (kept, and written in
+        place), where only the nodes of ``need`` may join (each needing that many edges):
+        a region mended after some of its nodes left it (:class:`jpsd.search.grow.Grower`).
+        Nothing of the graph's size is made."""
+        att = cls.__new__(cls)
+        att.preds, att.rank, att.by = preds, rank, {}
+        att.missing = defaultdict(int, need)  # (any other node goes negative: never joins)
+        return att
 
     def extend(self, need: int) -> int:
         """One node more (a graph explored lazily): its id."""
