@@ -274,9 +274,9 @@ def certified_plan(graph: BeliefGraph, cover: Sequence[int], rank: Sequence[int]
                 if readings is None:
                     readings = Readings(cover, graph.full_y.bit_length())
                 # only the sets that meet Y(B): a wide cover is not walked per belief
-                acc = readings.grouped(node.ymask)
+                acc = readings.grouped(node.ymask, start=1)  # (readings are 1-based)
                 # one tuple per (Y(B), S), shared by every belief with that Y(B)
-                groups = by_mask[node.ymask] = {s: tuple(i + 1 for i in v) for s, v in acc.items()}
+                groups = by_mask[node.ymask] = {s: tuple(v) for s, v in acc.items()}
             branches = [(s, node.readings[s], idx) for s, idx in groups.items()]
             if not all(0 <= rank[t] < r for _, t, _ in branches):
                 return None

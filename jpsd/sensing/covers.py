@@ -51,6 +51,7 @@ def finest_cover(n: int) -> Cover:
     return tuple(1 << i for i in range(n))
 
 
+@lru_cache(maxsize=1 << 16)  # (every sort of every cover asks it, of the same few sets)
 def _order_key(mask: int) -> tuple[int, ...]:
     """Sort sets by their label positions in Y (lexicographic on index lists)."""
     out, i = [], 0

@@ -274,13 +274,13 @@ class Readings:
             self._at = at
         return self._at
 
-    def grouped(self, ym: int) -> dict[int, list[int]]:
+    def grouped(self, ym: int, start: int = 0) -> dict[int, list[int]]:
         """Each distinct non-empty projection on ``ym``, with the positions of the sets
-        giving it, in the cover's order (an explicit cover only)."""
+        giving it (counted from ``start``), in the cover's order (an explicit cover only)."""
         at, sets = self.index(), self.sets
         out: dict[int, list[int]] = {}
         for i in sorted({i for y in bits(ym) for i in at[y]}):
-            out.setdefault(sets[i] & ym, []).append(i)  # type: ignore[index]
+            out.setdefault(sets[i] & ym, []).append(i + start)  # type: ignore[index]
         return out
 
     def ordered(self, ym: int) -> list[int]:
