@@ -83,15 +83,15 @@ def main() -> None:
         tot: Counter = Counter()
         for sets, lose, win in calls:
             kind = "partition" if sum(m.bit_count() for m in sets) == n else "noisy"
-            old = om._ADVERSARY_FIRST, om._REFUTE_FROM
-            om._ADVERSARY_FIRST, om._REFUTE_FROM = 0, 10**12
+            old = om.ADVERSARY_FIRST, om.REFUTE_FROM
+            om.ADVERSARY_FIRST, om.REFUTE_FROM = 0, 10**12
             t = time.perf_counter()
             try:
                 a = plan_only.decide(sets, lose, win).sufficient
             except Undecided:
                 a = None
             finally:
-                om._ADVERSARY_FIRST, om._REFUTE_FROM = old
+                om.ADVERSARY_FIRST, om.REFUTE_FROM = old
             ta = time.perf_counter() - t
             t = time.perf_counter()
             got = adversary_search(dyn, sets, 10**6, assume_lose=lose, assume_win=win)

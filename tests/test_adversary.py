@@ -113,9 +113,9 @@ def test_budget_and_deadline():
 def test_the_oracle_either_way_round(monkeypatch, first):
     """The plan search alone (the adversary never first, never between) and the adversary
     first: the same verdicts on random noisy sensors of a small map."""
-    monkeypatch.setattr(oracle_mod, "_ADVERSARY_FIRST", first)
+    monkeypatch.setattr(oracle_mod, "ADVERSARY_FIRST", first)
     if not first:
-        monkeypatch.setattr(oracle_mod, "_REFUTE_FROM", 10**12)
+        monkeypatch.setattr(oracle_mod, "REFUTE_FROM", 10**12)
     world = world_from_dict(global_localisation(8, seed=1, width=4, height=4))
     o = Oracle(world)
     rng = random.Random(first)
@@ -135,7 +135,7 @@ def test_the_lemma_ignore_this_observation(monkeypatch, lemma):
     from jpsd.sensing import adversary as adversary_mod
     from jpsd.sensing.families import Family
 
-    monkeypatch.setattr(adversary_mod, "_LEMMA", lemma)
+    monkeypatch.setattr(adversary_mod, "LEMMA", lemma)
     won_by_lemma = 0
     for seed in range(4):
         world = world_from_dict(global_localisation(8, seed=seed, width=4, height=4))
@@ -158,14 +158,14 @@ def test_the_lemma_ignore_this_observation(monkeypatch, lemma):
 
 
 def test_the_lemma_stands_down_where_it_loses(monkeypatch):
-    """A world whose record says the lemma mostly loses tries it once in _LEMMA_PROBE."""
+    """A world whose record says the lemma mostly loses tries it once in LEMMA_PROBE."""
     from jpsd.sensing import adversary as adversary_mod
 
-    monkeypatch.setattr(adversary_mod, "_LEMMA", 2)
+    monkeypatch.setattr(adversary_mod, "LEMMA", 2)
     world = world_from_dict(global_localisation(8, seed=1, width=4, height=4))
     sets = maximal_sets([80, 129, 6], 0xFF)  # a family that the lemma helps to win
     for record, probe in (([8, 1, 0], 16), ([1, 10**6, 0], 10**9)):
-        monkeypatch.setattr(adversary_mod, "_LEMMA_PROBE", probe)
+        monkeypatch.setattr(adversary_mod, "LEMMA_PROBE", probe)
         dyn = Dynamics(world)
         dyn.lemma_record = record
         got = adversary_search(dyn, sets, 10**6)

@@ -37,7 +37,7 @@ def test_readings_are_the_largest_subsets_holding_no_conflict(conflicts, within,
     want = brute(conflicts, within)
     for listed in (0, 64):  # transversals inside Y(B); or read off the readings over Y
         with pytest.MonkeyPatch.context() as m:
-            m.setattr(families, "_LISTED", listed)
+            m.setattr(families, "LISTED", listed)
             head, rest = Family(conflicts, 127).readings(within, first)
         got = head + (list(rest) if rest is not None else [])
         assert len(got) == len(set(got)) and set(got) == want
@@ -53,7 +53,7 @@ def test_too_many_readings_to_list():
 
 
 def test_a_shared_memo_gives_the_same_readings(monkeypatch):
-    monkeypatch.setattr(families, "_LISTED", 0)  # (a family of few readings needs none)
+    monkeypatch.setattr(families, "LISTED", 0)  # (a family of few readings needs none)
     rng = random.Random(0)
     memo: dict = {}
     for _ in range(50):
@@ -81,8 +81,8 @@ def test_decides_as_the_listed_cover(seed, first, listed, monkeypatch):
     """The oracle and the adversary's search on a Family, readings listed a few at a time
     (``first``): the verdict of the exhaustive check on the listed cover; a trap re-checks
     solver-free on that cover's own beliefs."""
-    monkeypatch.setattr(adversary_mod, "_FIRST", first)
-    monkeypatch.setattr(families, "_LISTED", listed)
+    monkeypatch.setattr(adversary_mod, "FIRST_READINGS", first)
+    monkeypatch.setattr(families, "LISTED", listed)
     world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
     rng = random.Random(seed)
     o = Oracle(world)
@@ -95,7 +95,7 @@ def test_decides_as_the_listed_cover(seed, first, listed, monkeypatch):
         fam = Family(ks, 0xFF)
         assert o.decide(fam).sufficient == want
         with monkeypatch.context() as m:  # the plan search alone, every reading listed
-            m.setattr(oracle_mod, "_ADVERSARY_FIRST", 0)
+            m.setattr(oracle_mod, "ADVERSARY_FIRST", 0)
             assert o.decide(Family(ks, 0xFF)).sufficient == want
         got = adversary_search(o.dyn, fam, 10**6)
         assert isinstance(got, Win) == want

@@ -50,8 +50,8 @@ def search_order(request, monkeypatch):
     from jpsd.sensing import oracle
 
     if request.param == "plan search only":
-        monkeypatch.setattr(oracle, "_ADVERSARY_FIRST", 0)
-        monkeypatch.setattr(oracle, "_REFUTE_FROM", 10**12)
+        monkeypatch.setattr(oracle, "ADVERSARY_FIRST", 0)
+        monkeypatch.setattr(oracle, "REFUTE_FROM", 10**12)
     return request.param
 
 

@@ -34,7 +34,7 @@ Invariants
   holds the one here.
 
 Under a :class:`~jpsd.sensing.families.Family` an observation belief lists its first
-``_FIRST`` readings, and the rest only once all of those have won: a trap needs one
+``FIRST_READINGS`` readings, and the rest only once all of those have won: a trap needs one
 losing reading, so a coarse sensor whose first belief has 2^k readings is refuted on few.
 
 An observation belief with many readings (and none whose successor is in the trap
@@ -76,16 +76,16 @@ _TRIES = 256
 _WON_TRIES = 1024
 #: under a :class:`~jpsd.sensing.families.Family`, an observation belief lists this many
 #: readings before its search goes on; the rest come one at a time, as needed
-_FIRST = 32
+FIRST_READINGS = 32
 #: an observation belief with this many readings (or a family's, listed lazily) first
 #: tries the lemma "ignore this observation" (0: never). A near-blind sufficient sensor
 #: of a 32-colour map: 35 000 beliefs, 57 000 without; from 8 on it gained less
-_LEMMA = 4
+LEMMA = 4
 #: ... while on this world it has lost at most this many times per win (else one in
-#: ``_LEMMA_PROBE`` is tried): with harmful walls it won 1 in 5 and cost a fifth more
+#: ``LEMMA_PROBE`` is tried): with harmful walls it won 1 in 5 and cost a fifth more
 #: time; on the benign-wall maps it wins 1 in 2 to 3 in 4
-_LEMMA_ODDS = 2
-_LEMMA_PROBE = 16
+LEMMA_ODDS = 2
+LEMMA_PROBE = 16
 
 
 @dataclass
@@ -250,7 +250,7 @@ def adversary_search(
         t = holds_one(m)
         if t:
             return rest_of(t)
-        if _LEMMA and dyn.is_obs(m):
+        if LEMMA and dyn.is_obs(m):
             # the lemma, free: the successor of ignoring this observation has won already
             # (every reading's successor lies inside it), so its readings are not listed
             blind = dyn.after(m, dyn.ymask(m))
@@ -286,7 +286,7 @@ def adversary_search(
             opts = sorted(again, key=lambda t: (t not in in_trap, -t.bit_count()))
         elif dyn.is_obs(m):
             if family is not None:
-                subs, more = family.readings(dyn.ymask(m), _FIRST)
+                subs, more = family.readings(dyn.ymask(m), FIRST_READINGS)
                 if more is not None:
                     lazy[m] = more
             else:
@@ -302,8 +302,8 @@ def adversary_search(
             opts = [t for _, t in ranked]
         if again is not None or dyn.is_obs(m):
             if (
-                _LEMMA
-                and (len(opts) >= _LEMMA or more is not None)
+                LEMMA
+                and (len(opts) >= LEMMA or more is not None)
                 and opts[0] not in in_trap
                 and lemma_pays()
             ):
@@ -334,15 +334,15 @@ def adversary_search(
         beliefs list none until one closes), listed only as far as that one."""
         if family is None:
             return next(s for s in projections(m) if dyn.after(m, s) == t)
-        subs, more = family.readings(dyn.ymask(m), _FIRST)
+        subs, more = family.readings(dyn.ymask(m), FIRST_READINGS)
         return next(s for s in chain(subs, more or ()) if dyn.after(m, s) == t)
 
     def few_readings(m: int) -> list[int]:
-        """A replayed belief's readings if there are at most ``_FIRST``, as a belief
+        """A replayed belief's readings if there are at most ``FIRST_READINGS``, as a belief
         searched on its own readings has them listed (else none)."""
         if family is None:
             return projections(m)
-        subs, more = family.readings(dyn.ymask(m), _FIRST)
+        subs, more = family.readings(dyn.ymask(m), FIRST_READINGS)
         return subs if more is None else []
 
     record = dyn.lemma_record
@@ -350,11 +350,11 @@ def adversary_search(
     def lemma_pays() -> bool:
         """Does the lemma win often enough on this world? (Where it mostly loses, as on
         maps with harmful walls, each loss is a search of a larger belief for nothing:
-        one in ``_LEMMA_PROBE`` is still tried, so the record keeps up.)"""
-        if record[0] * _LEMMA_ODDS >= record[1]:
+        one in ``LEMMA_PROBE`` is still tried, so the record keeps up.)"""
+        if record[0] * LEMMA_ODDS >= record[1]:
             return True
         record[2] += 1
-        return not record[2] % _LEMMA_PROBE
+        return not record[2] % LEMMA_PROBE
 
     lemma: set[int] = set()  # observation beliefs whose first option is the lemma
     by_lemma: dict[int, int] = {}  # beliefs whose lemma won -> the belief it won

@@ -13,7 +13,7 @@ Invariants
   set is met that is not maximal. (Splitting the pairs' maximal independent sets on
   the wider conflicts met 600 000 sets on one run, most not maximal; listing every
   reading of 12 seeds with 13 to 87 wide conflicts took it 82 s, and MMCS 0.05 s.)
-- A family with at most ``_LISTED`` readings over all of Y reads Y(B) off them: the
+- A family with at most ``LISTED`` readings over all of Y reads Y(B) off them: the
   largest of their projections (a few ands per belief, where a transversal search per
   belief cost 27-58 µs a belief in growth checks).
 - :meth:`Family.readings` is lazy: at a belief where every colour is still possible
@@ -34,7 +34,7 @@ from .dynamics import bits
 #: a family whose sensor would have more readings than this is undecided, not listed
 MAX_READINGS = 4096
 #: a family with at most this many readings over Y reads Y(B) off them
-_LISTED = 64
+LISTED = 64
 #: a shared memo of readings is cleared past this many entries
 _MEMO = 200_000
 
@@ -172,8 +172,8 @@ class Family:
             return done, None
         if self._listed is None:
             listing = iter_maximal(self.conflicts, self.full, self.tick)
-            self._listed = list(islice(listing, _LISTED + 1))
-        if len(self._listed) <= _LISTED:
+            self._listed = list(islice(listing, LISTED + 1))
+        if len(self._listed) <= LISTED:
             # few readings over Y: those at Y(B) are the largest of their projections (a
             # few ands, where transversals inside Y(B) cost a search per belief)
             keep: list[int] = []

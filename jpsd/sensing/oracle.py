@@ -68,7 +68,7 @@ _SUBSUME_SIZE = 64
 _SUBSUME_TRIES = 256
 #: one expansion in this many takes the largest frontier belief instead of the smallest:
 #: the small ones find plans, the large ones the traps that refute a sensor (0: never)
-_REFUTE_EVERY = 0
+REFUTE_EVERY = 0
 #: under a noisy sensor (overlapping readings) the adversary's search
 #: (jpsd.sensing.adversary) first, this many beliefs deep (0: the plan search first). On
 #: every check of the 32-colour world's upper-cover search it decided each one, 40x
@@ -77,13 +77,13 @@ _REFUTE_EVERY = 0
 #: partition search and optimize learn from them are stronger (on a harmful-walls random
 #: 32x32 map optimize needed 408 cores with the adversary's traps, 315 without, and took
 #: twice as long; on the maze it was 4x faster, docs/history.md)
-_ADVERSARY_FIRST = 200_000
+ADVERSARY_FIRST = 200_000
 #: where it gives up, the plan search, which lets it try again, with more, once it has
 #: built this many beliefs (then at 4x, 16x, ...) ...
-_REFUTE_FROM = 4096
+REFUTE_FROM = 4096
 #: ... with this many times as many beliefs as the plan search has built (a belief costs
 #: the adversary's search a few microseconds: several times less than the plan search)
-_ADVERSARY_SHARE = 4
+ADVERSARY_SHARE = 4
 
 
 class Oracle:
@@ -119,7 +119,7 @@ class Oracle:
         #: same sensor again (the hitting sets' seed after growth found it), and each
         #: may take a plan of 10^4 beliefs
         self.verdicts: dict[tuple[int, ...], Verdict] = {}
-        #: the adversary's first search, this many beliefs (None: _ADVERSARY_FIRST, within
+        #: the adversary's first search, this many beliefs (None: ADVERSARY_FIRST, within
         #: ``bound``); a caller may give it more than the plan search, being cheaper
         self.adversary_budget: int | None = None
 
@@ -136,7 +136,7 @@ class Oracle:
         at each belief as the search meets it (none listed over all of Y).
 
         Under a noisy sensor, first the adversary's depth-first search
-        (:mod:`jpsd.sensing.adversary`), up to ``_ADVERSARY_FIRST`` beliefs: it closes a
+        (:mod:`jpsd.sensing.adversary`), up to ``ADVERSARY_FIRST`` beliefs: it closes a
         trap on any belief it already holds, or one inside, so a near-blind sensor fails
         in a few hundred beliefs where the plan search below needed 0.9 M; it decides
         either way. If it gives up (and for partitions, always), a best-first AND-OR
@@ -293,7 +293,7 @@ class Oracle:
         farthest = dyn.farthest
 
         big: list[tuple[int, int]] = []  # the same frontier, largest first
-        every = _REFUTE_EVERY
+        every = REFUTE_EVERY
 
         def push(i: int) -> None:
             m = masks[i]
@@ -307,14 +307,14 @@ class Oracle:
         if not state[root]:
             push(root)
         given = 0  # the adversary's largest budget so far
-        if not state[root] and _ADVERSARY_FIRST and noisy:
-            given = self.adversary_budget or min(_ADVERSARY_FIRST, bound)
+        if not state[root] and ADVERSARY_FIRST and noisy:
+            given = self.adversary_budget or min(ADVERSARY_FIRST, bound)
             other = adversary_search(dyn, sets, given, assume_lose=assume_lose,
                                      assume_win=assume_win, deadline=deadline,
                                      hints=hints, replay=replay)  # fmt: skip
             if other is not None:
                 return self._adversary(other, sets, 0, assume_win)
-        refute_at = _REFUTE_FROM
+        refute_at = REFUTE_FROM
         while (heap or big) and not state[root]:
             steps += 1
             if not steps & 63:  # one sensor's graph can be huge: bounded like any build
@@ -323,7 +323,7 @@ class Oracle:
                 if noisy and len(masks) >= refute_at:
                     # the adversary's turn again, with more than it had before
                     refute_at *= 4
-                    share = min(_ADVERSARY_SHARE * len(masks), bound)
+                    share = min(ADVERSARY_SHARE * len(masks), bound)
                     if share > given:
                         given = share
                         other = adversary_search(
