@@ -64,6 +64,20 @@ def brute_force(graph: BeliefGraph, pred=lambda c: True):
     return sols, upper
 
 
+def coarsest_by_brute_force(world):
+    """The coarsest sufficient partitions, by checking every partition of Y."""
+    from jpsd.sensing.covers import set_partitions
+
+    g = BeliefGraph(world)
+    n = len(world.observations)
+    good = [p for p in set_partitions(n) if suffices(g, p)]
+
+    def coarser(q, p):  # every block of p inside a block of q, and q != p
+        return q != p and all(any(b & c == b for c in q) for b in p)
+
+    return sorted(p for p in good if not any(coarser(q, p) for q in good))
+
+
 def simulate(plan: Plan) -> str | None:
     """Walk every world execution under the plan; None if all reach the goal.
 
