@@ -111,3 +111,45 @@ def test_a_partition_not_rechecked_in_time_is_not_reported(monkeypatch):
     monkeypatch.setattr(coarsest, "certified_check", too_slow)
     run = CoarsestPartitions(door(), engine="oracle")
     assert list(run) == [] and not run.complete and run.stop_reason == "time limit"
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5)), max_size=6),
+    st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5)), max_size=4),
+)
+def test_merges_undecided_at_first_wait_and_the_result_is_still_maximal(apart, hard):
+    """merge_blocks with a first answer that may be None (undecided within a smaller
+    budget): the whole budget (``again``) is asked only where no other merge of the same
+    blocks held, and the result is maximal: no merge of two of its blocks holds."""
+    from jpsd.search.coarsest import merge_blocks
+
+    apart = [(a, b) for a, b in apart if a != b]
+    hard = [(a, b) for a, b in hard if a != b]
+
+    def together(trial, pairs):
+        return any(any(m >> a & 1 and m >> b & 1 for m in trial) for a, b in pairs)
+
+    def ok(trial):  # sufficient: no pair kept apart shares a block (monotone)
+        return not together(trial, apart)
+
+    def first(trial):
+        return None if together(trial, hard) else ok(trial)  # None: too hard at first
+
+    asked = []
+
+    def again(trial):
+        asked.append(trial)
+        return ok(trial)
+
+    start = [1 << i for i in range(6)]
+    got = merge_blocks(start, first, tick=lambda: None, again=again)
+    assert sorted(m for m in got) == sorted(set(got)) and sum(got) == 63  # a partition
+    assert ok(got)
+    for i, x in enumerate(got):
+        for y in got[i + 1 :]:
+            assert not ok([b for b in got if b not in (x, y)] + [x | y])
+    # the whole budget goes to what waited, or to a step's last merge when none waited
+    assert sum(not together(t, hard) for t in asked) <= 6
+    if not hard:
+        assert len(asked) <= 6  # (at most one a step: the start has six blocks)

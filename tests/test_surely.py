@@ -5,6 +5,7 @@ sensor's whole belief-support graph, on random worlds and every partition."""
 
 import json
 
+import pytest
 from helpers import jpsd_cli, random_worlds
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -309,3 +310,30 @@ def test_beliefs_known_to_win_or_lose_change_no_verdict(world, data):
         assert alone.sufficient == res.sufficient
         if not alone.sufficient:
             assert alone.trap is not None  # a core of its own, never one resting on `lost`
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_a_search_stopped_at_a_budget_goes_on_to_the_same_answer(seed):
+    """search(paused=...): stopped at a small budget and resumed with a larger one, the
+    probability-one search answers as a fresh one does, within the larger budget's work."""
+    import random
+
+    from jpsd.world.generators import global_localisation
+
+    world = world_from_dict(global_localisation(12, seed=5, width=5, height=5, fail=True))
+    n = len(world.observations)
+    rng = random.Random(seed)
+    lab = [rng.randrange(3) for _ in range(n)]
+    cover = sorted({sum(1 << i for i in range(n) if lab[i] == k) for k in set(lab)})
+    fresh = search(world, cover, Dynamics(world), budget=100_000)
+    assert fresh is not None
+    paused: dict = {}
+    dyn = Dynamics(world)
+    stopped = search(world, cover, dyn, budget=60, paused=paused)
+    if stopped is not None:  # decided within the small budget: nothing to resume
+        assert stopped[0].sufficient == fresh[0].sufficient
+        return
+    assert "state" in paused
+    again = search(world, cover, dyn, budget=100_000, paused=paused)
+    assert again is not None and again[0].sufficient == fresh[0].sufficient
+    assert "state" not in paused

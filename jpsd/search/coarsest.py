@@ -36,20 +36,27 @@ from ..sensing.beliefs import Dynamics, bits
 from ..sensing.certify import certified_check
 from ..sensing.covers import normalize
 from ..sensing.oracle import Oracle, Verdict
+from ..sensing.surely_oracle import lattice_cap
 from ..world.model import World, require_plain
 from .finest import Finest
 from .lattice import grow_greedy, shrink_by_deletion
 from .mapsolver import MapSolver
 from .marco import LatticeLoop, Sufficient
 
+#: under probability one, growth first asks each merge within this share of a sensor's
+#: budget (the rest only if no other merge holds): on the slippery room map one merge,
+#: {open} against the rest, is undecided after all of it (5 s of optimize's 10 s)
+GROWTH_SHARE = 4
+
 
 def merge_blocks(
     point: Sequence[int],
-    holds: Callable[[list[int]], bool],
+    holds: Callable[[list[int]], bool | None],
     *,
     free: Callable[[int, int], bool] | None = None,
     order: Callable[[int, int], int] | None = None,
     tick: Callable[[], None],
+    again: Callable[[list[int]], bool] | None = None,
 ) -> list[int]:
     """``point`` coarsened by merging two blocks at a time while ``holds(trial)``.
 
@@ -58,9 +65,21 @@ def merge_blocks(
     trials' sort key, least first. After each accepted merge the moves are made
     anew. A merge that fails is never tried again, nor any merge of larger blocks
     that holds it: it fails under every coarsening (sufficiency is monotone).
+
+    ``holds`` may answer None: undecided within a first, smaller budget. Such a merge
+    waits, and is asked again of ``again`` (the whole budget) only if no other merge of
+    the same blocks holds: a check that would end undecided after seconds costs a
+    fraction of them wherever an easier merge exists. The result is still maximal as
+    far as the whole budget decides: every merge of its own blocks was asked with it.
     """
-    state = {"blocks": list(point)}
+    state: dict[str, Any] = {"blocks": list(point), "full": False}
     failed: list[tuple[int, int]] = []  # block pairs whose merge fails (as masks)
+    waiting: list[tuple[int, int]] = []  # undecided within the first budget, at these blocks
+    hard: list[tuple[int, int]] = []  # every merge that has waited
+
+    def like(xy: tuple[int, int], h: tuple[int, int]) -> bool:
+        (x, y), (i, j) = xy, h
+        return (i & x == i and j & y == j) or (i & y == i and j & x == j)
 
     def known_bad(x: int, y: int) -> bool:
         return any((i & x == i and j & y == j) or (i & y == i and j & x == j) for i, j in failed)
@@ -76,20 +95,37 @@ def merge_blocks(
                 continue
             if order is not None:
                 pairs.sort(key=lambda xy: (order(*xy), *xy))
-            for move in pairs:
+            # a merge like one that waited (its blocks hold that one's) is likely as hard:
+            # asked after the others
+            pairs.sort(key=lambda xy: any(like(xy, h) for h in hard))
+            waiting.clear()
+            for k, move in enumerate(pairs):
+                # the last merge, none waiting: nothing else could hold, so all the budget
+                state["full"] = k == len(pairs) - 1 and not waiting
                 yield move
                 if state["blocks"] is not blocks:
                     break  # accepted: new blocks, new moves
             else:
-                return
+                state["full"] = True  # none held: the ones that waited, with all the budget
+                for move in list(waiting):
+                    yield move
+                    if state["blocks"] is not blocks:
+                        break
+                else:
+                    return
 
     def join(_point: object, move: tuple[int, int]) -> list[int] | None:
         x, y = move
         trial = [b for b in state["blocks"] if b != x and b != y] + [x | y]
-        if holds(trial):
+        ok = again(trial) if state["full"] and again is not None else holds(trial)
+        if ok:
             state["blocks"] = trial
             return trial
-        failed.append(move)
+        if ok is None and again is not None and not state["full"]:
+            waiting.append(move)
+            hard.append(move)
+        else:
+            failed.append(move)
         return None
 
     grow_greedy(point, moves(), join, tick=tick)
@@ -196,28 +232,40 @@ class PartitionSearch(MapSolver):
             plan = state["plan"]
             return -1 if plan is None else sum(1 << k for k, m in enumerate(plan) if m & b)
 
-        def holds(trial: list[int]) -> bool:
+        def holds(trial: list[int], first: bool = False) -> bool | None:
             if self._holds_core(trial):
                 return False
+            saved = self.oracle.bound
+            if first:
+                self.oracle.bound = max(1, lattice_cap(self.oracle) // GROWTH_SHARE)
             try:
                 v = self.oracle.decide(trial, assume_lose=lost)
             except Undecided:  # not merged, not learnt: this point's maximality is unproved
+                if first:
+                    return None  # asked again with the whole budget if nothing else holds
                 self._undecided("growth")
                 return False
+            finally:
+                self.oracle.bound = saved
             if not v.sufficient:
                 self._learn(v)
                 return False
             state.update(verdict=v, plan=v.plan_masks)
             lost.update(v.lose)
             self._grown(trial)
+            self.oracle.paused.clear()  # (new blocks: no merge that waited is asked again)
             return True
 
+        # under probability one a sensor's check has a budget (the lattice's): growth asks
+        # each merge within a share of it first (sure = the whole budget at once)
+        sure = self.oracle.semantics == "strong"
         blocks = merge_blocks(
             point,
-            holds,
+            holds if sure else lambda trial: holds(trial, first=True),
             free=lambda x, y: not touch(x) & touch(y),
             order=lambda x, y: (touch(x) & touch(y)).bit_count(),
             tick=lambda: self.deadline.check("growth"),
+            again=None if sure else holds,
         )
         return normalize(blocks), state["verdict"]
 

@@ -119,6 +119,9 @@ class Oracle:
         #: same sensor again (the hitting sets' seed after growth found it), and each
         #: may take a plan of 10^4 beliefs
         self.verdicts: dict[tuple[int, ...], Verdict] = {}
+        #: probability one's searches stopped at a budget below the lattice's, by sensor:
+        #: asked again with more, they go on (:func:`~jpsd.sensing.surely.search`)
+        self.paused: dict[tuple[int, ...], dict] = {}
         #: the adversary's first search, this many beliefs (None: ADVERSARY_FIRST, within
         #: ``bound``); a caller may give it more than the plan search, being cheaper
         self.adversary_budget: int | None = None

@@ -335,12 +335,16 @@ def search(
     budget: int | None = WORK,
     won: set[int] | frozenset[int] = frozenset(),
     lost: set[int] | frozenset[int] = frozenset(),
+    paused: dict | None = None,
 ):
     """``(result, graph)``, or None past ``budget`` (beliefs summed over the rounds'
-    fixpoints): see the module docstring. Past ``max_beliefs`` explored beliefs
-    GraphTooLarge, past ``deadline`` TimeLimit. ``won`` / ``lost``: beliefs known to win /
-    lose under this cover (a lattice search's, by monotonicity), leaves of every graph:
-    the verdict then rests on them.
+    fixpoints): see the module docstring. ``paused``: a dict this call fills when it stops
+    at its budget, and that a later call with a larger one (the same cover) resumes from,
+    its work counted in that budget: a search asked again with more costs only the rest.
+    Past ``max_beliefs`` explored beliefs GraphTooLarge, past ``deadline`` TimeLimit.
+    ``won`` / ``lost``: beliefs known to win / lose under this cover (a lattice search's,
+    by monotonicity), leaves of every graph: the verdict then rests on them (a resumed
+    search keeps the ones it started with).
 
     A win's graph is the plan's own (``graph.policy``: the choices kept at each belief);
     a loss's is the explored beliefs with the frontier as won leaves
@@ -349,15 +353,18 @@ def search(
     from .beliefs import MAX_BELIEFS
 
     bound = MAX_BELIEFS if max_beliefs is None else max_beliefs
-    s = _Search(world, cover, dyn, won, lost)
     root = dyn.initial
-    steps = None
-    work = rounds = 0
-    if s.state(root) == OPEN:
-        s.expand(root)
-        got = _greedy(s, world, cover, deadline)
-        if got is not None:
-            return got
+    if paused:  # the search a smaller budget stopped: on from where it was
+        s, steps, work, rounds = paused.pop("state")
+    else:
+        s = _Search(world, cover, dyn, won, lost)
+        steps = None
+        work = rounds = 0
+        if s.state(root) == OPEN:
+            s.expand(root)
+            got = _greedy(s, world, cover, deadline)
+            if got is not None:
+                return got
     while True:
         if deadline is not None and time.monotonic() > deadline:
             raise TimeLimit("the almost-sure plan search")
@@ -367,9 +374,11 @@ def search(
         frozen = s.frozen
         graph = BeliefGraph(world, None, deadline, hope=frontier | frozen.keys(), rep=s.rep,
                             **s.graph_kw)  # fmt: skip
-        work += len(graph)
-        if budget is not None and work > budget:
+        if budget is not None and work + len(graph) > budget:
+            if paused is not None:  # (this round is built again when it resumes)
+                paused["state"] = (s, steps, work, rounds - 1)
             return None
+        work += len(graph)
         if steps is None:
             steps = _Steps(graph, cover)
         s.best = {}

@@ -2,7 +2,7 @@
 
 One sensor of a lattice search: the strong plan first (a strong plan reaches the goal with
 probability one), the sensor's whole graph where it is small, then the plan search of
-:mod:`jpsd.sensing.surely` within :func:`_lattice_cap`: past it the sensor is undecided,
+:mod:`jpsd.sensing.surely` within :func:`lattice_cap`: past it the sensor is undecided,
 never "fails" (``check`` alone goes on to policies' graphs, :mod:`jpsd.sensing.policies`).
 
 Invariants
@@ -82,6 +82,8 @@ def oracle_verdict(oracle, sets: Sequence[int], assume_lose=(), assume_win=()) -
 
 #: probability one's verdicts an oracle keeps (each holds its won and lost beliefs)
 VERDICTS = 64
+#: searches stopped at a budget an oracle keeps, to go on with a larger one
+PAUSED = 8
 
 
 def _oracle_verdict(
@@ -97,17 +99,29 @@ def _oracle_verdict(
     if root & oracle.dyn.doomed_surely:  # a start no sensor can save: no merge to blame
         oracle.calls += 1
         return Verdict(False, set(), {root}, None, (), 1, ()), False
-    strong = _strong_first(oracle, sets)
-    if strong is not None:
-        return strong, False
+    # a search a smaller budget stopped goes on (its strong plan and whole graph are
+    # known to have answered nothing, and its assumptions still hold)
+    paused = oracle.paused.pop(key := tuple(sorted(sets)), None)
+    if paused is None:
+        strong = _strong_first(oracle, sets)
+        if strong is not None:
+            return strong, False
     oracle.calls += 1
     try:
-        got = _small_whole(oracle, sets)
+        got = _small_whole(oracle, sets) if paused is None else None
         assumed = got is None and bool(won or lost)  # (the whole graph assumes nothing)
+        if paused is not None:
+            assumed = assumed or paused["assumed"]
         if got is None:
-            cap = _lattice_cap(oracle)
+            cap = lattice_cap(oracle)
+            paused = paused or {}
             got = search(oracle.world, sets, oracle.dyn, oracle.deadline, budget=cap,
-                         won=won, lost=lost)  # fmt: skip
+                         won=won, lost=lost, paused=paused)  # fmt: skip
+            if got is None and "state" in paused:
+                paused["assumed"] = assumed
+                oracle.paused[key] = paused
+                while len(oracle.paused) > PAUSED:  # the oldest first
+                    del oracle.paused[next(iter(oracle.paused))]
             if got is None:
                 # a lattice search asks hundreds of sensors: past the search's budget one
                 # is undecided (policies' graphs after it decided nothing more on the
@@ -169,7 +183,7 @@ def _oracle_verdict(
     return Verdict(False, win, lose, None, tuple(sorted(merged)), n_nodes), False
 
 
-def _lattice_cap(oracle) -> int:
+def lattice_cap(oracle) -> int:
     """A lattice search's budget per sensor: the caller's bound, ``--max-beliefs`` where
     it was raised, else :data:`LATTICE_WORK`."""
     from . import beliefs
