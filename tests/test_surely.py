@@ -269,7 +269,7 @@ def test_forgetting_answers_as_the_whole_graph_on_random_slippery_maps():
     assert sensors > 200
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=300, deadline=None)  # (issue 47: 300 worlds, every partition, both)
 @given(random_worlds(labels=(2, 4)))
 def test_the_exhaustive_twin_answers_as_the_oracle_under_both_semantics(world):
     """decide_exhaustive is the naive twin of Oracle.decide under either semantics: the
