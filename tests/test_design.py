@@ -77,6 +77,11 @@ def test_design_equals_brute_force_over_every_subset(world, k, seed, semantics):
     assert d.cheapest.cost == best and d.cheapest.optimal
     assert set(d.essential) == {names[i] for i in set.intersection(*minimal)}
     assert set(d.never_needed) == set(names) - {names[i] for s in minimal for i in s}
+    # every subset, as the report draws it: brute force's verdict on each
+    d = design(world, parts, semantics=semantics, lattice=5)
+    want = {tuple(sorted(names[i] for i in c)) for c in map(tuple, good)}
+    assert len(d.lattice) == 2 ** len(parts)
+    assert {k for k, ok in d.lattice.items() if ok} == want
 
 
 def test_the_papers_fig1_sentence():

@@ -265,14 +265,14 @@ LATTICE_PARTS = 5
 def _parts_section(
     world: World, catalogue, time_limit, data: dict[str, Any], semantics: str = "strong"
 ) -> str:
-    """The "which parts" section: minimal sets (cheapest marked) and the subset lattice."""
-    from itertools import combinations
-
-    from ..search.design import design, product
-    from ..sensing.oracle import Oracle
+    """The "which parts" section: minimal sets (cheapest marked) and the subset lattice
+    (which :func:`~jpsd.search.design.design` decides: the report draws it)."""
+    from ..search.design import design
     from . import render
 
-    d = design(world, catalogue, time_limit=time_limit, semantics=semantics)
+    draw = len(catalogue) <= LATTICE_PARTS and render.dot_available()
+    d = design(world, catalogue, time_limit=time_limit, semantics=semantics,
+               lattice=LATTICE_PARTS if draw else 0)  # fmt: skip
     data["design"] = d.to_json()
     out = ["<h2>Which parts to buy</h2>"]
     if d.hopeless:
@@ -287,18 +287,14 @@ def _parts_section(
     if d.cheapest is not None:
         how = "proved optimal" if d.cheapest.optimal else "not proved optimal"
         out.append(f"<p>Cheapest: <b>{html.escape(', '.join(cheap) or 'none')}</b> ({how}).</p>")
-    if len(catalogue) <= LATTICE_PARTS and render.dot_available():
+    if draw and d.lattice:
         import graphviz
 
-        oracle = Oracle(world, semantics=semantics)
-        n = len(world.observations)
         g = graphviz.Digraph("parts", graph_attr={"rankdir": "BT"})
-        names = [p.name for p in catalogue]
         minimal = {frozenset(c.components) for c in d.minimal}
-        subsets = [frozenset(c) for r in range(len(names) + 1) for c in combinations(names, r)]
-        by_name = {p.name: p for p in catalogue}
+        subsets = [frozenset(names) for names in d.lattice]
         for s in subsets:
-            ok = oracle.decide(product([by_name[x] for x in sorted(s)], n)).sufficient
+            ok = d.lattice[tuple(sorted(s))]
             style = {"style": "filled", "fillcolor": "#d9f2e1" if ok else "#f8dada"}
             if s in minimal:
                 style["penwidth"] = "3"

@@ -33,6 +33,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from itertools import combinations
 from typing import Any
 
 from ..backends import Status
@@ -166,6 +167,9 @@ class Design:
     hopeless: str = ""  # even every part together fails: why
     stats: dict[str, Any] = field(default_factory=dict)
     semantics: str = "strong"  # SPEC section 4, or "almost-sure" (section 11)
+    #: every subset of the parts (sorted names) -> whether it suffices, when asked for
+    #: (``design(lattice=K)`` with at most K parts): what the report draws
+    lattice: dict[tuple[str, ...], bool] = field(default_factory=dict)
 
     @property
     def essential(self) -> list[str]:
@@ -318,10 +322,13 @@ def design(
     time_limit: float | None = None,
     max_cost: float | None = None,
     semantics: str = "strong",
+    lattice: int = 0,
 ) -> Design:
     """Every minimal sufficient set of ``parts``, the cheapest (proved), and what follows.
 
-    ``max_cost`` keeps only minimal sets that cost at most that much. Under
+    ``max_cost`` keeps only minimal sets that cost at most that much. ``lattice``: with at
+    most this many parts, whether each subset of them suffices too (``Design.lattice``,
+    on the same oracle; not bounded by ``time_limit``, as 2^K checks of K parts are few). Under
     ``semantics="almost-sure"`` (SPEC section 11) adding a part to a product of parts
     stays monotone, so the same search answers with probability one.
     """
@@ -380,6 +387,13 @@ def design(
     stopped = run.stop_reason or (crun.stop_reason if crun is not None else "")
     if stopped:
         stats["stopped_by"] = stopped
+    subsets: dict[tuple[str, ...], bool] = {}
+    if 0 < len(parts) <= lattice:
+        oracle.deadline = None
+        for r in range(len(parts) + 1):
+            for group in combinations(sorted(parts, key=lambda p: p.name), r):
+                names = tuple(p.name for p in group)
+                subsets[names] = oracle.decide(product(list(group), n)).sufficient
     return Design(
         world=world,
         parts=parts,
@@ -388,4 +402,5 @@ def design(
         complete=complete,
         stats=stats,
         semantics=semantics,
+        lattice=subsets,
     )
