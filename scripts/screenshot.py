@@ -16,7 +16,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from jpsd.report.html import build_report
+from jpsd.tasks.page import build_report
 from jpsd.world.model import load_world
 
 

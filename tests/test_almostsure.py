@@ -336,8 +336,8 @@ def test_the_report_under_almost_sure(tmp_path):
     """Partitions, not upper covers: each one listed suffices with probability 1 (checked
     here on its own whole graph), no merge of two of its blocks does, and the cheapest is
     optimize's."""
-    from jpsd.report.html import build_report
     from jpsd.search.optimizer import optimize
+    from jpsd.tasks.page import build_report
 
     doc = grid.parse_map(SLIP, "<m>", starts="all", slip=True)
     world = world_from_dict(doc)
@@ -367,9 +367,9 @@ def test_report_puts_both_semantics_side_by_side(tmp_path):
     almost-sure essentials are among the strong ones (strong => almost-sure), and
     ``only_worst_case`` is their difference. A slipping robot has no strong plan, so the
     page goes on under almost-sure."""
-    from jpsd.report.html import build_report
     from jpsd.search.distinguish import partition_distinctions
     from jpsd.search.optimizer import optimize
+    from jpsd.tasks.page import build_report
     from jpsd.world.model import load_world
 
     retry = Path(__file__).parent.parent / "instances" / "probability" / "retry-or-know.json"

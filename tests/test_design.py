@@ -177,7 +177,7 @@ def test_the_catalogue_schema_holds_the_shipped_catalogue():
 
 
 def test_the_report_gains_a_which_parts_section():
-    from jpsd.report.html import build_report
+    from jpsd.tasks.page import build_report
 
     world = load_world("instances/motivating/harmful.json")
     doc = yaml.safe_load(open("instances/motivating/parts.yaml"))

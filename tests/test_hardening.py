@@ -157,7 +157,7 @@ def test_a_larger_conflict_reads_with_its_verb():
 
 
 def test_report_table_says_yes_or_no():
-    from jpsd.report.html import build_report
+    from jpsd.tasks.page import build_report
     from jpsd.world.model import load_world
 
     page, _ = build_report(load_world("instances/motivating/harmful.json"), pictures=0)

@@ -383,10 +383,11 @@ def test_a_growth_stopped_on_the_way_names_the_sufficient_sensor_it_had(monkeypa
     assert p.returncode == 3 and doc["unfinished"]["maximal"] is False
     assert doc["unfinished"]["conflicts"] == run.unfinished["conflicts"]
     # and the report's page for worlds past the all-sensors graph
-    from jpsd.report import html
+    from jpsd.runtime.run import Budget
+    from jpsd.tasks import page as report_page
 
     trials[0] = 0
-    page, data = html._oracle_page(world, "(a test)", html.Budget(60, False), 1000)
+    page, data = report_page._oracle_page(world, "(a test)", Budget(60, False), 1000)
     assert data["unfinished"] == run.unfinished and "None yet" in page
     assert "A sufficient sensor was reached on the way to one" in page
     # and a batch run's record of the world

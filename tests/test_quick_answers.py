@@ -106,8 +106,8 @@ def test_the_slipping_two_rooms_say_nothing_suffices_everywhere_at_once(tmp_path
 def test_a_report_section_that_did_not_fit_says_so(tmp_path, monkeypatch):
     """The cheapest-sensor section is never dropped silently: past its share of the time
     the page says it was not found, and what goes on (issue 33 finding 3)."""
-    from jpsd.report import html
     from jpsd.search import optimizer
+    from jpsd.tasks import page as html
     from jpsd.world.model import load_world
 
     def out_of_time(world, **kw):  # what optimize returns when its share ran out
@@ -245,7 +245,7 @@ def test_check_holds_its_time_limit(tmp_path):
 def test_a_report_with_no_upper_cover_yet_says_what_answers(tmp_path):
     """The oracle page's covers table is never a bare header: with the list still open it
     says so and names what answers at that size."""
-    from jpsd.report import html
+    from jpsd.tasks import page as html
     from jpsd.world.model import world_from_dict
 
     world = world_from_dict(global_localisation(32, seed=0, width=7, height=6))

@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 from helpers import REF, jpsd_cli
 
-from jpsd.report.html import build_report
 from jpsd.report.reporters import conflict_words
+from jpsd.tasks.page import build_report
 from jpsd.world.model import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -113,7 +113,7 @@ def test_the_report_splits_its_time_limit_between_its_phases():
     """Issue 21: the same --time-limit went to each phase in turn (three times the limit)."""
     import time
 
-    from jpsd.report.html import build_report
+    from jpsd.tasks.page import build_report
     from jpsd.world.examples import door
 
     t = time.monotonic()
@@ -152,15 +152,16 @@ def test_the_large_world_page_reads_answer_plan_distinctions_then_folded_covers(
     the first few folded under a line that counts them, and why the list stopped."""
     import re
 
-    from jpsd.report import html as page_html
     from jpsd.report import sections
+    from jpsd.runtime.run import Budget
     from jpsd.search.distinguish import partition_distinctions
     from jpsd.sensing.words import labels
+    from jpsd.tasks import page as report_page
 
     monkeypatch.setattr(sections, "FOLD_COVERS", 2)
     root = Path(__file__).resolve().parent.parent
     world = load_world(root / "instances" / "motivating" / "harmful.json")
-    page, data = page_html._oracle_page(world, "(a test)", page_html.Budget(None, False), 4)
+    page, data = report_page._oracle_page(world, "(a test)", Budget(None, False), 4)
     d = partition_distinctions(world, why_limit=0)
     assert data["essential"] == [labels(k, world.observations) for k in d.essential]
     order = ['class="headline"', "The cheapest sufficient sensor",

@@ -246,7 +246,7 @@ def _pictures(world, stem: str, cover, graph, files: Files) -> dict:
 
 def _report(world, stem: str, limit, t0: float, files: Files, **kw) -> str:
     """The world's report page into ``files``, in what is left of the limit (at least 1 s)."""
-    from ..report.html import build_report
+    from ..tasks.page import build_report
 
     left = None if limit is None else max(1.0, limit - (time.perf_counter() - t0))
     files[f"{stem}.html"], _ = build_report(world, time_limit=left, **kw)

@@ -123,7 +123,7 @@ def _render(args: argparse.Namespace) -> int:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from ..batch import write_atomic
-    from ..report.html import build_report
+    from ..tasks.page import build_report
 
     world = load(args)
     if args.pictures < 0:

@@ -2,16 +2,14 @@
 headline, the cheapest sensor, the plan, the covers table (folded), the world, the parts.
 
 :mod:`jpsd.report.html` (the strong pages) and :mod:`jpsd.report.sure` (probability one)
-put them together; nothing here runs a search but the parts section's ``design``.
+put them together; nothing here runs a search.
 """
 
 from __future__ import annotations
 
 import html
-import time
 from typing import Any
 
-from ..runtime.run import Deadline
 from ..sensing.words import labels, plural
 from ..world.model import World
 
@@ -29,46 +27,11 @@ pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; }
 """
 
 
-class Budget:
-    """``--time-limit`` split between the report's phases: each gets its share of what the
-    earlier ones left (covers 5, distinctions 2, cheapest 2, parts 1), so the whole page
-    stays within the limit and a fast phase hands its time on."""
-
-    SHARES = {"covers": 5, "distinctions": 2, "cheapest": 2, "parts": 1}
-
-    def __init__(self, time_limit: float | None, parts: bool) -> None:
-        self.time_limit = time_limit
-        self.deadline = Deadline.within(time_limit)
-        self.phases = [p for p in self.SHARES if parts or p != "parts"]
-        self.allowed: dict[str, float] = {}
-        self.started: dict[str, float] = {}
-
-    def left(self, phase: str) -> float | None:
-        """The seconds ``phase`` may use, from now."""
-        if self.deadline.at is None:
-            return None
-        rest = self.phases[self.phases.index(phase) :]
-        fraction = self.SHARES[phase] / sum(self.SHARES[p] for p in rest)
-        share = self.deadline.share(fraction, at_least=0.01).left(at_least=0.01)
-        self.allowed[phase], self.started[phase] = round(share, 2), time.monotonic()
-        return share
-
-    def report(self) -> dict[str, dict[str, float]]:
-        """Per phase that ran: the seconds it was allowed and the seconds it used."""
-        starts = [*self.started.values(), time.monotonic()]
-        return {
-            p: {"allowed": a, "used": round(starts[i + 1] - starts[i], 2)}
-            for i, (p, a) in enumerate(self.allowed.items())
-        }
-
-    def words(self) -> str:
-        """The rule, not the timings, so that the same run writes the same page."""
-        total = sum(self.SHARES[p] for p in self.phases)
-        shares = ", ".join(f"{p} {self.SHARES[p]}/{total}" for p in self.phases)
-        return (
-            f"The time limit is shared by the phases: {shares} of what is left when each "
-            "starts (unused time passes on)"
-        )
+def budget_note(f, data: dict[str, Any]) -> list[str]:
+    """The page's last line: how ``--time-limit`` was shared (``data["budget"]`` the
+    timings ``f`` took when its last phase ended)."""
+    data["budget"] = f.budget
+    return [f'<p class="note">{html.escape(f.budget_words)}.</p>'] if f.budget else []
 
 
 def _page(world: World, parts: list[str]) -> str:
@@ -262,18 +225,21 @@ def _covers_table(covers, ys, empty: str = "") -> str:
 LATTICE_PARTS = 5
 
 
-def _parts_section(
-    world: World, catalogue, time_limit, data: dict[str, Any], semantics: str = "strong"
-) -> str:
-    """The "which parts" section: minimal sets (cheapest marked) and the subset lattice
-    (which :func:`~jpsd.search.design.design` decides: the report draws it)."""
-    from ..search.design import design
+def lattice_parts(catalogue) -> int:
+    """How many parts the page's subset lattice may have: :data:`LATTICE_PARTS` where it
+    is drawn (a small catalogue and Graphviz), else 0 (none is decided)."""
     from . import render
 
-    draw = len(catalogue) <= LATTICE_PARTS and render.dot_available()
-    d = design(world, catalogue, time_limit=time_limit, semantics=semantics,
-               lattice=LATTICE_PARTS if draw else 0)  # fmt: skip
+    return LATTICE_PARTS if len(catalogue) <= LATTICE_PARTS and render.dot_available() else 0
+
+
+def _parts_section(d, data: dict[str, Any]) -> str:
+    """The "which parts" section of :func:`~jpsd.search.design.design`'s answer ``d``:
+    minimal sets (cheapest marked) and the subset lattice it decided, drawn."""
+    from . import render
+
     data["design"] = d.to_json()
+    draw = bool(d.lattice) and render.dot_available()
     out = ["<h2>Which parts to buy</h2>"]
     if d.hopeless:
         return out[0] + "<p>No combination of the parts suffices.</p>"

@@ -1,5 +1,6 @@
-"""What every run shares: how it stopped (:class:`Stop`), its clock (:class:`Deadline`)
-and the state a front end reads (:class:`RunState`).
+"""What every run shares: how it stopped (:class:`Stop`), its clock (:class:`Deadline`),
+the clock split between a task's phases (:class:`Budget`) and the state a front end
+reads (:class:`RunState`).
 
 A run is anything that searches and may stop early: the enumeration of upper covers,
 the coarsest partitions, ``optimize``, ``distinctions``, ``design``. Each keeps one
@@ -130,3 +131,45 @@ class Deadline:
 
     def __repr__(self) -> str:
         return f"Deadline(left={self.left()})"
+
+
+class Budget:
+    """``--time-limit`` split between the report's phases: each gets its share of what
+    the earlier ones left (covers 5, distinctions 2, cheapest 2, parts 1), so the whole
+    page stays within the limit and a fast phase hands its time on."""
+
+    SHARES = {"covers": 5, "distinctions": 2, "cheapest": 2, "parts": 1}
+
+    def __init__(self, time_limit: float | None, parts: bool) -> None:
+        self.time_limit = time_limit
+        self.deadline = Deadline.within(time_limit)
+        self.phases = [p for p in self.SHARES if parts or p != "parts"]
+        self.allowed: dict[str, float] = {}
+        self.started: dict[str, float] = {}
+
+    def left(self, phase: str) -> float | None:
+        """The seconds ``phase`` may use, from now."""
+        if self.deadline.at is None:
+            return None
+        rest = self.phases[self.phases.index(phase) :]
+        fraction = self.SHARES[phase] / sum(self.SHARES[p] for p in rest)
+        share = self.deadline.share(fraction, at_least=0.01).left(at_least=0.01)
+        self.allowed[phase], self.started[phase] = round(share, 2), time.monotonic()
+        return share
+
+    def report(self) -> dict[str, dict[str, float]]:
+        """Per phase that ran: the seconds it was allowed and the seconds it used."""
+        starts = [*self.started.values(), time.monotonic()]
+        return {
+            p: {"allowed": a, "used": round(starts[i + 1] - starts[i], 2)}
+            for i, (p, a) in enumerate(self.allowed.items())
+        }
+
+    def words(self) -> str:
+        """The rule, not the timings, so that the same run writes the same page."""
+        total = sum(self.SHARES[p] for p in self.phases)
+        shares = ", ".join(f"{p} {self.SHARES[p]}/{total}" for p in self.phases)
+        return (
+            f"The time limit is shared by the phases: {shares} of what is left when each "
+            "starts (unused time passes on)"
+        )

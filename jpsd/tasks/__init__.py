@@ -1,7 +1,8 @@
 """What a command computes, apart from how it is shown: one call per task for every front end.
 
 The command line, ``jpsd batch`` and the report ask the same question the
-same way here, so they cannot drift apart: the engine is chosen in one place
+same way here, so they cannot drift apart (the report page's searches are in
+:mod:`jpsd.tasks.page`; :mod:`jpsd.report` only draws what they found): the engine is chosen in one place
 (:func:`jpsd.search.finest.choose_engine`), the finest sensor is checked first in
 one place, and the JSON is the command's own ``--format json`` document.
 
@@ -23,11 +24,11 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from .runtime.run import EmptyRun, Stop
-from .search.finest import finest
-from .sensing.checker import nothing_suffices
-from .sensing.words import plural
-from .world.model import World
+from ..runtime.run import EmptyRun, Stop
+from ..search.finest import finest
+from ..sensing.checker import nothing_suffices
+from ..sensing.words import plural
+from ..world.model import World
 
 #: the tasks ``jpsd batch --run`` takes (``enumerate`` is the batch's own, with counting)
 RUNS = ("enumerate", "optimize", "coarsest", "distinctions")
@@ -71,8 +72,8 @@ def coarsest_run(
 
     ``refuse_wide(world, finest)``: the caller's guard before the all-sensors graph.
     """
-    from .search.coarsest import CoarsestPartitions
-    from .search.finest import choose_engine
+    from ..search.coarsest import CoarsestPartitions
+    from ..search.finest import choose_engine
 
     chosen = (
         "oracle" if semantics != "strong" else choose_engine(world, engine, finest, task="coarsest")
@@ -105,7 +106,7 @@ def optimize_task(
     **_: Any,
 ) -> Outcome:
     """``jpsd optimize``: the fewest readings, with its proof (the map solver is its own)."""
-    from .search.optimizer import optimize
+    from ..search.optimizer import optimize
 
     r = optimize(
         world,
@@ -133,7 +134,7 @@ def coarsest_task(
     **_: Any,
 ) -> Outcome:
     """``jpsd enumerate --partition --coarsest``: every coarsest sufficient partition."""
-    from .report.reporters import JsonReporter
+    from ..report.reporters import JsonReporter
 
     t0 = time.monotonic()
     fin = finest(world, time_limit, semantics)
@@ -179,7 +180,7 @@ def distinctions_task(
     **_: Any,
 ) -> Outcome:
     """``jpsd distinctions``: what every sufficient sensor must tell apart, in words."""
-    from .search.distinguish import distinctions
+    from ..search.distinguish import distinctions
 
     d = distinctions(
         world, backend=backend, time_limit=time_limit, engine=engine, semantics=semantics
