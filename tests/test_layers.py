@@ -90,3 +90,20 @@ def test_every_module_has_a_place():
     tops = {_module(p)[0][0] for p in PKG.rglob("*.py") if _module(p)[0]}
     missing = tops - set(ORDER)
     assert not missing, f"add these to ORDER where the data flow puts them: {sorted(missing)}"
+
+
+#: what drawing an answer may not do: search for one, or check a sensor (issue 48)
+SEARCHING = ("search", "sensing.checker", "sensing.almostsure", "sensing.certify",
+             "sensing.oracle", "sensing.surely", "sensing.surely_oracle", "sensing.adversary",
+             "sensing.decide", "sensing.exhaustive")  # fmt: skip
+
+
+def test_the_report_only_draws():
+    """``jpsd/report`` renders what ``jpsd/tasks`` computed: no module of it imports a
+    search or a sufficiency check, lazily or not."""
+    bad = []
+    for path in sorted((PKG / "report").rglob("*.py")):
+        for line, target in _imports(path):
+            if any(target == s or target.startswith(s + ".") for s in SEARCHING):
+                bad.append(f"{path.relative_to(PKG)}:{line} imports {target}")
+    assert not bad, "\n".join(bad)

@@ -33,11 +33,14 @@ def test_render_plan_where_nothing_suffices_says_so_at_once(tmp_path):
 
 def test_a_plan_too_large_to_read_is_written_as_dot_source(tmp_path, monkeypatch):
     from jpsd.report import render
+    from jpsd.tasks.pictures import drawn
     from jpsd.world.model import load_world
 
     monkeypatch.setattr(render, "READABLE_NODES", 2)
     w = load_world(REF / "door.json")
-    got, data, why = render.picture(w, "plan", "svg", cover=(1, 2))
+    got, data, why = render.picture(
+        w, "plan", "svg", cover=(1, 2), **drawn(w, "plan", cover=(1, 2))
+    )
     assert got == "dot" and "past the 2 a picture shows readably" in why
     assert b"digraph" in data
 

@@ -7,9 +7,10 @@ import pytest
 from helpers import reference_worlds
 
 from jpsd.report import render
-from jpsd.report.render import MODES, render_to_file
+from jpsd.report.render import MODES
 from jpsd.search.engine import Enumeration
 from jpsd.sensing.beliefs import BeliefGraph
+from jpsd.tasks.pictures import drawn
 from jpsd.world.model import load_world
 
 REFS = [p for p, _ in reference_worlds()][::5]  # hand-made worlds and a sample of random ones
@@ -33,7 +34,8 @@ def test_every_mode_renders_valid_svg(path, what, tmp_path):
     w = load_world(path)
     g = BeliefGraph(w)
     out = tmp_path / f"{what}.svg"
-    msg = render_to_file(w, what, out, cover=_cover(w, g), graph=g)
+    cover = _cover(w, g)
+    msg = render.render_to_file(w, what, out, cover=cover, **drawn(w, what, cover=cover, graph=g))
     assert msg == f"wrote {out}"
     text = _svg_text(out)
     if what == "world":
@@ -47,7 +49,7 @@ def test_every_mode_renders_valid_svg(path, what, tmp_path):
 def test_missing_dot_falls_back_to_dot_source(tmp_path, monkeypatch):
     monkeypatch.setattr(render.shutil, "which", lambda name: None)
     w = load_world(REFS[0])
-    msg = render_to_file(w, "world", tmp_path / "w.svg")
+    msg = render.render_to_file(w, "world", tmp_path / "w.svg")
     assert "not found" in msg and (tmp_path / "w.dot").exists()
     assert not (tmp_path / "w.svg").exists()
     assert "digraph" in (tmp_path / "w.dot").read_text()
@@ -56,7 +58,7 @@ def test_missing_dot_falls_back_to_dot_source(tmp_path, monkeypatch):
 def test_dot_format_needs_no_graphviz(tmp_path, monkeypatch):
     monkeypatch.setattr(render.shutil, "which", lambda name: None)
     w = load_world(REFS[0])
-    assert render_to_file(w, "beliefs", tmp_path / "b.dot").startswith("wrote")
+    assert render.render_to_file(w, "beliefs", tmp_path / "b.dot").startswith("wrote")
 
 
 def test_big_sensor_picture_is_a_summary_with_the_conflicts():
@@ -95,7 +97,7 @@ def test_conflicts_picture_has_an_edge_per_conflict_and_marks_essential_ones():
     w = load_world(REF_DOOR)
     g = BeliefGraph(w)
     cover = next(iter(Enumeration(w, graph=g))).cover
-    src = conflicts_dot(g, cover).source
+    src = conflicts_dot(g, cover, drawn(w, "conflicts", cover=cover, graph=g)["essential"]).source
     assert "a -- b" in src and "#b22222" in src  # {a, b} is a conflict, and essential
 
 
@@ -146,7 +148,7 @@ def test_a_plan_on_a_grid_is_drawn_on_the_map():
     cover = (0b0011, 0b1100)  # two readings: {k0,k1} and {k2,k3}
     res, graph, _ = certified_check(w, cover)
     assert res.sufficient
-    src = render.build(w, "plan", cover=cover, graph=graph).source
+    src = render.build(w, "plan", cover=cover, **drawn(w, "plan", cover=cover, graph=graph)).source
     shows = {}  # each cell that gives an observation: the one it gives
     for v, labs in ((v, [lab for ls, _ in w.out_edges[v] for lab in ls]) for v in w.vertices):
         if v.startswith("c") and v not in w.goal and labs:
@@ -177,7 +179,7 @@ def test_a_plan_on_a_map_numbers_its_moves_by_step():
     assert res.sufficient
     steps = plan_steps(res.plan)
     assert min(steps.values()) == 1 and len(set(steps.values())) == len(steps)  # a chain
-    src = render.build(w, "plan", cover=cover, graph=graph).source
+    src = render.build(w, "plan", cover=cover, **drawn(w, "plan", cover=cover, graph=graph)).source
     numbers = [int(n) for n in re.findall(r'-> \S+ \[label="(\d+): ', src)]
     assert numbers and numbers[0] == 1 and numbers == sorted(numbers)
     assert "numbered by the step" in src
@@ -200,7 +202,9 @@ def test_no_sensor_suffices_on_a_map_marks_the_doomed_cells_and_the_walk():
     finest = tuple(1 << i for i in range(len(w.observations)))
     res, graph, _ = certified_check(w, finest)
     assert not res.sufficient
-    src = render.build(w, "plan", cover=finest, graph=graph).source
+    src = render.build(
+        w, "plan", cover=finest, **drawn(w, "plan", cover=finest, graph=graph)
+    ).source
     doomed = set(re.findall(r"\t(c\d+_\d+) \[label=\"c\d+_\d+\ndoomed", src))
     assert doomed == {v for v in dyn.names_of_mask(dyn.doomed) if v.startswith("c")}
     walk = [int(n) for n in re.findall(r'-> \S+ \[label="(\d+): ', src)]

@@ -233,11 +233,14 @@ def _pictures(world, stem: str, cover, graph, files: Files) -> dict:
     """The world's picture, and the plan of ``cover`` (on ``graph``) when there is one,
     into ``files`` beside the result; what each says about itself."""
     from ..report.render import picture, picture_message
+    from ..tasks.pictures import drawn
 
     pic = {}
     for what in ("world", "plan") if cover is not None else ("world",):
         target = Path(f"{stem}.{what}.svg")
-        got, data, why = picture(world, what, "svg", cover=cover, graph=graph)
+        got, data, why = picture(
+            world, what, "svg", cover=cover, **drawn(world, what, cover=cover, graph=graph)
+        )
         written = target.with_suffix(f".{got}")
         files[written.name] = data.decode()
         pic[what] = picture_message(target, written, why)

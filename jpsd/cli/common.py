@@ -104,10 +104,6 @@ def _finest(world, time_limit: float | None = None, semantics: str = "strong"):
     return finest(world, time_limit, semantics)
 
 
-#: seconds ``render --what plan`` gives the search for the cheapest sensor without --time-limit
-RENDER_SECONDS = 30.0
-
-
 def _memory_words() -> str:
     """Which size bound stopped a run: the process's memory, or one sensor's beliefs."""
     if interrupts.memory_hit():

@@ -6,12 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..encode.encoding import Constraints
 from ..errors import InputError
-from ..sensing.covers import LISTED_Y, finest_cover
-from ..sensing.words import plural
 from ..world.constraints import load_custom
-from .common import RENDER_SECONDS, constraints_of, load, read_cover
+from .common import constraints_of, load, read_cover
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -31,93 +28,33 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def _render(args: argparse.Namespace) -> int:
     from ..report.render import render_to_file
-    from ..report.reporters import set_words
-    from ..search.engine import Enumeration
-    from ..sensing.beliefs import BeliefGraph
+    from ..tasks.pictures import drawn, what_to_draw
 
     world = load(args)
-    graph = None  # the all-sensors graph, built only for what needs it
-    cover = None
-    note = ""
     if args.time_limit is not None and args.time_limit <= 0:
         raise InputError("", "--time-limit", f"must be positive, got {args.time_limit}")
     if args.cover and args.upper:
         raise InputError("", "--cover", "give --cover or --upper, not both")
-    plain = not world.stipulations and constraints_of(args) == Constraints() and not args.constraint
-    if args.cover:
-        cover = read_cover(args.cover, world)
-    elif args.what in ("plan", "sensor") and not args.upper and plain:
-        # the plan a person can read: the cheapest sufficient sensor's (oracle engine),
-        # and at once "nothing suffices" when even the finest sensor fails
-        from ..search.optimizer import optimize
-
-        r = optimize(world, time_limit=args.time_limit or RENDER_SECONDS, semantics=args.semantics)
-        if r.cover is None:
-            cover = finest_cover(len(world.observations))
-            note = "no sensor suffices: this is why even the finest sensor fails"
-        else:
-            cover = r.cover
-            how = "" if r.optimal else ", not proved the cheapest"
-            words = "  ".join(set_words(m, world.observations) for m in cover)
-            note = (
-                f"the cheapest sufficient sensor ({plural(r.cost, 'reading')}{how}): {words}; "
-                "--upper N draws an upper cover instead"
-            )
-    elif args.what in ("plan", "sensor", "conflicts"):
-        if args.semantics == "almost-sure":
-            raise InputError(
-                "",
-                "--semantics",
-                "almost-sure has no upper covers (SPEC section 11): draw the cheapest sensor's "
-                "plan (no --upper, no constraints) or give --cover",
-            )
-        n = args.upper or 1
-        if n < 1:
-            raise InputError("", "--upper", f"must be at least 1, got {n}")
-        graph = BeliefGraph(world)
-        run = Enumeration(
-            world,
-            constraints_of(args),
-            graph=graph,
-            limit=n,
-            custom=load_custom(args.constraint),
-            time_limit=args.time_limit,
-        )
-        # past LISTED_Y the local part stands for the cover (same plan, same verdict)
-        big = len(world.observations) > LISTED_Y
-        found = [r.local.local if big and r.local is not None else r.cover for r in run]
-        if len(found) >= n:
-            cover = found[n - 1]
-        elif args.upper and run.complete:
-            there = plural(len(found), "upper cover")
-            raise InputError(
-                args.world, "--upper", f"there {'is' if len(found) == 1 else 'are'} only {there}"
-            )
-        elif args.upper:
-            print(
-                f"jpsd render: stopped: {run.stop_reason} before upper cover {n}; nothing written",
-                file=sys.stderr,
-            )
-            return 3
-        else:  # no sufficient sensor at all: draw why the finest one fails
-            cover = finest_cover(len(world.observations))
-    if graph is None and args.what == "plan":
-        # a plan lives on its certificate's beliefs (the plan's, or the trap's): neither the
-        # all-sensors graph nor the sensor's whole graph (a blind robot's explodes)
-        from ..runtime.run import Deadline
-        from ..sensing.certify import certified_check
-
-        deadline = Deadline.within(args.time_limit or RENDER_SECONDS).at
-        graph = certified_check(world, cover, deadline=deadline, semantics=args.semantics)[1]
-    elif graph is None and args.what == "conflicts":
-        graph = BeliefGraph(world)
-    print(
-        render_to_file(
-            world, args.what, args.output, cover=cover, graph=graph, semantics=args.semantics
-        )
+    d = what_to_draw(
+        world,
+        args.what,
+        cover=read_cover(args.cover, world) if args.cover else None,
+        upper=args.upper,
+        constraints=constraints_of(args),
+        custom=load_custom(args.constraint),
+        time_limit=args.time_limit,
+        semantics=args.semantics,
+        source=args.world,
     )
-    if note:
-        print(f"  {note}")
+    if d.stopped:
+        print(f"jpsd render: stopped: {d.stopped}; nothing written", file=sys.stderr)
+        return 3
+    got = drawn(world, args.what, cover=d.cover, graph=d.graph, semantics=args.semantics,
+                time_limit=args.time_limit)  # fmt: skip
+    print(render_to_file(world, args.what, args.output, cover=d.cover, semantics=args.semantics,
+                         **got))  # fmt: skip
+    if d.note:
+        print(f"  {d.note}")
     return 0
 
 

@@ -80,7 +80,9 @@ def strong_page(world: World, f: Findings) -> tuple[str, dict[str, Any]]:
         )
         for i, c in enumerate(covers[: f.pictures], start=1):
             svg = render.inline_svg(
-                lambda c=c: render.conflicts_dot(graph, c.local.local if c.local else c.cover)
+                lambda c=c: render.conflicts_dot(
+                    graph, c.local.local if c.local else c.cover, d.essential
+                )
             )
             if svg:
                 parts.append(f"<h2>Conflicts of upper cover {i}</h2>{svg}")

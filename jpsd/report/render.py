@@ -4,6 +4,10 @@ Built as Graphviz DOT with the ``graphviz`` Python package and laid out by
 Graphviz's ``dot`` program. If ``dot`` is not installed, the ``.dot`` source is
 written instead and :func:`render_to_file` says so in its message.
 
+Nothing here checks a sensor or runs a search: a plan picture draws the check result it
+is given, a conflicts picture the essential distinctions it is given
+(:mod:`jpsd.tasks.pictures` computes both, and chooses the cover).
+
 Conventions (all modes): observation vertices and beliefs are ellipses,
 action vertices and beliefs are boxes; initial ones have a bold border and an
 arrow from a small dot; goals are green (double border), losing beliefs red.
@@ -21,7 +25,6 @@ import graphviz
 
 from ..errors import InputError
 from ..sensing.beliefs import GOAL, LOSE, BeliefGraph
-from ..sensing.checker import check
 from ..sensing.covers import Cover, normalize, to_labels
 from ..sensing.words import plural
 from ..world.model import World, require_plain
@@ -106,10 +109,9 @@ def beliefs_dot(graph: BeliefGraph) -> graphviz.Digraph:
     return g
 
 
-def plan_dot(
-    graph: BeliefGraph, cover: Sequence[int], semantics: str = "strong"
-) -> graphviz.Digraph:
-    """The witness plan over beliefs, or the failing trail if the cover does not suffice.
+def plan_dot(graph: BeliefGraph, res, semantics: str = "strong") -> graphviz.Digraph:
+    """The witness plan over beliefs, or the failing trail if the cover does not suffice:
+    ``res`` is the cover's check on ``graph`` (a ``CheckResult`` under ``semantics``).
 
     Under ``semantics="almost-sure"`` (SPEC section 11) the plan may loop: an edge back to
     a belief already drawn is a retry, and reaching the goal is with probability 1. A cover
@@ -117,12 +119,6 @@ def plan_dot(
     """
     world = graph.world
     sure = semantics == "almost-sure"
-    if sure:
-        from ..sensing.almostsure import check_almost_sure
-
-        res = check_almost_sure(graph, cover)
-    else:
-        res = check(graph, cover)
     sets = " ".join("{" + ",".join(s) + "}" for s in to_labels(res.cover, world.observations))
     if len(sets) > 80:
         sets = f"of {len(res.cover)} sets"
@@ -235,7 +231,9 @@ def _legend(g: graphviz.Digraph, beliefs: bool) -> None:
         k.edge("__lg_act", "__lg_obs", label="action", style="dashed", fontsize="8")
 
 
-def conflicts_dot(graph: BeliefGraph, cover: Sequence[int]) -> graphviz.Graph:
+def conflicts_dot(
+    graph: BeliefGraph, cover: Sequence[int], essential: Sequence[int] = ()
+) -> graphviz.Graph:
     """What a sensor must tell apart, as a graph over the observations.
 
     Observations sit on a circle in the order of Y (or of the world's
@@ -246,14 +244,13 @@ def conflicts_dot(graph: BeliefGraph, cover: Sequence[int]) -> graphviz.Graph:
     """
     import math
 
-    from ..search.distinguish import essential_distinctions
     from ..sensing.local import LocalCover, LocalSets
 
     world = graph.world
     require_plain(world, "--what conflicts")
     ls = LocalSets(graph)
     local = LocalCover.of(ls, ls.down_closure(cover))
-    essential = set(essential_distinctions(graph, ls))
+    essential = set(essential)
     ys = list(world.observations)
     order_ = _neighbor_order(ys, world.neighbors) or ys
     n = len(order_)
@@ -322,7 +319,12 @@ def build(
     cover: Cover | None = None,
     graph: BeliefGraph | None = None,
     semantics: str = "strong",
+    checked=None,
+    essential: Sequence[int] = (),
 ) -> graphviz.Digraph | graphviz.Graph:
+    """The picture ``what`` of ``world``: a plan needs ``checked`` (the cover's check on
+    ``graph``), a conflicts picture ``graph`` and the ``essential`` distinctions, as
+    :func:`jpsd.tasks.pictures.drawn` computes them (``**drawn(...)``)."""
     if what not in MODES:
         raise InputError("", "--what", f"must be one of {', '.join(MODES)}, got {what!r}")
     if what == "world":
@@ -338,14 +340,15 @@ def build(
         raise InputError(world.source, "--cover", f"--what {what} needs a cover")
     if what == "sensor":
         return sensor_dot(world, cover)
-    graph = graph or BeliefGraph(world)
+    if graph is None or (what == "plan" and checked is None):
+        raise ValueError(f"--what {what} draws what jpsd.tasks.pictures.drawn computes")
     if what == "plan":
-        g = plan_dot(graph, cover, semantics)
+        g = plan_dot(graph, checked, semantics)
         if g.engine != "neato":  # a plan on a grid carries its legend in the caption
             _legend(g, beliefs=True)
         return g
     if what == "conflicts":
-        return conflicts_dot(graph, cover)
+        return conflicts_dot(graph, cover, essential)
     return sensor_dot(world, cover)
 
 
@@ -361,13 +364,14 @@ def picture(
     cover: Cover | None = None,
     graph: BeliefGraph | None = None,
     semantics: str = "strong",
+    **drawn,
 ) -> tuple[str, bytes, str]:
     """The picture's bytes: ``(format written, data, why not fmt or "")``.
 
     Without Graphviz's ``dot`` program (or when it fails) the format is
     ``dot`` and the data is the DOT source, so nothing is lost.
     """
-    g = build(world, what, cover=cover, graph=graph, semantics=semantics)
+    g = build(world, what, cover=cover, graph=graph, semantics=semantics, **drawn)
     if fmt == "dot":
         return "dot", g.source.encode(), ""
     nodes = getattr(g, "jpsd_nodes", 0)
@@ -411,6 +415,7 @@ def render_to_file(
     cover: Cover | None = None,
     graph: BeliefGraph | None = None,
     semantics: str = "strong",
+    **drawn,
 ) -> str:
     """Write the picture; returns a one-line message saying what was written.
 
@@ -419,7 +424,9 @@ def render_to_file(
     """
     target = Path(target)
     fmt = target.suffix.lstrip(".").lower() or "svg"
-    got, data, why = picture(world, what, fmt, cover=cover, graph=graph, semantics=semantics)
+    got, data, why = picture(
+        world, what, fmt, cover=cover, graph=graph, semantics=semantics, **drawn
+    )
     written = target if got == fmt else target.with_suffix(".dot")
     target.parent.mkdir(parents=True, exist_ok=True)
     written.write_bytes(data)

@@ -1,10 +1,11 @@
 """What a command computes, apart from how it is shown: one call per task for every front end.
 
-The command line, ``jpsd batch`` and the report ask the same question the
-same way here, so they cannot drift apart (the report page's searches are in
-:mod:`jpsd.tasks.page`; :mod:`jpsd.report` only draws what they found): the engine is chosen in one place
-(:func:`jpsd.search.finest.choose_engine`), the finest sensor is checked first in
-one place, and the JSON is the command's own ``--format json`` document.
+The command line, ``jpsd batch`` and the report ask the same question the same way
+here, so they cannot drift apart: the engine is chosen in one place
+(:func:`jpsd.search.finest.choose_engine`), the finest sensor is checked first in one
+place, and the JSON is the command's own ``--format json`` document. The report page's
+searches are in :mod:`jpsd.tasks.page`, a picture's in :mod:`jpsd.tasks.pictures`:
+:mod:`jpsd.report` only draws what they found.
 
 Invariants
 ----------
