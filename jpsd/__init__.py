@@ -28,7 +28,7 @@ cover set
 local set
     A non-empty subset of some open observation belief's Y(B) (SPEC section
     9). Without stipulations an upper cover is fixed by its local sets
-    (:class:`~jpsd.sensing.local.LocalCover`), so the local engine has variables for
+    (:class:`~jpsd.sensing.families.ConflictFamily`), so the local engine has variables for
     these only.
 conflict
     A minimal set of observations outside an upper cover: "no reading may

@@ -133,7 +133,7 @@ def test_the_lemma_ignore_this_observation(monkeypatch, lemma):
     families, read belief by belief and listed, and certificates that re-check solver-free;
     with it, some observation beliefs are won by the lemma."""
     from jpsd.sensing import adversary as adversary_mod
-    from jpsd.sensing.families import Family
+    from jpsd.sensing.families import ConflictFamily
 
     monkeypatch.setattr(adversary_mod, "LEMMA", lemma)
     won_by_lemma = 0
@@ -147,7 +147,7 @@ def test_the_lemma_ignore_this_observation(monkeypatch, lemma):
             ks = {k for k in ks if not any(j != k and not j & ~k for j in ks)}
             sets = maximal_sets(sorted(ks), 0xFF)
             want = decide_exhaustive(o, sets).sufficient
-            got = adversary_search(o.dyn, Family(sorted(ks), 0xFF), 10**6)
+            got = adversary_search(o.dyn, ConflictFamily(sorted(ks), 0xFF), 10**6)
             assert isinstance(got, Win) == want, (seed, ks)
             won_by_lemma += getattr(got, "lemmas", 0)
             got = adversary_search(o.dyn, sets, 10**6)

@@ -230,12 +230,15 @@ def test_a_cover_with_more_readings_than_a_check_lists_is_reported():
     """A family read belief by belief may suffice with more than MAX_READINGS readings
     over Y (13 disjoint pairs apart: 8 192); its report lists them, and says "too many to
     print" for the largest readings rather than failing."""
-    from jpsd.search.lazycovers import LazyCover, LazyResult
+    from jpsd.search.lazycovers import LazyResult
     from jpsd.sensing.beliefs import Dynamics
+    from jpsd.sensing.families import ConflictFamily
 
     world = world_from_dict(global_localisation(26, seed=0, width=6, height=5))
     pairs = tuple(0b11 << 2 * i for i in range(13))
-    res = LazyResult(world, LazyCover(pairs), Dynamics(world), 0.0)
+    res = LazyResult(
+        world, ConflictFamily(pairs, (1 << len(world.observations)) - 1), Dynamics(world), 0.0
+    )
     assert len(res.cover) == 2**13 and res.maximal() is None
     assert res.conflicts == pairs
 

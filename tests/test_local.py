@@ -13,7 +13,8 @@ from jpsd.search.engine import Enumeration
 from jpsd.sensing.beliefs import BeliefGraph
 from jpsd.sensing.checker import suffices
 from jpsd.sensing.covers import maximal_members, minimal_nonmembers, normalize, properties
-from jpsd.sensing.local import LocalCover, LocalSets, is_local_upper
+from jpsd.sensing.families import ConflictFamily
+from jpsd.sensing.local import LocalSets, is_local_upper
 from jpsd.world.generators import grid_localisation, random_world
 from jpsd.world.model import load_world, world_from_dict
 
@@ -99,7 +100,7 @@ def test_conflicts_and_distinctions_match_brute_force(world):
             and all(m ^ (1 << i) in u for i in range(m.bit_length()) if m >> i & 1 and m ^ (1 << i))
         }
         assert mins <= ls.members
-        assert set(LocalCover.of(ls, u & ls.members).conflicts) == mins
+        assert set(ConflictFamily.of(ls, u & ls.members).conflicts) == mins
     d = distinctions(world)
     if not upper:
         assert d.hopeless and d.essential == [] and d.free == []

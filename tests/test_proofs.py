@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from jpsd.search.proofs import Proofs
 from jpsd.sensing.adversary import Win, adversary_search
 from jpsd.sensing.beliefs import GOAL
-from jpsd.sensing.families import Family
+from jpsd.sensing.families import ConflictFamily
 from jpsd.sensing.oracle import Oracle
 from jpsd.world.generators import global_localisation
 from jpsd.world.model import world_from_dict
@@ -34,7 +34,7 @@ def test_the_proofs_a_change_leaves_still_hold(seed, data):
     left_out = data.draw(st.sets(st.sampled_from(pairs), max_size=4))
     before = sorted(set(pairs) - left_out)
     oracle = Oracle(world)
-    v = oracle.decide(Family(before, full))
+    v = oracle.decide(ConflictFamily(before, full))
     assume(v.sufficient)
     # mostly coarser (conflicts dropped: where proofs break), a few added
     drop_some = data.draw(st.sets(st.sampled_from(before), min_size=1, max_size=10))
@@ -43,9 +43,9 @@ def test_the_proofs_a_change_leaves_still_hold(seed, data):
     proofs = Proofs(oracle.dyn, v.proved())
     drop, replay = proofs.broken(before, after)
     kept = proofs.rests.keys() - drop
-    dyn, fam = oracle.dyn, Family(after, full)
+    dyn, fam = oracle.dyn, ConflictFamily(after, full)
     for m in kept:  # each kept proof's belief wins under the new family too
-        assert isinstance(adversary_search(dyn, Family(after, full), 10**6, root=m), Win)
+        assert isinstance(adversary_search(dyn, ConflictFamily(after, full), 10**6, root=m), Win)
         # and rests on kept proofs and goals only (the table's invariant)
         assert all(t in kept or dyn.classify(t)[0] == GOAL for t in proofs.rests[m])
     for m, rests in replay.items():  # a replayed belief reads the same readings
@@ -53,5 +53,5 @@ def test_the_proofs_a_change_leaves_still_hold(seed, data):
         got = {dyn.after(m, s) for s in fam.every(dyn.ymask(m))}
         assert got == set(rests)
     # and assuming what is kept changes no verdict
-    plain = Oracle(world).decide(Family(after, full)).sufficient
-    assert Oracle(world).decide(Family(after, full), assume_win=kept).sufficient == plain
+    plain = Oracle(world).decide(ConflictFamily(after, full)).sufficient
+    assert Oracle(world).decide(ConflictFamily(after, full), assume_win=kept).sufficient == plain

@@ -244,12 +244,13 @@ def conflicts_dot(
     """
     import math
 
-    from ..sensing.local import LocalCover, LocalSets
+    from ..sensing.families import ConflictFamily
+    from ..sensing.local import LocalSets
 
     world = graph.world
     require_plain(world, "--what conflicts")
     ls = LocalSets(graph)
-    local = LocalCover.of(ls, ls.down_closure(cover))
+    local = ConflictFamily.of(ls, ls.down_closure(cover))
     essential = set(essential)
     ys = list(world.observations)
     order_ = _neighbor_order(ys, world.neighbors) or ys

@@ -40,7 +40,8 @@ from ..runtime.run import Deadline, RunState, Stop
 from ..sensing.beliefs import BeliefGraph
 from ..sensing.checker import check
 from ..sensing.covers import EXPANDED_Y, MAX_LISTED_READINGS, count_union
-from ..sensing.local import LocalCover, LocalSets, order
+from ..sensing.families import ConflictFamily
+from ..sensing.local import LocalSets, order
 from ..sensing.results import CoverResult
 from ..world.model import World
 from .grow import Grower
@@ -230,7 +231,9 @@ class Enumeration(RunState):
         cells = []
         for i, c in enumerate(self.covers, start=1):
             if self.engine == "local":
-                what = conflict_words(LocalCover.of(self.enc.local_sets, c).conflicts, ys, most=8)
+                what = conflict_words(
+                    ConflictFamily.of(self.enc.local_sets, c).conflicts, ys, most=8
+                )
             else:
                 what = f"{len(c)} sets"
             cells.append(f"<tr><td>{i}</td><td>{html.escape(what)}</td></tr>")
@@ -325,7 +328,7 @@ class Enumeration(RunState):
         from ..sensing.checker import certified_plan
 
         graph = self.graph
-        local = None if ls is None else LocalCover.of(ls, cover)
+        local = None if ls is None else ConflictFamily.of(ls, cover)
         small = cover if local is None else None
         if local is not None and local.n <= EXPANDED_Y:
             small = local.expand(MAX_LISTED_READINGS)  # reading numbers match these sets

@@ -35,7 +35,7 @@ shrink
     core minimal, each trial the finest family holding the rest. A growth trial's
     standalone trap is shrunk the same way before it is kept as a core.
 readings
-    The oracle reads a family belief by belief (:class:`~jpsd.sensing.families.Family`):
+    The oracle reads a family belief by belief (:class:`~jpsd.sensing.families.ConflictFamily`):
     at each belief the maximal subsets of Y(B) that hold no conflict, lazily where
     there are many (the root of a robot that may start anywhere can have 2^k), so a
     coarse seed fails on the few readings its trap needs. A seed whose check passes
@@ -55,13 +55,12 @@ both run (``tests/test_lazycovers.py``).
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from ..runtime.run import RunState
 from ..sensing.beliefs import Dynamics, bits, submasks
 from ..sensing.covers import LISTED_Y, finest_cover
-from ..sensing.families import Family, maximal_sets
+from ..sensing.families import ConflictFamily, maximal_sets
 from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
 from ..sensing.results import CoverResult
 from ..world.model import World, require_plain
@@ -110,15 +109,6 @@ def join(conflicts: Sequence[int], k: int, full: int) -> tuple[int, ...]:
         if not any(not c & ~s for c in rest):
             new.append(s)
     return tuple(sorted(rest + new))
-
-
-@dataclass
-class LazyCover:
-    """One upper cover found: its conflicts, and whether its maximality is proved."""
-
-    conflicts: tuple[int, ...]
-    #: False: some growth check passed CHECK_BELIEFS, so a coarser family may suffice
-    maximal: bool = True
 
 
 class LazyUpperCovers(MapSolver):
@@ -197,10 +187,10 @@ class LazyUpperCovers(MapSolver):
         """The explicit cover of a family: its maximal sets."""
         return maximal_sets(conflicts, self.full, tick=lambda: self.deadline.check("growth"))
 
-    def reader(self, conflicts: Sequence[int]) -> Sequence[int] | Family:
+    def reader(self, conflicts: Sequence[int]) -> Sequence[int] | ConflictFamily:
         """What the oracle reads for a family: a partition's blocks (decided by the plan
         search), else the family itself, its readings found belief by belief."""
-        fam = Family(
+        fam = ConflictFamily(
             conflicts, self.full, tick=lambda: self.deadline.check("growth"), memo=self.memo
         )
         return fam.blocks() or fam
@@ -251,7 +241,7 @@ class LazyUpperCovers(MapSolver):
     def _below_found(self, partition: tuple[int, ...]) -> bool:
         """Does the partition of these conflicts lie inside an upper cover found (no block
         holds one of its conflicts)? Growth from it could end at that cover again."""
-        blocks = Family(partition, self.full).blocks() or []
+        blocks = ConflictFamily(partition, self.full).blocks() or []
         return any(all(not any(not k & ~b for k in c) for b in blocks) for c in self.upper)
 
     def grow(self, point: tuple[int, ...], verdict: Verdict) -> tuple[tuple[int, ...], Any]:
@@ -345,7 +335,7 @@ class LazyUpperCovers(MapSolver):
             self.unfinished = state["conflicts"]
             raise
         conflicts = state["conflicts"]
-        return conflicts, LazyCover(conflicts, not unproved)
+        return conflicts, ConflictFamily(conflicts, self.full, proved=not unproved)
 
     def _revise(
         self, trial: tuple[int, ...], now: tuple[int, ...], proofs: Proofs, lost: set[int]
@@ -496,7 +486,7 @@ class LazyResult(CoverResult):
     #: reporters say it by its conflicts, whatever the number of its sets
     down_closed = True
 
-    def __init__(self, world: World, found: LazyCover, dyn: Dynamics, seconds: float) -> None:
+    def __init__(self, world: World, found: ConflictFamily, dyn: Dynamics, seconds: float) -> None:
         from ..sensing.certify import certified_check
 
         n = len(world.observations)
@@ -519,7 +509,7 @@ class LazyResult(CoverResult):
         #: said beside the cover when its maximality is not proved
         self.note = (
             ""
-            if found.maximal
+            if found.proved
             else f"sufficient; maximal unproved (a check passed {CHECK_BELIEFS} beliefs)"
         )
 

@@ -33,7 +33,7 @@ Invariants
   too: there the same beliefs see a reading at least as large, whose successor
   holds the one here.
 
-Under a :class:`~jpsd.sensing.families.Family` an observation belief lists its first
+Under a :class:`~jpsd.sensing.families.ConflictFamily` an observation belief lists its first
 ``FIRST_READINGS`` readings, and the rest only once all of those have won: a trap needs one
 losing reading, so a coarse sensor whose first belief has 2^k readings is refuted on few.
 
@@ -64,7 +64,7 @@ from itertools import chain
 
 from ..errors import TimeLimit
 from .beliefs import GOAL, LOSE, Dynamics
-from .families import Family
+from .families import ConflictFamily
 from .families import projections as set_projections
 from .subsume import Holders, Inside
 
@@ -74,7 +74,7 @@ _TRIES = 256
 #: 32-colour seed 3's growth touched 0.88 M beliefs instead of 0.99 M with 256, in a
 #: sixth less time; 4096 saved almost none more
 _WON_TRIES = 1024
-#: under a :class:`~jpsd.sensing.families.Family`, an observation belief lists this many
+#: under a :class:`~jpsd.sensing.families.ConflictFamily`, an observation belief lists this many
 #: readings before its search goes on; the rest come one at a time, as needed
 FIRST_READINGS = 32
 #: an observation belief with this many readings (or a family's, listed lazily) first
@@ -130,7 +130,7 @@ class Win:
 
 def adversary_search(
     dyn: Dynamics,
-    sets: Sequence[int] | Family,
+    sets: Sequence[int] | ConflictFamily,
     budget: int,
     *,
     assume_lose: set[int] | frozenset[int] = frozenset(),
@@ -140,7 +140,7 @@ def adversary_search(
     root: int | None = None,
     replay: Mapping[int, Sequence[int]] | None = None,
 ) -> Trap | Win | None:
-    """The sensor ``sets`` (Y-bitmasks, or a :class:`Family` read lazily) decided depth
+    """The sensor ``sets`` (Y-bitmasks, or a :class:`ConflictFamily` read lazily) decided depth
     first from the adversary's side: a :class:`Trap` (it fails), a :class:`Win` (the
     search ran out: it suffices), or None (more than ``budget`` beliefs touched).
 
@@ -265,7 +265,7 @@ def adversary_search(
                 return -1
         return None
 
-    family = sets if isinstance(sets, Family) else None
+    family = sets if isinstance(sets, ConflictFamily) else None
     lazy: dict[int, Iterator[int]] = {}  # observation belief -> its readings not yet listed
 
     def projections(m: int) -> list[int]:

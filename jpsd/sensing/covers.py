@@ -25,7 +25,7 @@ from math import comb
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, quote
-from .beliefs import bits
+from .dynamics import bits
 
 if TYPE_CHECKING:
     from ..world.model import World

@@ -16,7 +16,7 @@ Invariants
 - A family with at most ``LISTED`` readings over all of Y reads Y(B) off them: the
   largest of their projections (a few ands per belief, where a transversal search per
   belief cost 27-58 µs a belief in growth checks).
-- :meth:`Family.readings` is lazy: at a belief where every colour is still possible
+- :meth:`ConflictFamily.readings` is lazy: at a belief where every colour is still possible
   (the robot may start anywhere), scattered pair conflicts give 2^k readings, and a
   check that fails there needs one of them. The check reads as few as it needs.
 - Nothing here depends on the world: a family is decided by
@@ -25,10 +25,13 @@ Invariants
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+import json
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from itertools import islice
+from typing import Any
 
 from ..errors import Undecided
+from .covers import adjacency_of, normalize, order
 from .dynamics import bits
 
 #: a family whose sensor would have more readings than this is undecided, not listed
@@ -138,7 +141,7 @@ def maximal_sets(
     return out
 
 
-class Family:
+class ConflictFamily:
     """The sensor of a down-closed family, read belief by belief (module docstring).
 
     ``sets`` for :class:`~jpsd.sensing.oracle.Oracle` and
@@ -151,10 +154,19 @@ class Family:
         full: int,
         tick: Callable[[], None] | None = None,
         memo: dict | None = None,
+        *,
+        local: tuple[int, ...] | None = None,
+        proved: bool = True,
     ) -> None:
         self.conflicts = tuple(conflicts)
         self.full = full
+        self.n = full.bit_length()  # |Y|: ``full`` holds every observation
         self.tick = tick
+        #: the local part over L (SPEC section 9), where the family came from local sets
+        self.local = local
+        #: False: some growth check was left undecided, so a coarser family may suffice
+        self.proved = proved
+        self._cache: dict[str, Any] = {}  # the expanded members, counts, maximal sets
         self._done: dict[int, list[int]] = {}  # Y(B) -> every reading there
         self._listed: list[int] | None = None  # every reading over Y, if there are few
         #: shared by the families of one search: (Y(B), the conflicts inside) -> readings.
@@ -162,7 +174,14 @@ class Family:
         self.memo = memo
 
     def __repr__(self) -> str:
-        return f"Family({len(self.conflicts)} conflicts)"
+        return f"ConflictFamily({len(self.conflicts)} conflicts)"
+
+    @classmethod
+    def of(cls, ls, local: Iterable[int]) -> ConflictFamily:
+        """The family whose local part over ``ls`` (a :class:`~jpsd.sensing.local.LocalSets`)
+        is the down-closed ``local``: its conflicts are the minimal sets of L outside it."""
+        loc = order(local)
+        return cls(ls.conflicts_of(loc), (1 << ls.n) - 1, local=loc)
 
     def readings(self, ym: int, first: int) -> tuple[list[int], Iterator[int] | None]:
         """The readings at Y(B) = ``ym``: up to ``first`` of them, and the rest lazily
@@ -225,11 +244,142 @@ class Family:
         """The readings at ``ym`` if they were all listed already."""
         return self._done.get(ym)
 
+    def contains(self, g: int) -> bool:
+        """Is ``g`` a member of the expanded cover (no conflict inside it)?"""
+        return bool(g) and not any(k & g == k for k in self.conflicts)
+
+    # -- the expanded cover, through the conflict hypergraph ---------------------
+    def members(self) -> Iterator[int]:
+        """Every member of the expanded cover, in output order (label positions).
+
+        Output-sensitive: a depth-first walk that only ever extends a member by
+        a later observation, checking the conflicts whose last label that is,
+        so the work is |members| × |Y|, never 2^|Y|.
+        """
+        n = self.n
+        by_top: list[list[int]] = [[] for _ in range(n)]
+        for k in self.conflicts:
+            by_top[k.bit_length() - 1].append(k)
+        stack: list[tuple[int, int]] = [(0, 0)]  # (member so far, next label to try)
+        while stack:
+            g, j = stack.pop()
+            if j >= n:
+                continue
+            stack.append((g, j + 1))  # later: the siblings that skip label j
+            h = g | 1 << j
+            if not any(k & h == k for k in by_top[j]):
+                yield h
+                stack.append((h, j + 1))
+
+    def sets_json(self, names: Sequence[str]) -> str:
+        """The JSON text of every member as a label list, in output order, in one walk.
+
+        The same walk as :meth:`members`, carrying each member's text so far,
+        so no member is turned back into labels (what ``--format json`` cost most
+        per cover: docs/history.md).
+        """
+        n = self.n
+        quoted = [json.dumps(y) for y in names]
+        by_top: list[list[int]] = [[] for _ in range(n)]
+        for k in self.conflicts:
+            by_top[k.bit_length() - 1].append(k)
+        out: list[str] = []
+        append = out.append
+
+        def walk(g: int, start: int, text: str) -> None:  # depth <= n: at most |Y| frames
+            for j in range(start, n):
+                h = g | 1 << j
+                for k in by_top[j]:
+                    if k & h == k:
+                        break
+                else:
+                    t = text + ", " + quoted[j] if text else quoted[j]
+                    append("[" + t + "]")
+                    walk(h, j + 1, t)
+
+        walk(0, 0, "")
+        return "[" + ", ".join(out) + "]"
+
+    def expand(self, limit: int | None = None) -> tuple[int, ...] | None:
+        """Every member, sorted as covers are; None if there are more than ``limit``.
+
+        Remembered: a cover is expanded at most once, however often it is printed.
+        """
+        got = self._cache.get("members")
+        if got is not None:
+            return got if limit is None or len(got) <= limit else None
+        if self._cache.get("more_than", -1) >= (limit if limit is not None else 1 << 62):
+            return None
+        out: list[int] = []
+        for g in self.members():
+            out.append(g)
+            if limit is not None and len(out) > limit:
+                self._cache["more_than"] = limit
+                return None
+        self._cache["members"] = tuple(out)
+        return self._cache["members"]
+
+    def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
+        """The maximal members (None if more than ``limit``, or too costly to list).
+
+        They are the complements of the minimal transversals of the conflicts, listed
+        lazily by MMCS (:func:`maximal_sets`, the one
+        minimal-transversal algorithm of the package).
+        """
+
+        key = f"maximal{limit}"
+        if key not in self._cache:
+            try:
+                got = maximal_sets(self.conflicts, self.full, cap=limit)
+                self._cache[key] = normalize(got)
+            except Undecided:
+                self._cache[key] = None
+        return self._cache[key]
+
+    def size_and_width(self) -> tuple[int | None, int | None]:
+        """(number of members, size of the largest), exactly; None past a work bound."""
+        if "size" not in self._cache:
+            try:
+                cnt, big = _count_independent(self.full, frozenset(self.conflicts), {})
+                self._cache["size"] = (cnt - 1, big)
+            except _Budget:
+                self._cache["size"] = (None, None)
+        return self._cache["size"]
+
+    def properties(self, neighbors: Iterable[Iterable[str]], observations: Sequence[str]) -> dict:
+        """The fabrication properties of the expanded cover, from its conflicts alone.
+
+        A down-closed family of width w has max overlap w − 1; it is a partition
+        iff every pair is a conflict, contiguous iff every non-adjacent pair is.
+        """
+        size, big = self.size_and_width()
+        pair_conflicts = {k for k in self.conflicts if k.bit_count() == 2}
+        n = self.n
+        if big is None:  # the width from pairs alone: 1 iff every pair conflicts
+            every_pair = len(pair_conflicts) == n * (n - 1) // 2
+            big = 1 if every_pair else None
+        props: dict[str, Any] = {
+            "outputs": size,
+            "partition": big == 1,
+            "max_overlap": None if big is None else max(big - 1, 0),
+            "width": 1 if big == 1 else None,
+        }
+        nb = list(neighbors)
+        if nb:
+            adj = adjacency_of(observations, nb)
+            props["contiguous"] = all(
+                (1 << i | 1 << j) in pair_conflicts
+                for i in range(n)
+                for j in range(i + 1, n)
+                if not adj[i] >> j & 1
+            )
+        return props
+
 
 class Readings:
     """A sensor's readings at a belief seeing ``ym``, as an exploration of its beliefs asks
     them: a partition's blocks met by Y(B) (through a table per observation), a
-    :class:`Family`'s (found lazily), else each set's distinct non-empty projection (SPEC
+    :class:`ConflictFamily`'s (found lazily), else each set's distinct non-empty projection (SPEC
     section 4: one transition per G ∩ Y(B) ≠ ∅), in the cover's order.
 
     :meth:`grouped` and :meth:`ordered` read an explicit cover through one index, per
@@ -240,9 +390,9 @@ class Readings:
 
     __slots__ = ("sets", "family", "partition", "_blockof", "_at")
 
-    def __init__(self, sets: Sequence[int] | Family, n: int) -> None:
+    def __init__(self, sets: Sequence[int] | ConflictFamily, n: int) -> None:
         self.sets = sets
-        self.family = sets if isinstance(sets, Family) else None
+        self.family = sets if isinstance(sets, ConflictFamily) else None
         #: every observation in one set: the sensor is a partition
         self.partition = self.family is None and sum(m.bit_count() for m in sets) == n  # type: ignore[union-attr]
         self._blockof = [0] * n
@@ -288,3 +438,78 @@ class Readings:
         at, sets = self.index(), self.sets
         met = sorted({i for y in bits(ym) for i in at[y]})
         return list(dict.fromkeys(sets[i] & ym for i in met))  # type: ignore[index]
+
+
+class _Budget(Exception):
+    pass
+
+
+_COUNT_BUDGET = 200_000
+
+
+def _count_independent(
+    vs: int, edges: frozenset[int], memo: dict, budget: list[int] | None = None
+) -> tuple[int, int]:
+    """(#independent sets incl. ∅, largest size) of hypergraph ``edges`` on ``vs``."""
+    if budget is None:
+        budget = [_COUNT_BUDGET]
+    budget[0] -= 1
+    if budget[0] < 0:
+        raise _Budget
+    key = (vs, edges)
+    if key in memo:
+        return memo[key]
+    if not edges:
+        res = (1 << vs.bit_count(), vs.bit_count())
+        memo[key] = res
+        return res
+    # split into connected components of the hypergraph
+    touched = 0
+    for e in edges:
+        touched |= e
+    free = vs & ~touched
+    comps: list[tuple[int, list[int]]] = []
+    for e in edges:
+        hit = [c for c in comps if c[0] & e]
+        cm, ce = e, [e]
+        for c in hit:
+            comps.remove(c)
+            cm |= c[0]
+            ce += c[1]
+        comps.append((cm, ce))
+    total, big = 1 << free.bit_count(), free.bit_count()
+    if len(comps) > 1:
+        for cm, ce in comps:
+            c, b = _count_independent(cm, frozenset(ce), memo, budget)
+            total *= c
+            big += b
+        memo[key] = (total, big)
+        return total, big
+    cm, ce = comps[0]
+    # branch on the vertex in the most edges
+    deg: dict[int, int] = {}
+    for e in ce:
+        for i in bits(e):
+            deg[i] = deg.get(i, 0) + 1
+    v = max(deg, key=lambda i: (deg[i], -i))
+    bit = 1 << v
+    rest = cm & ~bit
+    out_edges = frozenset(e for e in ce if not e & bit)
+    c0, b0 = _count_independent(rest, out_edges, memo, budget)
+    shrunk = {e & ~bit for e in ce}
+    if 0 in shrunk:  # the singleton {v} is a conflict: v is never in a member
+        c1, b1 = 0, -1
+    else:
+        c1, b1 = _count_independent(rest, _minimal(shrunk), memo, budget)
+    res = (total * (c0 + c1), big + max(b0, b1 + 1 if c1 else b0))
+    memo[key] = res
+    return res
+
+
+def _minimal(sets: Iterable[int]) -> frozenset[int]:
+    ss = sorted(set(sets), key=int.bit_count)
+    out: list[int] = []
+    for s in ss:
+        if not any(o & s == o for o in out):
+            out.append(s)
+    return frozenset(out)

@@ -45,7 +45,7 @@ from . import beliefs as _beliefs
 from .adversary import Trap, Win, adversary_search
 from .attractor import Attractor
 from .beliefs import Dynamics
-from .families import Family, Readings
+from .families import ConflictFamily, Readings
 from .subsume import Holders, Inside
 from .verdicts import (  # noqa: F401 - Proof, Verdict and trap_of: read from here too
     _ACT,
@@ -128,14 +128,14 @@ class Oracle:
 
     def decide(
         self,
-        sets: Sequence[int] | Family,
+        sets: Sequence[int] | ConflictFamily,
         assume_lose: Iterable[int] | set[int] = frozenset(),
         assume_win: Iterable[int] | set[int] = frozenset(),
         hints: dict[int, tuple[int, ...]] | None = None,
         replay: dict[int, tuple[int, ...]] | None = None,
     ) -> Verdict:
         """Does the sensor with these preimages (Y-bitmasks covering Y) suffice? ``sets``
-        may be a :class:`~jpsd.sensing.families.Family` instead: its readings are found
+        may be a :class:`~jpsd.sensing.families.ConflictFamily` instead: its readings are found
         at each belief as the search meets it (none listed over all of Y).
 
         Under a noisy sensor, first the adversary's depth-first search
@@ -187,10 +187,10 @@ class Oracle:
         check_memory("one sensor's check")
         dyn = self.dyn
         dyn.trim()
-        family = sets if isinstance(sets, Family) else None
+        family = sets if isinstance(sets, ConflictFamily) else None
         if self.semantics == "almost-sure":
             if family is not None:
-                raise ValueError("probability one needs an explicit cover, not a Family")
+                raise ValueError("probability one needs an explicit cover, not a ConflictFamily")
             return self._decide_almost_sure(sets, assume_lose, assume_win)  # type: ignore[arg-type]
         self.calls += 1
         assume_lose = assume_lose if isinstance(assume_lose, set | frozenset) else set(assume_lose)

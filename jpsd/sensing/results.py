@@ -28,14 +28,14 @@ from .covers import (
 if TYPE_CHECKING:
     from .beliefs import BeliefGraph
     from .checker import Plan
-    from .local import LocalCover
+    from .families import ConflictFamily
 
 
 class CoverResult:
     """One reported cover: its witness plan, fabrication properties and conflicts.
 
     From the general engine it holds the explicit cover; from the local engine
-    (SPEC section 9) a :class:`~jpsd.sensing.local.LocalCover`, and the explicit sets
+    (SPEC section 9) a :class:`~jpsd.sensing.families.ConflictFamily`, and the explicit sets
     are expanded only when asked for (``cover``, ``sets``) and only while
     |Y| <= :data:`EXPANDED_Y`.
     """
@@ -45,7 +45,7 @@ class CoverResult:
         graph: BeliefGraph,
         *,
         cover: tuple[int, ...] | None = None,
-        local: LocalCover | None = None,
+        local: ConflictFamily | None = None,
         plan: Plan | Callable[[], Plan],
         seconds: float,
     ) -> None:

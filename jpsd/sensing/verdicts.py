@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from ..errors import TimeLimit
 from .adversary import Trap, Win
 from .beliefs import GOAL, LOSE, Dynamics
-from .families import Family, projections
+from .families import ConflictFamily, projections
 
 # node kinds of one exploration
 _WIN, _LOSE, _OBS, _ACT = 0, 1, 2, 3
@@ -178,7 +178,7 @@ def walk_of_win(dyn: Dynamics, got: Win, sets: Sequence[int], assume_win) -> tup
 
         for m in quick:
             ym = dyn.ymask(m)
-            subs = sets.every(ym) if isinstance(sets, Family) else projections(sets, ym)
+            subs = sets.every(ym) if isinstance(sets, ConflictFamily) else projections(sets, ym)
             why[m] = list(dict.fromkeys(dyn.after(m, s) for s in subs))
             blind = got.by_lemma[m]
             for t in why[m]:
