@@ -7,7 +7,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from jpsd.backends import Status
-from jpsd.search.lattice import cheapest_hitting_set, grow_greedy, shrink_by_deletion
+from jpsd.search.lattice import (
+    cheapest_hitting_set,
+    grow_greedy,
+    shrink_by_cutting,
+    shrink_by_deletion,
+    shrink_quickxplain,
+)
 
 _cores = st.lists(st.frozensets(st.integers(0, 7), min_size=1, max_size=3), min_size=1, max_size=4)
 
@@ -37,6 +43,66 @@ def test_shrink_by_deletion_gives_a_minimal_failing_subset(cores, hand_back_smal
     assert fails_set(core)
     assert all(not fails_set([x for x in core if x != y]) for y in core)
     assert len(calls) <= len(start)  # each element tried once at most
+
+
+@settings(max_examples=300)
+@given(_cores, st.integers(0, 3))
+def test_quickxplain_gives_a_minimal_failing_subset_in_few_checks(cores, unknown):
+    """The result fails and every element is needed, in at most about 2k log2(n/k) + 2k
+    checks for a core of k among n; a ``fails`` that cannot decide some trials (None for
+    the first ``unknown`` failing ones) still gives a failing subset."""
+    import math
+
+    fails_set = _failing(cores)
+    start = sorted(set().union(*cores) | {0, 5})
+    calls, left = [], [unknown]
+
+    def fails(trial):
+        calls.append(trial)
+        if not fails_set(trial):
+            return None
+        if left[0]:
+            left[0] -= 1
+            return None  # undecided: read as "holds"
+        return trial
+
+    core = shrink_quickxplain(start, fails)
+    assert fails_set(core) and set(core) <= set(start)
+    if not unknown:
+        assert all(not fails_set([x for x in core if x != y]) for y in core)
+        k, n = len(core), len(start)
+        assert len(calls) <= 2 * k * math.log2(max(n / k, 2)) + 2 * k + 1
+
+
+_masks = st.lists(st.integers(1, 255), min_size=1, max_size=4)
+
+
+@settings(max_examples=300)
+@given(_masks, st.booleans())
+def test_cutting_gives_small_sets_that_still_fail(cores, hand_back_smaller):
+    """A family of sets "fails" when some set holds one of the hidden cores (bitmasks).
+    From the family of the cores' unions, the result fails, no set of it can lose an
+    element (keeping two) or go without it failing no more."""
+
+    def holds_core(family):
+        return any(any(c & m == c for m in family) for c in cores)
+
+    def fails(trial):
+        if not holds_core(trial):
+            return None
+        if hand_back_smaller:
+            return sorted({next(m for m in trial if any(c & m == c for c in cores))})
+        return trial
+
+    start = [m | 0b1 for m in cores] + [0b11]
+    out = shrink_by_cutting(start, fails)
+    assert holds_core(out)
+    for m in out:
+        rest = [o for o in out if o != m]
+        assert not holds_core(rest)
+        for y in range(8):
+            if m >> y & 1 and (m & ~(1 << y)).bit_count() >= 2:
+                assert not holds_core([*rest, m & ~(1 << y)])
 
 
 @settings(max_examples=300)

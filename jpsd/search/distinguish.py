@@ -42,7 +42,7 @@ from ..sensing.checker import check, explain, suffices, winning_region
 from ..sensing.covers import finest_cover
 from ..sensing.local import LocalSets, order
 from ..world.model import World, require_plain
-from .lattice import shrink_by_deletion
+from .lattice import shrink_by_cutting
 
 
 @dataclass(kw_only=True)
@@ -347,25 +347,17 @@ def fatal_merges(
         tops = _maximal(t.trap) if t.trap is not None else trial
         return True
 
-    # 1. shrink each merge one observation at a time: a large merge (one reading for
-    #    everything) would otherwise be undone into all its subsets at once
-    changed = True
-    while changed and calls < budget:
-        changed = False
-        for m in tops:
-            if any(fails(_maximal([*(o for o in tops if o != m), m ^ (1 << y)])) for y in bits(m)):
-                changed = True
-                break
-
-    # 2. undo each merge whole (keeping its smaller subsets) while the rest still fails
+    # each merge cut one observation at a time (a large merge, one reading for
+    # everything, would otherwise be undone into all its subsets at once), then each
+    # undone whole (keeping its smaller subsets) while the rest still fails
     def undo(core: list[int], m: int) -> list[int]:
         below = [m ^ (1 << y) for y in bits(m)] if m.bit_count() > 2 else []
         return _maximal([*(o for o in core if o != m), *below])
 
     def still_fails(trial: list[int]) -> list[int] | None:
-        return tops if calls < budget and fails(trial) else None
+        return tops if calls < budget and fails(_maximal(trial)) else None
 
-    tops = shrink_by_deletion(tops, still_fails, without=undo)
+    tops = shrink_by_cutting(tops, still_fails, without=undo)
     return list(order(tops))
 
 

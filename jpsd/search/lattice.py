@@ -9,6 +9,17 @@ are such lattices, and three algorithms serve them all:
 :func:`shrink_by_deletion`
     A minimal failing core: drop each element once; one that the rest cannot
     fail without is needed, and stays needed as the core shrinks (monotone).
+:func:`shrink_quickxplain`
+    The same core by QuickXplain (Junker, 2004): halves of the core are kept or
+    dropped whole, so a core of k among n elements costs about 2k log(n/k) checks
+    where deletion costs n. It cannot use a smaller core handed back by ``fails`` (a
+    trap), which deletion jumps to: on ``design``'s parts (``scripts/bench_design.py``)
+    it made 86 / 170 / 210 oracle calls where deletion made 78 / 159 / 184, so the
+    searches shrink by deletion and this one is there to compose.
+:func:`shrink_by_cutting`
+    A core of sets made small first: each set is cut one element at a time while
+    the core still fails, then whole sets are deleted (a core of one big set would
+    block little: every smaller set would be tried one by one).
 :func:`grow_greedy`
     A maximal sufficient point: try each move once, keep the ones that hold; a
     move that fails at a point fails at every larger one (monotone), so one
@@ -24,6 +35,10 @@ raises :class:`~jpsd.errors.TimeLimit` when the run's deadline has passed.
 >>> fails = lambda trial: trial if {1, 3} <= set(trial) else None  # {1, 3} is fatal
 >>> shrink_by_deletion([0, 1, 2, 3], fails)
 [1, 3]
+>>> shrink_quickxplain([0, 1, 2, 3], fails)
+[1, 3]
+>>> shrink_by_cutting([0b0111, 0b1000], lambda t: t if any(m & 0b11 == 0b11 for m in t) else None)
+[3]
 >>> holds = lambda point, c: point | {c} if sum(point | {c}) <= 5 else None
 >>> sorted(grow_greedy(set(), [4, 3, 1, 2], holds))
 [1, 4]
@@ -73,6 +88,86 @@ def shrink_by_deletion(
             needed.add(cand)  # given the rest; with fewer of the rest it is needed still
         else:
             out = list(smaller)
+
+
+def shrink_quickxplain(
+    core: Sequence[T],
+    fails: Callable[[list[T]], Sequence[T] | None],
+    *,
+    tick: Callable[[], None] = _no_tick,
+) -> list[T]:
+    """A minimal failing subset of ``core`` by QuickXplain: ``fails`` as for
+    :func:`shrink_by_deletion` (only whether it fails is read here).
+
+    A ``fails`` that cannot decide (``None`` for a trial that does fail) can make the
+    halves disagree; the answer is then re-checked and, if it does not fail, ``core``
+    itself is returned (it fails, unproved minimal)."""
+
+    def failing(trial: list[T]) -> bool:
+        tick()
+        return fails(trial) is not None
+
+    def qx(background: list[T], changed: bool, items: list[T]) -> list[T]:
+        if changed and failing(background):
+            return []
+        if len(items) == 1:
+            return items
+        half = len(items) // 2
+        first, second = items[:half], items[half:]
+        d2 = qx(background + first, bool(first), second)
+        d1 = qx(background + d2, bool(d2), first)
+        return d1 + d2
+
+    items = list(core)
+    if not items:
+        return items
+    out = qx([], False, items)
+    if len(out) < len(items) and not failing(out):
+        return items
+    return out
+
+
+def shrink_by_cutting(
+    core: Sequence[int],
+    fails: Callable[[list[int]], Sequence[int] | None],
+    *,
+    smallest: int = 2,
+    without: Callable[[list[int], int], list[int]] | None = None,
+    tick: Callable[[], None] = _no_tick,
+) -> list[int]:
+    """A failing core of sets (bitmasks), each cut down, then minimal by deletion.
+
+    Each set loses one element at a time, while the core still fails and the set keeps
+    ``smallest`` elements; a ``fails`` that answers with a core smaller in total size
+    than its trial restarts the cutting from that core. Then
+    :func:`shrink_by_deletion` drops whole sets (``without`` as there)."""
+
+    def size(c: Sequence[int]) -> int:
+        return sum(m.bit_count() for m in c)
+
+    out = list(core)
+    i = 0
+    while i < len(out):
+        r = out[i]
+        rest = r
+        while rest:
+            y = rest & -rest
+            rest ^= y
+            smaller = r & ~y
+            if smaller.bit_count() < smallest or r not in out:
+                continue
+            tick()
+            trial = [smaller if c == r else c for c in out]
+            got = fails(trial)
+            if got is None:
+                continue
+            if size(got) < size(trial):
+                out = list(got)  # the trial's own core, smaller still: cut it from the start
+                i = -1
+                break
+            out, r = trial, smaller
+        i += 1
+    return shrink_by_deletion(sorted(set(out)), fails, without=without, tick=tick)
 
 
 def grow_greedy(

@@ -64,7 +64,7 @@ from ..sensing.families import ConflictFamily, maximal_sets
 from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
 from ..sensing.results import CoverResult
 from ..world.model import World, require_plain
-from .lattice import shrink_by_deletion
+from .lattice import shrink_by_cutting
 from .mapsolver import MapSolver
 from .proofs import Proofs  # noqa: F401  (the growth's proof table; tests import it here)
 
@@ -382,7 +382,8 @@ class LazyUpperCovers(MapSolver):
 
         From the trap's merged readings, first each set is cut down one observation at a
         time while the core still fails, then whole sets are deleted (a core of one big
-        reading would block little: every smaller set would be tried one by one)."""
+        reading would block little: every smaller set would be tried one by one;
+        :func:`~jpsd.search.lattice.shrink_by_cutting`)."""
         core = sorted(verdict.trap or ()) if verdict.trap is not None else None
         if core is None:  # no assumptions are made here, so this is a safeguard
             core = [m for m in self.sensor(point) if m.bit_count() > 1]
@@ -405,28 +406,7 @@ class LazyUpperCovers(MapSolver):
             trap = set(v.trap or ())
             return sorted(trap) if v.trap is not None and len(trap) <= len(rest) else rest
 
-        def size(c: list[int]) -> int:
-            return sum(m.bit_count() for m in c)
-
-        i = 0
-        while i < len(core):
-            r = core[i]
-            for y in bits(r):
-                smaller = r & ~(1 << y)
-                if smaller.bit_count() < 2 or r not in core:
-                    continue
-                trial = [smaller if c == r else c for c in core]
-                got = fails(trial)
-                if got is None:
-                    continue
-                if size(got) < size(trial):
-                    core = got  # the trial's own trap, smaller still: cut it from the start
-                    i = -1
-                    break
-                core, r = trial, smaller
-            i += 1
-        core = sorted(set(core))
-        return tuple(shrink_by_deletion(core, fails, tick=lambda: self.deadline.check("growth")))
+        return tuple(shrink_by_cutting(core, fails))  # (fails checks the clock)
 
 
 def partition_below(conflicts: Sequence[int], full: int) -> tuple[int, ...]:
