@@ -276,8 +276,20 @@ class ConflictFamily:
 
         The same walk as :meth:`members`, carrying each member's text so far,
         so no member is turned back into labels (what ``--format json`` cost most
-        per cover: docs/history.md).
+        per cover: docs/history.md). Where the members are expanded already (the local
+        engine's re-check does), each is written from a text kept per set instead: the
+        covers of one run share most of their sets.
         """
+        got = self._cache.get("members")
+        if got is not None:
+            texts = _texts(tuple(names))
+            out_texts = []
+            for g in got:
+                t = texts.get(g)
+                if t is None:
+                    t = texts[g] = "[" + ", ".join(json.dumps(names[i]) for i in bits(g)) + "]"
+                out_texts.append(t)
+            return "[" + ", ".join(out_texts) + "]"
         n = self.n
         quoted = [json.dumps(y) for y in names]
         by_top: list[list[int]] = [[] for _ in range(n)]
@@ -338,6 +350,9 @@ class ConflictFamily:
 
     def size_and_width(self) -> tuple[int | None, int | None]:
         """(number of members, size of the largest), exactly; None past a work bound."""
+        got = self._cache.get("members")
+        if "size" not in self._cache and got is not None:  # expanded already: read off
+            self._cache["size"] = (len(got), max((g.bit_count() for g in got), default=0))
         if "size" not in self._cache:
             try:
                 cnt, big = _count_independent(self.full, frozenset(self.conflicts), {})
@@ -438,6 +453,18 @@ class Readings:
         at, sets = self.index(), self.sets
         met = sorted({i for y in bits(ym) for i in at[y]})
         return list(dict.fromkeys(sets[i] & ym for i in met))  # type: ignore[index]
+
+
+#: the JSON text of each set written so far, for one list of observation names
+_TEXTS: dict[tuple[str, ...], dict[int, str]] = {}
+
+
+def _texts(names: tuple[str, ...]) -> dict[int, str]:
+    got = _TEXTS.get(names)
+    if got is None:
+        _TEXTS.clear()  # one run's names at a time
+        got = _TEXTS[names] = {}
+    return got
 
 
 class _Budget(Exception):
