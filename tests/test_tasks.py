@@ -128,3 +128,27 @@ def _has_stipulations(path) -> bool:
         return bool(load_world(path).stipulations)
     except Exception:  # noqa: BLE001 - a file that is not a world
         return False
+
+
+def test_upper_run_chooses_the_engine_once_and_the_cli_lists_its_covers():
+    """``tasks.upper_run`` is what ``enumerate`` iterates: nothing can suffice (the finest
+    sensor fails), past the all-sensors graph (the oracle engine's lazy covers), or the
+    all-sensors enumeration; the CLI's covers are the run's own."""
+    from jpsd.search.engine import Enumeration
+    from jpsd.search.finest import finest
+    from jpsd.search.lazycovers import LazyEnumeration
+    from jpsd.tasks import NoSensor, upper_run
+    from jpsd.world.model import world_from_dict
+
+    door = load_world(REF / "door.json")
+    run = upper_run(door, finest=finest(door))
+    assert isinstance(run, Enumeration)
+    got = [c.sets for c in run]
+    assert (
+        got and [c["sets"] for c in _cli_json("enumerate", str(REF / "door.json"))["covers"]] == got
+    )
+    wide = world_from_dict(global_localisation(12, seed=1, width=5, height=4, harmful_walls=True))
+    assert isinstance(upper_run(wide, finest=finest(wide), limit=1), LazyEnumeration)
+    failing = world_from_dict(global_localisation(12, seed=0, width=5, height=5, fail=True))
+    run = upper_run(failing, finest=finest(failing))
+    assert isinstance(run, NoSensor) and run.complete and list(run) == []

@@ -12,14 +12,13 @@ from ..errors import InputError
 from ..runtime import interrupts
 from ..runtime.run import Deadline, EmptyRun, Stop
 from ..sensing.covers import finest_cover
-from ..tasks import NoSensor
+from ..tasks import NoSensor, upper_run
 from ..world.constraints import load_custom
 from .common import _DeferredInterrupt, _finest, _fmt_sets, _left, constraints_of, load
 
 
 def cmd_enumerate(args: argparse.Namespace) -> int:
     from ..report.reporters import JsonlReporter, JsonReporter, TextReporter
-    from ..search.engine import Enumeration
 
     args.t0 = time.monotonic()
     out = _DeferredInterrupt()
@@ -71,34 +70,16 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
             constraints["coarsest"] = True
         if semantics != "strong":
             constraints["semantics"] = semantics  # JSON says it; the text says "probability 1"
-        if finest is not None and not finest.sufficient:
-            run = NoSensor(finest)  # nothing can suffice: said in well under a second
-        elif args.coarsest:
+        if args.coarsest and not (finest is not None and not finest.sufficient):
             run = _coarsest_run(world, args, finest, progress)
-        elif _lazy_upper(world, args, cons, custom, mode, finest):
-            from ..search.lazycovers import LazyEnumeration
-
-            run = LazyEnumeration(
-                world,
-                backend=args.backend,
-                limit=args.limit,
-                time_limit=_left(args),
-                progress=progress,
-            )
         else:
-            _refuse_wide(world, finest)
-            run = Enumeration(
-                world,
-                cons,
-                mode=mode,
-                backend=args.backend,
-                solver=args.solver,
-                limit=args.limit,
-                time_limit=_left(args),
-                custom=custom,
-                engine=args.engine,
-                progress=progress,
-            )
+            run = upper_run(
+                world, constraints=cons, custom=custom, mode=mode, engine=args.engine,
+                backend=args.backend, solver=args.solver, limit=args.limit,
+                time_limit=_left(args), progress=progress, finest=finest,
+                refuse_wide=_refuse_wide,
+            )  # fmt: skip
+            _refuse_lazy_sets(world, args, run)
     except KeyboardInterrupt:  # during the belief graph or the encoding
         run = EmptyRun(Stop(interrupts.stop_reason()))
         interrupted = True
@@ -220,26 +201,18 @@ def _coarsest_run(world, args, finest, progress):
     )
 
 
-def _lazy_upper(world, args, cons: Constraints, custom, mode: str, finest) -> bool:
-    """Upper covers on the oracle engine (lazy local sets, no all-sensors graph)?
-    :func:`~jpsd.search.finest.upper_engine` says."""
-    from ..search.finest import upper_engine
+def _refuse_lazy_sets(world, args, run) -> None:
+    """``--sets`` past |Y| = LISTED_Y has no list on the oracle engine: said before it runs."""
+    from ..search.lazycovers import LazyEnumeration
     from ..sensing.covers import LISTED_Y
 
-    use = (
-        upper_engine(
-            world, engine=args.engine, finest=finest, constraints=cons, custom=custom, mode=mode
-        )
-        == "oracle"
-    )
-    if use and args.sets and len(world.observations) > LISTED_Y:
+    if isinstance(run, LazyEnumeration) and args.sets and len(world.observations) > LISTED_Y:
         raise InputError(
             "",
             "--sets",
             f"upper covers on the oracle engine list their sets up to |Y| = {LISTED_Y}; "
             "their conflicts and largest readings ('maximal') say the whole answer",
         )
-    return use
 
 
 #: bytes one belief of the all-sensors graph takes, at least (measured: 1.7-1.8 KiB with

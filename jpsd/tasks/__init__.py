@@ -93,6 +93,54 @@ def coarsest_run(
     )
 
 
+def upper_run(
+    world: World,
+    *,
+    constraints=None,
+    custom=(),
+    mode: str = "upper",
+    engine: str = "auto",
+    backend: str = "sat",
+    solver: str | None = None,
+    limit: int | None = None,
+    time_limit: float | None = None,
+    progress=None,
+    finest=None,
+    refuse_wide=None,
+):
+    """The run that lists upper covers (``mode="all"``: every solution), on the engine
+    :func:`~jpsd.search.finest.upper_engine` chooses, once: :class:`NoSensor` where even
+    the finest sensor fails, the oracle engine's lazy covers past the all-sensors graph,
+    else the all-sensors :class:`~jpsd.search.engine.Enumeration`.
+
+    ``finest``: the finest sensor's check, made already (None with stipulations);
+    ``refuse_wide(world, finest)``: the caller's guard before the all-sensors graph.
+    """
+    from ..encode.encoding import Constraints
+    from ..search.finest import upper_engine
+
+    cons = constraints or Constraints()
+    if finest is not None and not finest.sufficient:
+        return NoSensor(finest)  # nothing can suffice: said in well under a second
+    chosen = upper_engine(
+        world, engine=engine, finest=finest, constraints=cons, custom=custom, mode=mode
+    )
+    if chosen == "oracle":
+        from ..search.lazycovers import LazyEnumeration
+
+        return LazyEnumeration(
+            world, backend=backend, limit=limit, time_limit=time_limit, progress=progress
+        )
+    from ..search.engine import Enumeration
+
+    if refuse_wide is not None:
+        refuse_wide(world, finest)
+    return Enumeration(
+        world, cons, mode=mode, backend=backend, solver=solver, limit=limit,
+        time_limit=time_limit, custom=list(custom), engine=engine, progress=progress,
+    )  # fmt: skip
+
+
 # -- the tasks ------------------------------------------------------------------------
 
 
