@@ -118,10 +118,8 @@ def failure(task: Task, status: str, error: str, seconds: float | None = None) -
 
 def run_world(task: Task) -> tuple[Result, Files]:
     """Everything batch records about one world, and the files it draws."""
-    from ..errors import InputError, TimeLimit
-    from ..runtime.run import Deadline
-    from ..search.engine import Enumeration, count_covers
-    from ..sensing.beliefs import BeliefGraph
+    from ..errors import InputError
+    from ..search.engine import count_covers
     from ..sensing.covers import count_union
     from ..world.constraints import Constraints, load_custom_sources
     from ..world.model import world_from_bytes
@@ -159,13 +157,17 @@ def run_world(task: Task) -> tuple[Result, Files]:
             "stats": {"engine": "finest-sensor check"},
             "seconds": round(time.perf_counter() - t0, 4),
         }, files
-    from ..search.finest import upper_engine
+    from ..search.lazycovers import LazyEnumeration
+    from ..tasks import upper_run
 
-    if upper_engine(world, constraints=cons, custom=custom) == "oracle":  # as enumerate's
-        return _lazy_upper(world, settings, base, t0, files), files
-    try:
-        graph = BeliefGraph(world, deadline=Deadline.within(limit).at)
-    except TimeLimit:
+    # the engine enumerate would choose, chosen where enumerate chooses it
+    run = upper_run(
+        world, constraints=cons, custom=custom, backend=settings["backend"], time_limit=limit
+    )
+    if isinstance(run, LazyEnumeration):
+        return _lazy_upper(world, settings, base, t0, files, run), files
+    graph = run.graph
+    if graph is None:  # the time limit ended while building it
         return {
             **base,
             "status": "time-out",
@@ -173,9 +175,6 @@ def run_world(task: Task) -> tuple[Result, Files]:
             "complete": False,
             "error": "time limit while building the belief graph",
         }, files
-    run = Enumeration(
-        world, cons, backend=settings["backend"], time_limit=limit, graph=graph, custom=custom
-    )
     items = list(run)
     small = len(world.observations) <= LISTED_Y
     # the explicit sets only where they are listed anyway; the local part otherwise
@@ -256,7 +255,9 @@ def _report(world, stem: str, limit, t0: float, files: Files, **kw) -> str:
     return f"{stem}.html"
 
 
-def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) -> Result:
+def _lazy_upper(
+    world, settings: dict, base: Result, t0: float, files: Files, run=None
+) -> Result:
     """The upper covers where no all-sensors graph fits (:mod:`jpsd.search.lazycovers`),
     recorded as the all-sensors run records them; counted once the list is complete."""
     from ..errors import TimeLimit
@@ -266,7 +267,8 @@ def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files) ->
     from ..sensing.words import labels
 
     limit = settings.get("time_limit")
-    run = LazyEnumeration(world, backend=settings["backend"], time_limit=limit)
+    if run is None:
+        run = LazyEnumeration(world, backend=settings["backend"], time_limit=limit)
     items = list(run)
     ys = world.observations
     small = len(ys) <= LISTED_Y
