@@ -280,8 +280,11 @@ class LazyUpperCovers(MapSolver):
         here: list[tuple[int, ...]] = []
         seen: dict[tuple[int, ...], int] = {}  # core -> a conflict that shows it is not held
 
+        blame: list[tuple[int, ...] | None] = [None]  # the last failed trial's trap readings
+
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
+            blame[0] = None
             if _holds_any(trial, self.cores, seen) or _holds_any(trial, here, seen):
                 return False  # it holds every set of a core met: it fails
             if self._above_failed(trial):  # it is coarser than a family that failed
@@ -296,6 +299,7 @@ class LazyUpperCovers(MapSolver):
                 lost.update(v.lose)
                 proofs.update(drop, new)
             else:
+                blame[0] = v.trap if v.trap is not None else v.readings
                 self._learn(v)  # a trap resting on nothing assumed: a core for good
                 if v.trap is None and v.readings is not None:
                     here.append(tuple(v.readings))
@@ -313,6 +317,16 @@ class LazyUpperCovers(MapSolver):
             trial = tuple(c for c in now if c not in gone)
             if holds(trial):  # (a conflict no belief sees goes here at once: same graph)
                 state["conflicts"] = trial
+                return
+            # the trap's readings name what failed: the dropped conflicts inside one of them
+            # come back first, and the rest are tried again without them (each trial is
+            # still checked: only the order of trials changes)
+            trap = blame[0]
+            back = [k for k in chunk if any(not k & ~r for r in trap)] if trap else []
+            if len(chunk) > 1 and 0 < len(back) < len(chunk):
+                kept = set(back)
+                settle([k for k in chunk if k not in kept])
+                settle(back)
             elif len(chunk) > 1:
                 half = len(chunk) // 2
                 settle(chunk[:half])
