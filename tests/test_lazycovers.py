@@ -66,6 +66,23 @@ def test_small_global_localisation_worlds_equal_the_all_sensors_engine():
             assert verify_upper(world, r.conflicts)
 
 
+def test_growth_jumps_to_the_coarsest_family_its_cores_allow():
+    """Among harmful walls (24 upper covers), growths jump straight to the coarsest family
+    the known cores allow and often win (so this test can fail if jumps break), and
+    traps resting on assumed losers are checked alone into cores for later growths: the
+    list is still the all-sensors engine's, each cover re-checked."""
+    world = world_from_dict(global_localisation(12, seed=1, width=5, height=4, harmful_walls=True))
+    run, got = _lazy(world)
+    assert run.complete
+    jumps = run.stats["growth_jumps"]
+    assert 0 < jumps["won"] <= jumps["tried"], jumps
+    assert run.stats["cores_alone"] > 0, run.stats
+    want = {tuple(sorted(r.conflicts)) for r in Enumeration(world)}
+    assert {tuple(sorted(r.conflicts)) for r in got} == want
+    for r in got:
+        assert verify_upper(world, r.conflicts)
+
+
 def test_join_and_maximal_sets():
     # {0,1} joins a family whose conflicts are {0,1} and {1,2}: {0,1,2} holds {1,2}, so
     # only {0,1,3} comes in

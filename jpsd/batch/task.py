@@ -255,9 +255,7 @@ def _report(world, stem: str, limit, t0: float, files: Files, **kw) -> str:
     return f"{stem}.html"
 
 
-def _lazy_upper(
-    world, settings: dict, base: Result, t0: float, files: Files, run=None
-) -> Result:
+def _lazy_upper(world, settings: dict, base: Result, t0: float, files: Files, run=None) -> Result:
     """The upper covers where no all-sensors graph fits (:mod:`jpsd.search.lazycovers`),
     recorded as the all-sensors run records them; counted once the list is complete."""
     from ..errors import TimeLimit

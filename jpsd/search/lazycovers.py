@@ -13,7 +13,17 @@ map solver
     in). A model's point is the coarsest family it allows: its conflicts are the
     minimal sets that are out.
 grow
-    A sufficient family loses conflicts while the lazy check holds: dropped outright
+    A growth first *jumps*: the family coarsened with no check, each conflict dropped or
+    else joined while the result holds every set of no known core and is coarser than
+    no family that failed (:meth:`LazyUpperCovers._allowed`), then checked once. A win
+    is an upper cover already: every drop and join from it holds a core (monotone), and
+    the steps below confirm that with no check. A failure leaves a core (the trap's
+    readings), and the next jump avoids it; past a few failures the steps below go on.
+    A trap that rests on beliefs assumed lost is checked again alone, on the finest
+    family holding its readings: where that fails, its readings are a core for every
+    later growth, not this one only (room map with harmful walls: 327 upper covers in
+    100 s, was 106; a jump wins about one time in two there).
+    Then a sufficient family loses conflicts while the lazy check holds: dropped outright
     in halves where they can be, else one conflict k joins alone (k ∪ {y} become
     conflicts).
     A conflict no belief of the sensor's own graph can see drops at the first try
@@ -80,6 +90,12 @@ ADVERSARY_BELIEFS = 200_000
 #: a seed's check assumes the last seed's kept proofs while they are at most this many
 #: (a failed seed's wins are all kept: there is no one plan to keep them to)
 SEED_PROOFS = 200_000
+#: a growth first jumps to the coarsest family its known cores allow, checked once; it
+#: gives up after this many failed jumps, plus one per jump that ever won (capped below):
+#: on the room map with harmful walls a jump wins about one time in two, on 32 colours
+#: seed 3 never, and there each failure is a check for little
+JUMPS = 3
+MAX_JUMPS = 30
 
 
 def members_count(maximal: Sequence[int], most: int = 16) -> int | None:
@@ -303,6 +319,7 @@ class LazyUpperCovers(MapSolver):
                 self._learn(v)  # a trap resting on nothing assumed: a core for good
                 if v.trap is None and v.readings is not None:
                     here.append(tuple(v.readings))
+                    self._learn_alone(v.readings)
                 # it fails outright (its assumed losers lose under it: it is coarser
                 # than the family they lost under), whatever its trap rests on
                 self.failed.append((tuple(trial), frozenset(trial)))
@@ -339,6 +356,24 @@ class LazyUpperCovers(MapSolver):
                     tried.add(chunk[0])
 
         try:
+            # jump: the coarsest family the known cores allow, checked once. A win is an
+            # upper cover already (every drop and join from it holds a core: the loop
+            # below only confirms that, with no check); a failure is a new core
+            failures = 0
+            jumps = self.stats.setdefault("growth_jumps", {"tried": 0, "won": 0})
+            while failures < min(MAX_JUMPS, JUMPS + jumps["won"]):
+                target = self._allowed(state["conflicts"], here, seen, tried)
+                if target == state["conflicts"]:
+                    break
+                undecided = len(unproved)
+                jumps["tried"] += 1
+                if holds(target):
+                    state["conflicts"] = target
+                    jumps["won"] += 1
+                    break
+                if len(unproved) > undecided:
+                    break  # undecided: no core was learned, the same jump would follow
+                failures += 1
             while True:
                 todo = [c for c in state["conflicts"] if c not in tried]
                 if not todo:
@@ -350,6 +385,56 @@ class LazyUpperCovers(MapSolver):
             raise
         conflicts = state["conflicts"]
         return conflicts, ConflictFamily(conflicts, self.full, proved=not unproved)
+
+    def _allowed(
+        self,
+        start: tuple[int, ...],
+        here: Sequence[Sequence[int]],
+        seen: dict[tuple[int, ...], int],
+        tried: set[int],
+    ) -> tuple[int, ...]:
+        """``start`` coarsened with no check: each conflict dropped, else joined, while the
+        family holds every set of no known core (``here``: this growth's) and is coarser
+        than no family that failed. Each refusal stands for every coarser family too, so
+        from the result every drop and join is refused (monotone)."""
+
+        def allowed(trial: tuple[int, ...]) -> bool:
+            return not (
+                _holds_any(trial, self.cores, seen)
+                or _holds_any(trial, here, seen)
+                or self._above_failed(trial)
+            )
+
+        now = tuple(start)
+        has = set(now)
+        queue = [k for k in now if k not in tried]
+        while queue:
+            self.deadline.check("growth")
+            k = queue.pop()
+            if k not in has:
+                continue
+            trial = tuple(c for c in now if c != k)
+            if not allowed(trial):
+                trial = join(now, k, self.full)
+                if not allowed(trial):
+                    continue
+                queue.extend(c for c in trial if c not in has)
+            now, has = trial, set(trial)
+        return now
+
+    def _learn_alone(self, readings: Sequence[int]) -> None:
+        """A failed trial's trap that rests on beliefs assumed lost names a core for this
+        growth only. The finest family holding its merged readings, checked with nothing
+        assumed, often fails on its own: its trap's readings are then a core for every later
+        growth, kept as found (shrinking them cost a 32-colour growth a fifth more time)
+        and not blocked in the map (sets that large made the seeds' checks twice as long on
+        32 colours, seed 0)."""
+        try:
+            v = self.oracle.decide([*readings, *finest_cover(self.n)])
+        except Undecided:
+            return
+        if v.sufficient is False and v.trap is not None and self.keep_core(sorted(v.trap)):
+            self.stats["cores_alone"] = self.stats.get("cores_alone", 0) + 1
 
     def _revise(
         self, trial: tuple[int, ...], now: tuple[int, ...], proofs: Proofs, lost: set[int]
