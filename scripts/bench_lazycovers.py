@@ -14,6 +14,12 @@ of its conflicts breaks it (``jpsd.search.reference.verify_upper``).
 ``--seeds 0-5 --colours 32 --grid 7x6`` sweeps the family's seeds at one size instead
 (upper covers only; ``--harmful-walls`` for maps whose walls hurt), to show how much
 one size's members differ.
+
+``--room-map`` runs issue 49's map instead: the shipped ``instances/maps/rooms.map``
+imported with every cell a start, harmful walls and the goal at 11,15 (``jpsd import
+grid``), upper covers only, with the times of the 100th and the 1,000th cover
+(``--time-limit 600 --limit 1000`` is the issue's; every cover is re-checked, about a
+third of a second each).
 """
 
 from __future__ import annotations
@@ -42,6 +48,7 @@ def stream(cmd: list[str]) -> dict:
     )  # fmt: skip
     first = None
     answers = []
+    marks: dict[int, float] = {}  # the 100th and 1,000th answers' times
     tail = {}
     assert p.stdout is not None
     for line in p.stdout:
@@ -50,6 +57,8 @@ def stream(cmd: list[str]) -> dict:
             answers.append(d)
             if first is None:
                 first = time.perf_counter() - t0
+            if len(answers) in (100, 1000):
+                marks[len(answers)] = round(time.perf_counter() - t0, 2)
         elif "complete" in d:
             tail = d
     err = p.stderr.read() if p.stderr else ""
@@ -63,6 +72,7 @@ def stream(cmd: list[str]) -> dict:
         "complete": tail.get("complete"),
         "mib": kib >> 10,
         "unfinished": tail.get("unfinished"),
+        "marks": marks,
     }
 
 
@@ -117,7 +127,12 @@ def main() -> None:
     ap.add_argument("--colours", type=int, default=32)
     ap.add_argument("--grid", default="7x6", help="WIDTHxHEIGHT for --seeds")
     ap.add_argument("--harmful-walls", action="store_true")
+    ap.add_argument("--room-map", action="store_true", help="issue 49's room map instead")
+    ap.add_argument("--limit", help="--room-map: stop after this many covers (the issue: 1000)")
     args = ap.parse_args()
+    if args.room_map:
+        room_map(args)
+        return
     from jpsd.world.generators import global_localisation
     from jpsd.world.model import world_from_dict
 
@@ -163,6 +178,43 @@ def main() -> None:
                        str(r["total"]), str(r["mib"]), ok]  # fmt: skip
                 lines.append("| " + " | ".join(row) + " |")
                 print(lines[-1], flush=True)
+    write_table(lines, args.out)
+
+
+def room_map(args) -> None:
+    """Upper covers on the shipped room map with harmful walls, every cell a start."""
+    from jpsd.world.model import load_world
+
+    root = Path(__file__).resolve().parent.parent
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "rooms-harmful.json"
+        subprocess.run(
+            ["jpsd", "import", "grid", str(root / "instances" / "maps" / "rooms.map"),
+             "--starts", "all", "--harmful-walls", "--goal", "11,15", "-o", str(path)],
+            check=True, capture_output=True,
+        )  # fmt: skip
+        world = load_world(path)
+        ys = list(world.observations)
+        limit = ["--limit", args.limit] if args.limit else []
+        r = stream(["jpsd", "enumerate", str(path), "--quiet", "--format", "jsonl",
+                    "--time-limit", args.time_limit, *limit])  # fmt: skip
+        masks = [[sum(1 << ys.index(y) for y in k) for k in a["conflicts"]] for a in r["answers"]]
+        ok = recheck(world, masks)
+    marks = r["marks"]
+    lines = [
+        f"`python scripts/bench_lazycovers.py --room-map --time-limit {args.time_limit}"
+        + (f" --limit {args.limit}" if args.limit else "")
+        + "` (one "
+        "fresh process, `--format jsonl`; seconds include the interpreter's start): "
+        "`instances/maps/rooms.map`, every cell a start, harmful walls, goal 11,15",
+        "",
+        "| first (s) | 100th (s) | 1,000th (s) | answers | complete | total (s) | peak MiB "
+        "| re-checked |",
+        "|---|---|---|---|---|---|---|---|",
+        f"| {r['first']} | {marks.get(100)} | {marks.get(1000)} | {len(r['answers'])} "
+        f"| {r['complete']} | {r['total']} | {r['mib']} | {ok} |",
+    ]
+    print(lines[-1], flush=True)
     write_table(lines, args.out)
 
 
