@@ -18,8 +18,9 @@ one size's members differ.
 ``--room-map`` runs issue 49's map instead: the shipped ``instances/maps/rooms.map``
 imported with every cell a start, harmful walls and the goal at 11,15 (``jpsd import
 grid``), upper covers only, with the times of the 100th and the 1,000th cover
-(``--time-limit 600 --limit 1000`` is the issue's; every cover is re-checked, about a
-third of a second each).
+(``--time-limit 600 --limit 1000`` is the issue's). Every cover is then re-checked: on
+this map that takes about a second a cover (each conflict joined is a check), so the
+listing's figures are printed first.
 """
 
 from __future__ import annotations
@@ -198,6 +199,9 @@ def room_map(args) -> None:
         limit = ["--limit", args.limit] if args.limit else []
         r = stream(["jpsd", "enumerate", str(path), "--quiet", "--format", "jsonl",
                     "--time-limit", args.time_limit, *limit])  # fmt: skip
+        # the figures first: re-checking 1,000 covers takes longer than finding them
+        print(f"listed: first {r['first']} s, marks {r['marks']}, {len(r['answers'])} covers,"
+              f" complete {r['complete']}, {r['total']} s; re-checking", flush=True)  # fmt: skip
         masks = [[sum(1 << ys.index(y) for y in k) for k in a["conflicts"]] for a in r["answers"]]
         ok = recheck(world, masks)
     marks = r["marks"]
