@@ -64,7 +64,7 @@ both run (``tests/test_lazycovers.py``).
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from ..runtime.run import RunState
@@ -298,12 +298,19 @@ class LazyUpperCovers(MapSolver):
 
         blame: list[tuple[int, ...] | None] = [None]  # the last failed trial's trap readings
 
+        def refuted(trial: Sequence[int]) -> bool:
+            """Fails with no check: it holds every set of a core met, or it is coarser
+            than a family that failed."""
+            return (
+                _holds_any(trial, self.cores, seen)
+                or _holds_any(trial, here, seen)
+                or self._above_failed(trial)
+            )
+
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
             blame[0] = None
-            if _holds_any(trial, self.cores, seen) or _holds_any(trial, here, seen):
-                return False  # it holds every set of a core met: it fails
-            if self._above_failed(trial):  # it is coarser than a family that failed
+            if refuted(trial):
                 return False
             try:
                 v, drop, new = self._revise(trial, state["conflicts"], proofs, lost)
@@ -362,7 +369,7 @@ class LazyUpperCovers(MapSolver):
             failures = 0
             jumps = self.stats.setdefault("growth_jumps", {"tried": 0, "won": 0})
             while failures < min(MAX_JUMPS, JUMPS + jumps["won"]):
-                target = self._allowed(state["conflicts"], here, seen, tried)
+                target = self._allowed(state["conflicts"], refuted, tried)
                 if target == state["conflicts"]:
                     break
                 undecided = len(unproved)
@@ -372,7 +379,11 @@ class LazyUpperCovers(MapSolver):
                     jumps["won"] += 1
                     break
                 if len(unproved) > undecided:
-                    break  # undecided: no core was learned, the same jump would follow
+                    # undecided: no core was learned, the same jump would follow. It proves
+                    # nothing either way of the cover the steps below reach (each of its
+                    # joins is refused or checked there): that stays proved maximal
+                    unproved.pop()
+                    break
                 failures += 1
             while True:
                 todo = [c for c in state["conflicts"] if c not in tried]
@@ -389,22 +400,13 @@ class LazyUpperCovers(MapSolver):
     def _allowed(
         self,
         start: tuple[int, ...],
-        here: Sequence[Sequence[int]],
-        seen: dict[tuple[int, ...], int],
+        refuted: Callable[[Sequence[int]], bool],
         tried: set[int],
     ) -> tuple[int, ...]:
-        """``start`` coarsened with no check: each conflict dropped, else joined, while the
-        family holds every set of no known core (``here``: this growth's) and is coarser
-        than no family that failed. Each refusal stands for every coarser family too, so
-        from the result every drop and join is refused (monotone)."""
-
-        def allowed(trial: tuple[int, ...]) -> bool:
-            return not (
-                _holds_any(trial, self.cores, seen)
-                or _holds_any(trial, here, seen)
-                or self._above_failed(trial)
-            )
-
+        """``start`` coarsened with no check: each conflict dropped, else joined, while
+        ``refuted`` (a known core held, or coarser than a family that failed) says no.
+        Each refusal stands for every coarser family too, so from the result every drop
+        and join is refused (monotone)."""
         now = tuple(start)
         has = set(now)
         queue = [k for k in now if k not in tried]
@@ -414,9 +416,9 @@ class LazyUpperCovers(MapSolver):
             if k not in has:
                 continue
             trial = tuple(c for c in now if c != k)
-            if not allowed(trial):
+            if refuted(trial):
                 trial = join(now, k, self.full)
-                if not allowed(trial):
+                if refuted(trial):
                     continue
                 queue.extend(c for c in trial if c not in has)
             now, has = trial, set(trial)
