@@ -77,11 +77,8 @@ def stream(cmd: list[str]) -> dict:
     }
 
 
-def recheck(world, covers: list[list[int]]) -> str:
-    """How many of ``covers`` pass ``verify_upper`` (it suffices, and each conflict added
-    breaks it). Where some conflict added gives too many readings to build, the cover is
-    re-checked for sufficiency alone and counted apart (its answer says "maximal
-    unproved")."""
+def _recheck_counts(world, covers: list[list[int]]) -> tuple[int, int, int]:
+    """(passed verify_upper, of the others sufficient, others): see :func:`recheck`."""
     from jpsd.search.lazycovers import maximal_sets
     from jpsd.search.reference import verify_upper
     from jpsd.sensing.certify import certified_check
@@ -96,6 +93,26 @@ def recheck(world, covers: list[list[int]]) -> str:
             too_big += 1
             # the cap counts conflict-free sets that are not maximal too: no cap here
             suffices += certified_check(world, maximal_sets(k, full, cap=10**6))[0].sufficient
+    return ok, suffices, too_big
+
+
+def recheck(world, covers: list[list[int]], workers: int = 2) -> str:
+    """How many of ``covers`` pass ``verify_upper`` (it suffices, and each conflict added
+    breaks it). Where some conflict added gives too many readings to build, the cover is
+    re-checked for sufficiency alone and counted apart (its answer says "maximal
+    unproved"). The listing is over by then, so ``workers`` processes share the covers
+    (on the room map a cover takes about a second)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    if workers > 1 and len(covers) > 20:
+        chunks = [covers[i::workers] for i in range(workers)]
+        ctx = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+            parts = list(pool.map(_recheck_counts, [world] * workers, chunks))
+        ok, suffices, too_big = (sum(p[i] for p in parts) for i in range(3))
+    else:
+        ok, suffices, too_big = _recheck_counts(world, covers)
     if not too_big:
         return f"{ok} of {len(covers)}"
     return f"{ok} of {len(covers)}; of the other {too_big}, {suffices} suffice, maximal unproved"

@@ -12,6 +12,7 @@ from jpsd.search.engine import Enumeration
 from jpsd.search.lazycovers import LazyEnumeration, join, maximal_sets
 from jpsd.search.reference import verify_upper
 from jpsd.sensing.beliefs import BeliefGraph, submasks
+from jpsd.sensing.checker import suffices
 from jpsd.world.generators import global_localisation
 from jpsd.world.model import load_world, world_from_dict
 
@@ -77,6 +78,26 @@ def test_growth_jumps_to_the_coarsest_family_its_cores_allow():
     jumps = run.stats["growth_jumps"]
     assert 0 < jumps["won"] <= jumps["tried"], jumps
     assert run.stats["cores_alone"] > 0, run.stats
+    want = {tuple(sorted(r.conflicts)) for r in Enumeration(world)}
+    assert {tuple(sorted(r.conflicts)) for r in got} == want
+    for r in got:
+        assert verify_upper(world, r.conflicts)
+
+
+def test_the_first_growth_refuses_by_the_failed_seeds_cores():
+    """The 4x4 / 8-colour world: seeds fail before one suffices, and their cores (each
+    fatal on its own, re-checked solver-free: the finest sensor with the core's sets
+    merged fails) refuse trials of the first growth with no check; the list is still the
+    all-sensors engine's."""
+    world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
+    run, got = _lazy(world)
+    assert run.complete
+    cores = run.setting.seed_cores
+    assert cores and run.stats["growth_refused"]["seed cores"] > 0, run.stats
+    g = BeliefGraph(world)
+    n = len(world.observations)
+    for core in cores:
+        assert not suffices(g, tuple(sorted({*core, *(1 << i for i in range(n))}))), core
     want = {tuple(sorted(r.conflicts)) for r in Enumeration(world)}
     assert {tuple(sorted(r.conflicts)) for r in got} == want
     for r in got:
@@ -343,7 +364,7 @@ def test_growth_trials_assume_proofs_on_a_global_localisation_world(monkeypatch)
 
 
 def test_a_growth_stopped_on_the_way_names_the_sufficient_sensor_it_had(monkeypatch, tmp_path):
-    """Stopped in the middle of a growth (here: the time limit at the run's fourth growth
+    """Stopped in the middle of a growth (here: the time limit at the run's second growth
     trial), the run still knows a sufficient sensor: the family coarsened so far. It is given as
     ``unfinished`` (conflicts in labels, not proved maximal), suffices on the solver-free
     re-check, lies above the seed growth began from, and is none of the covers found."""
@@ -363,7 +384,7 @@ def test_a_growth_stopped_on_the_way_names_the_sufficient_sensor_it_had(monkeypa
 
     def _revise(self, *a, **k):
         trials[0] += 1
-        if trials[0] == 4:
+        if trials[0] == 2:
             raise TimeLimit("growth")
         return revise(self, *a, **k)
 

@@ -23,6 +23,10 @@ grow
     family holding its readings: where that fails, its readings are a core for every
     later growth, not this one only (room map with harmful walls: 327 upper covers in
     100 s, was 106; a jump wins about one time in two there).
+    The first growth also refuses, with no check, every trial that holds a failed seed's
+    core (blocked in the map, kept in ``seed_cores``): it has no growth cores yet, and
+    its jump and steps would otherwise check and fail on cores already known (the first
+    cover 10-50% sooner on every world measured). Later growths leave them to the map.
     Then a sufficient family loses conflicts while the lazy check holds: dropped outright
     in halves where they can be, else one conflict k joins alone (k ∪ {y} become
     conflicts).
@@ -143,6 +147,8 @@ class LazyUpperCovers(MapSolver):
         self.open_map(backend)
         self.memo: dict = {}  # readings at each Y(B), shared by every family checked
         self.upper: list[tuple[int, ...]] = []  # the upper covers found
+        #: the failed seeds' cores (blocked in the map; the first growth refuses by them)
+        self.seed_cores: list[tuple[int, ...]] = []
         self.known: list[int] = []  # the sets with a variable, in order of arrival
         # self.cores: readings whose presence fails, each set
         #: growth trials that failed: their conflicts, as a tuple and as a set
@@ -298,19 +304,36 @@ class LazyUpperCovers(MapSolver):
 
         blame: list[tuple[int, ...] | None] = [None]  # the last failed trial's trap readings
 
-        def refuted(trial: Sequence[int]) -> bool:
-            """Fails with no check: it holds every set of a core met, or it is coarser
-            than a family that failed."""
-            return (
+        # the first growth also refuses by the failed seeds' cores: it has no growth cores
+        # yet (every world measured reached its first cover sooner: docs/history.md). Later
+        # growths do not: refused for free, their trials taught fewer cores of their own,
+        # the ones a jump needs (room map: jumps won 0 of 96, covers in 60 s fell from
+        # 192 to 78)
+        first = self.seed_cores if not self.upper else ()
+
+        def refusal(trial: Sequence[int]) -> str | None:
+            """Why the trial fails with no check, if it does: it holds every set of a core
+            met ("cores", or only a failed seed's: "seed cores"), or it is coarser than a
+            family that failed ("cores" too)."""
+            if (
                 _holds_any(trial, self.cores, seen)
                 or _holds_any(trial, here, seen)
                 or self._above_failed(trial)
-            )
+            ):
+                return "cores"
+            return "seed cores" if _holds_any(trial, first, seen) else None
+
+        def refuted(trial: Sequence[int]) -> bool:
+            return refusal(trial) is not None
+
+        refused = self.stats.setdefault("growth_refused", {"cores": 0, "seed cores": 0})
 
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
             blame[0] = None
-            if refuted(trial):
+            why = refusal(trial)
+            if why is not None:
+                refused[why] += 1
                 return False
             try:
                 v, drop, new = self._revise(trial, state["conflicts"], proofs, lost)
@@ -476,9 +499,17 @@ class LazyUpperCovers(MapSolver):
         readings, and a few small sets inside them rule out far more families (32
         colours: all 96 upper covers in 9.2 s instead of 20.4 s, in process)."""
         if verdict.trap:
-            self.keep_core(sorted(self.shrink((), verdict)), block=True)
+            self.keep_core(sorted(self._shrunk((), verdict)), block=True)
 
     def shrink(self, point: tuple[int, ...], verdict: Verdict) -> tuple[int, ...]:
+        """A failed seed's minimal core (:meth:`_shrunk`), which the loop blocks in the map,
+        kept in :attr:`seed_cores` too for the first growth's refusals (:meth:`_grow`)."""
+        core = self._shrunk(point, verdict)
+        if core and core not in self.seed_cores:
+            self.seed_cores.append(core)
+        return core
+
+    def _shrunk(self, point: tuple[int, ...], verdict: Verdict) -> tuple[int, ...]:
         """A minimal core: a few small sets whose presence fails (empty: the finest fails).
 
         From the trap's merged readings, first each set is cut down one observation at a
