@@ -19,7 +19,7 @@ one size's members differ.
 imported with every cell a start, harmful walls and the goal at 11,15 (``jpsd import
 grid``), upper covers only, with the times of the 100th and the 1,000th cover
 (``--time-limit 600 --limit 1000`` is the issue's). Every cover is then re-checked: on
-this map that takes about a second a cover (each conflict joined is a check), so the
+this map that takes about two seconds a cover (each conflict joined is a check), so the
 listing's figures are printed first.
 """
 
@@ -101,7 +101,7 @@ def recheck(world, covers: list[list[int]], workers: int = 2) -> str:
     breaks it). Where some conflict added gives too many readings to build, the cover is
     re-checked for sufficiency alone and counted apart (its answer says "maximal
     unproved"). The listing is over by then, so ``workers`` processes share the covers
-    (on the room map a cover takes about a second)."""
+    (on the room map a cover takes about two seconds)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 

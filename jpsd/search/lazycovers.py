@@ -26,7 +26,8 @@ grow
     The first growth also refuses, with no check, every trial that holds a failed seed's
     core (blocked in the map, kept in ``seed_cores``): it has no growth cores yet, and
     its jump and steps would otherwise check and fail on cores already known (the first
-    cover 10-50% sooner on every world measured). Later growths leave them to the map.
+    cover sooner on every world measured; 0.71-0.93 of the time on the three farm-benched).
+    Later growths leave them to the map.
     Then a sufficient family loses conflicts while the lazy check holds: dropped outright
     in halves where they can be, else one conflict k joins alone (k ∪ {y} become
     conflicts).
