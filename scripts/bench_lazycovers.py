@@ -79,9 +79,9 @@ def stream(cmd: list[str]) -> dict:
 
 def _recheck_counts(world, covers: list[list[int]]) -> tuple[int, int, int]:
     """(passed verify_upper, of the others sufficient, others): see :func:`recheck`."""
-    from jpsd.search.lazycovers import maximal_sets
     from jpsd.search.reference import verify_upper
     from jpsd.sensing.certify import certified_check
+    from jpsd.sensing.families import maximal_sets
     from jpsd.sensing.oracle import Undecided
 
     full = (1 << len(world.observations)) - 1
@@ -120,8 +120,8 @@ def recheck(world, covers: list[list[int]], workers: int = 2) -> str:
 
 def recheck_unfinished(world, ys: list[str], unfinished: dict) -> str:
     """The sensor a stopped growth had reached (``"unfinished"``): does it suffice?"""
-    from jpsd.search.lazycovers import maximal_sets
     from jpsd.sensing.certify import certified_check
+    from jpsd.sensing.families import maximal_sets
 
     ks = [sum(1 << ys.index(y) for y in k) for k in unfinished["conflicts"]]
     sets = maximal_sets(ks, (1 << len(ys)) - 1, cap=10**6)

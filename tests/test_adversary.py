@@ -11,13 +11,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from jpsd.errors import TimeLimit
-from jpsd.search.lazycovers import maximal_sets
 from jpsd.sensing import oracle as oracle_mod
 from jpsd.sensing.adversary import Trap, Win, adversary_search
 from jpsd.sensing.beliefs import BeliefGraph, Dynamics
 from jpsd.sensing.checker import check
 from jpsd.sensing.covers import set_partitions
 from jpsd.sensing.exhaustive import decide_exhaustive
+from jpsd.sensing.families import maximal_sets
 from jpsd.sensing.oracle import Oracle, _plan_walk, walk_of_win
 from jpsd.world.generators import global_localisation
 from jpsd.world.model import world_from_dict

@@ -9,10 +9,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from jpsd.search.engine import Enumeration
-from jpsd.search.lazycovers import LazyEnumeration, join, maximal_sets
+from jpsd.search.lazycovers import LazyEnumeration
 from jpsd.search.reference import verify_upper
 from jpsd.sensing.beliefs import BeliefGraph, submasks
 from jpsd.sensing.checker import suffices
+from jpsd.sensing.families import join, maximal_sets
 from jpsd.world.generators import global_localisation
 from jpsd.world.model import load_world, world_from_dict
 
@@ -160,7 +161,7 @@ def test_the_numbers_of_an_upper_cover_mean_one_thing():
     calls the count of every member ``sets``; the member count equals a brute-force count
     on either side of |Y| = 16."""
 
-    from jpsd.search.lazycovers import members_count
+    from jpsd.sensing.results import members_count
 
     for mx in ([0b011, 0b110], [0b111], [0b1011, 0b0111, 0b1100]):
         brute = {s for m in mx for s in submasks(m)}
@@ -229,7 +230,7 @@ def test_maximal_sets_are_the_largest_sets_holding_no_conflict(conflicts):
 def test_the_partition_below_a_family_lies_below_it(conflicts):
     """Its blocks cover Y, are disjoint and hold no conflict; its conflicts are the pairs
     across blocks (so its family is every subset of a block)."""
-    from jpsd.search.lazycovers import partition_below
+    from jpsd.sensing.families import partition_below
 
     full = 127
     pairs = partition_below(conflicts, full)
@@ -242,7 +243,8 @@ def test_a_partition_below_a_found_cover_is_not_grown_again(monkeypatch):
     """A seed left undecided is decided by a partition below it; where that partition lies
     inside an upper cover already found, growth could end there again, so the seed is
     left undecided instead (blocked alone)."""
-    from jpsd.search.lazycovers import LazyUpperCovers, partition_below
+    from jpsd.search.lazycovers import LazyUpperCovers
+    from jpsd.sensing.families import partition_below
     from jpsd.sensing.oracle import Undecided
 
     world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
@@ -268,9 +270,9 @@ def test_a_cover_with_more_readings_than_a_check_lists_is_reported():
     """A family read belief by belief may suffice with more than MAX_READINGS readings
     over Y (13 disjoint pairs apart: 8 192); its report lists them, and says "too many to
     print" for the largest readings rather than failing."""
-    from jpsd.search.lazycovers import LazyResult
     from jpsd.sensing.beliefs import Dynamics
     from jpsd.sensing.families import ConflictFamily
+    from jpsd.sensing.results import LazyResult
 
     world = world_from_dict(global_localisation(26, seed=0, width=6, height=5))
     pairs = tuple(0b11 << 2 * i for i in range(13))

@@ -288,7 +288,7 @@ def test_a_belief_inside_a_won_one_wins_by_its_plan(search_order, seed):
     verdict is the exhaustive check's, and the walked plan re-checks solver-free."""
     import random
 
-    from jpsd.search.lazycovers import maximal_sets
+    from jpsd.sensing.families import maximal_sets
 
     world = world_from_dict(global_localisation(8, seed=3, width=4, height=4))
     rng = random.Random(seed)

@@ -229,7 +229,7 @@ NOISY32 = [
 def test_check_holds_its_time_limit(tmp_path):
     """Issue 33 finding 4: check takes --time-limit, and past it stops cleanly (exit 3,
     the JSON marked undecided) instead of running on."""
-    from jpsd.search.lazycovers import maximal_sets
+    from jpsd.sensing.families import maximal_sets
     from jpsd.world.model import world_from_dict
 
     doc = global_localisation(32, seed=0, width=7, height=6)

@@ -73,19 +73,16 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from ..runtime.run import RunState
-from ..sensing.beliefs import Dynamics, bits, submasks
-from ..sensing.covers import LISTED_Y, finest_cover
-from ..sensing.families import ConflictFamily, maximal_sets
+from ..sensing.beliefs import Dynamics, bits
+from ..sensing.covers import finest_cover
+from ..sensing.families import ConflictFamily, join, maximal_sets, partition_below
 from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
-from ..sensing.results import CoverResult
+from ..sensing.results import LazyResult
 from ..world.model import World, require_plain
 from .lattice import shrink_by_cutting
 from .mapsolver import MapSolver
 from .proofs import Proofs  # noqa: F401  (the growth's proof table; tests import it here)
 
-#: a reported upper cover lists at most this many largest readings (MMCS lists 10^5 in
-#: seconds; no check needs them listed)
-REPORTED_READINGS = 1 << 20
 #: one check's plan search past this many beliefs is undecided: a near-blind noisy
 #: sensor at a 39-start root can take seconds each, and one seed must not hold the run
 CHECK_BELIEFS = 50_000
@@ -101,35 +98,6 @@ SEED_PROOFS = 200_000
 #: seed 3 never, and there each failure is a check for little
 JUMPS = 3
 MAX_JUMPS = 30
-
-
-def members_count(maximal: Sequence[int], most: int = 16) -> int | None:
-    """How many non-empty sets lie inside one of ``maximal`` (inclusion–exclusion over
-    them; None past ``most`` of them)."""
-    from itertools import combinations
-
-    if len(maximal) > most:
-        return None
-    total = 0
-    for r in range(1, len(maximal) + 1):
-        for group in combinations(maximal, r):
-            common = group[0]
-            for m in group[1:]:
-                common &= m
-            total += (-1) ** (r + 1) * ((1 << common.bit_count()) - 1)
-    return total
-
-
-def join(conflicts: Sequence[int], k: int, full: int) -> tuple[int, ...]:
-    """The conflicts of the family with ``k`` added: k leaves, and each k ∪ {y} that holds
-    no other conflict comes in (the minimal sets now out)."""
-    rest = [c for c in conflicts if c != k]
-    new = []
-    for y in bits(full & ~k):
-        s = k | 1 << y
-        if not any(not c & ~s for c in rest):
-            new.append(s)
-    return tuple(sorted(rest + new))
 
 
 class LazyUpperCovers(MapSolver):
@@ -542,32 +510,6 @@ class LazyUpperCovers(MapSolver):
         return tuple(shrink_by_cutting(core, fails))  # (fails checks the clock)
 
 
-def partition_below(conflicts: Sequence[int], full: int) -> tuple[int, ...]:
-    """The conflicts of a partition whose blocks hold no conflict of ``conflicts`` (so its
-    family lies below theirs), with few blocks: observations most in conflict first, each
-    into the first block it completes no conflict in (greedy colouring).
-
-    >>> partition_below([0b011, 0b110], 0b111)  # 0-1 and 1-2 apart: blocks {1}, {0, 2}
-    (3, 6)
-    """
-    ys = list(bits(full))
-    degree = {y: sum(1 for k in conflicts if k >> y & 1) for y in ys}
-    blocks: list[int] = []
-    for y in sorted(ys, key=lambda y: (-degree[y], y)):
-        for i, b in enumerate(blocks):
-            grown = b | 1 << y
-            if not any(k >> y & 1 and not k & ~grown for k in conflicts):
-                blocks[i] = grown
-                break
-        else:
-            blocks.append(1 << y)
-    # a partition's conflicts: the pairs across its blocks
-    block_of = {y: i for i, b in enumerate(blocks) for y in bits(b)}
-    return tuple(
-        sorted(1 << a | 1 << b for a in ys for b in ys if a < b and block_of[a] != block_of[b])
-    )
-
-
 def _holds_any(
     conflicts: Sequence[int],
     cores: Sequence[Sequence[int]],
@@ -589,74 +531,6 @@ def _holds_any(
         if seen is not None:
             seen[core] = w
     return False
-
-
-class LazyResult(CoverResult):
-    """A lazily found upper cover in the shape every reporter reads: its conflicts and
-    maximal sets as found; ``cover`` every member where |Y| <= 16 (as on the local
-    engine), else the maximal sets only."""
-
-    #: reporters say it by its conflicts, whatever the number of its sets
-    down_closed = True
-
-    def __init__(self, world: World, found: ConflictFamily, dyn: Dynamics, seconds: float) -> None:
-        from ..sensing.certify import certified_check
-
-        n = len(world.observations)
-        # (a cover found by reading its family belief by belief may have more readings
-        # over Y than a check would list; they are listed here once, for the report)
-        mx = tuple(sorted(maximal_sets(found.conflicts, (1 << n) - 1, cap=REPORTED_READINGS)))
-        if n <= LISTED_Y:
-            members = {s for m in mx for s in submasks(m)}
-            cover = tuple(sorted(members))
-        else:
-            cover = mx
-        self.world = world
-
-        def plan():  # the certificate's beliefs, built only for a plan (most runs print none)
-            return certified_check(world, mx, dynamics=dyn)[0].plan
-
-        super().__init__(None, cover=cover, plan=plan, seconds=seconds)  # type: ignore[arg-type]
-        self._conflicts = found.conflicts
-        self._maximal = mx
-        #: said beside the cover when its maximality is not proved
-        self.note = (
-            ""
-            if found.proved
-            else f"sufficient; maximal unproved (a check passed {CHECK_BELIEFS} beliefs)"
-        )
-
-    @property
-    def observations(self) -> tuple[str, ...]:
-        return self.world.observations
-
-    @property
-    def properties(self) -> dict[str, Any]:
-        if self._props is None:
-            from ..sensing.covers import properties
-
-            self._props = properties(self.cover, self.world)
-            if len(self.observations) > LISTED_Y:  # ``cover`` is the maximal sets there
-                self._props["outputs"] = members_count(self._maximal)
-        return self._props
-
-    @property
-    def conflicts(self) -> tuple[int, ...]:
-        return self._conflicts
-
-    def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
-        return self._maximal if len(self._maximal) <= limit else None
-
-    def to_json(self, observations=None, plans=True, sets=None, sensor_maps=None):
-        """As :meth:`CoverResult.to_json`; past |Y| = 16 no ``sets`` (``maximal`` has the
-        largest readings, ``conflicts`` the whole answer)."""
-        if len(self.observations) > LISTED_Y:
-            sets = False
-            sensor_maps = False
-        d = super().to_json(observations, plans=plans, sets=sets, sensor_maps=sensor_maps)
-        if self.note:
-            d["maximal_proved"] = False
-        return d
 
 
 class LazyEnumeration(RunState):
@@ -682,7 +556,8 @@ class LazyEnumeration(RunState):
         try:
             for found in it:
                 self.covers.append(found.point)
-                yield LazyResult(self.world, found.verdict, self.setting.dyn, found.seconds)
+                yield LazyResult(self.world, found.verdict, self.setting.dyn, found.seconds,
+                                 unproved=f"a check passed {CHECK_BELIEFS} beliefs")  # fmt: skip
         finally:
             it.close()
             self.stop = self.loop.stop

@@ -7,9 +7,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from ..sensing.beliefs import Dynamics
-from ..sensing.families import maximal_sets
+from ..sensing.families import join, maximal_sets
+from ..sensing.results import REPORTED_READINGS
 from ..world.model import World
-from .lazycovers import REPORTED_READINGS, join
 
 
 def verify_upper(world: World, conflicts: Sequence[int]) -> bool:

@@ -540,3 +540,41 @@ def _minimal(sets: Iterable[int]) -> frozenset[int]:
         if not any(o & s == o for o in out):
             out.append(s)
     return frozenset(out)
+
+
+def join(conflicts: Sequence[int], k: int, full: int) -> tuple[int, ...]:
+    """The conflicts of the family with ``k`` added: k leaves, and each k ∪ {y} that holds
+    no other conflict comes in (the minimal sets now out)."""
+    rest = [c for c in conflicts if c != k]
+    new = []
+    for y in bits(full & ~k):
+        s = k | 1 << y
+        if not any(not c & ~s for c in rest):
+            new.append(s)
+    return tuple(sorted(rest + new))
+
+
+def partition_below(conflicts: Sequence[int], full: int) -> tuple[int, ...]:
+    """The conflicts of a partition whose blocks hold no conflict of ``conflicts`` (so its
+    family lies below theirs), with few blocks: observations most in conflict first, each
+    into the first block it completes no conflict in (greedy colouring).
+
+    >>> partition_below([0b011, 0b110], 0b111)  # 0-1 and 1-2 apart: blocks {1}, {0, 2}
+    (3, 6)
+    """
+    ys = list(bits(full))
+    degree = {y: sum(1 for k in conflicts if k >> y & 1) for y in ys}
+    blocks: list[int] = []
+    for y in sorted(ys, key=lambda y: (-degree[y], y)):
+        for i, b in enumerate(blocks):
+            grown = b | 1 << y
+            if not any(k >> y & 1 and not k & ~grown for k in conflicts):
+                blocks[i] = grown
+                break
+        else:
+            blocks.append(1 << y)
+    # a partition's conflicts: the pairs across its blocks
+    block_of = {y: i for i, b in enumerate(blocks) for y in bits(b)}
+    return tuple(
+        sorted(1 << a | 1 << b for a in ys for b in ys if a < b and block_of[a] != block_of[b])
+    )

@@ -1,5 +1,6 @@
 """What a search reports for one cover: :class:`CoverResult`, its witness plan, fabrication
-properties and conflicts, read lazily (SPEC sections 5, 7 and 9).
+properties and conflicts, read lazily (SPEC sections 5, 7 and 9); :class:`LazyResult`, the
+same for an upper cover the lazy engine found by its conflicts alone.
 
 Invariant: a result never re-decides its cover. The plan is the search's own (or a
 function that walks it when first asked), and the explicit sets of a local cover are
@@ -13,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from .beliefs import bits
+from .beliefs import bits, submasks
 from .covers import (
     EXPANDED_Y,
     LISTED_Y,
@@ -24,9 +25,11 @@ from .covers import (
     sensor_map,
     to_labels,
 )
+from .families import maximal_sets
 
 if TYPE_CHECKING:
-    from .beliefs import BeliefGraph
+    from ..world.model import World
+    from .beliefs import BeliefGraph, Dynamics
     from .checker import Plan
     from .families import ConflictFamily
 
@@ -162,4 +165,97 @@ class CoverResult:
         if sets if sensor_maps is None else sensor_maps:
             d["sensor_map"] = sensor_map(self.cover, ys)
         d["properties"] = self.properties
+        return d
+
+
+#: a reported upper cover lists at most this many largest readings (MMCS lists 10^5 in
+#: seconds; no check needs them listed)
+REPORTED_READINGS = 1 << 20
+
+
+def members_count(maximal: Sequence[int], most: int = 16) -> int | None:
+    """How many non-empty sets lie inside one of ``maximal`` (inclusion–exclusion over
+    them; None past ``most`` of them)."""
+    from itertools import combinations
+
+    if len(maximal) > most:
+        return None
+    total = 0
+    for r in range(1, len(maximal) + 1):
+        for group in combinations(maximal, r):
+            common = group[0]
+            for m in group[1:]:
+                common &= m
+            total += (-1) ** (r + 1) * ((1 << common.bit_count()) - 1)
+    return total
+
+
+class LazyResult(CoverResult):
+    """A lazily found upper cover in the shape every reporter reads: its conflicts and
+    maximal sets as found; ``cover`` every member where |Y| <= 16 (as on the local
+    engine), else the maximal sets only."""
+
+    #: reporters say it by its conflicts, whatever the number of its sets
+    down_closed = True
+
+    def __init__(
+        self,
+        world: World,
+        found: ConflictFamily,
+        dyn: Dynamics,
+        seconds: float,
+        unproved: str = "a check passed its belief budget",
+    ) -> None:
+        from ..sensing.certify import certified_check
+
+        n = len(world.observations)
+        # (a cover found by reading its family belief by belief may have more readings
+        # over Y than a check would list; they are listed here once, for the report)
+        mx = tuple(sorted(maximal_sets(found.conflicts, (1 << n) - 1, cap=REPORTED_READINGS)))
+        if n <= LISTED_Y:
+            members = {s for m in mx for s in submasks(m)}
+            cover = tuple(sorted(members))
+        else:
+            cover = mx
+        self.world = world
+
+        def plan():  # the certificate's beliefs, built only for a plan (most runs print none)
+            return certified_check(world, mx, dynamics=dyn)[0].plan
+
+        super().__init__(None, cover=cover, plan=plan, seconds=seconds)  # type: ignore[arg-type]
+        self._conflicts = found.conflicts
+        self._maximal = mx
+        #: said beside the cover when its maximality is not proved
+        self.note = "" if found.proved else f"sufficient; maximal unproved ({unproved})"
+
+    @property
+    def observations(self) -> tuple[str, ...]:
+        return self.world.observations
+
+    @property
+    def properties(self) -> dict[str, Any]:
+        if self._props is None:
+            from ..sensing.covers import properties
+
+            self._props = properties(self.cover, self.world)
+            if len(self.observations) > LISTED_Y:  # ``cover`` is the maximal sets there
+                self._props["outputs"] = members_count(self._maximal)
+        return self._props
+
+    @property
+    def conflicts(self) -> tuple[int, ...]:
+        return self._conflicts
+
+    def maximal(self, limit: int = 1000) -> tuple[int, ...] | None:
+        return self._maximal if len(self._maximal) <= limit else None
+
+    def to_json(self, observations=None, plans=True, sets=None, sensor_maps=None):
+        """As :meth:`CoverResult.to_json`; past |Y| = 16 no ``sets`` (``maximal`` has the
+        largest readings, ``conflicts`` the whole answer)."""
+        if len(self.observations) > LISTED_Y:
+            sets = False
+            sensor_maps = False
+        d = super().to_json(observations, plans=plans, sets=sets, sensor_maps=sensor_maps)
+        if self.note:
+            d["maximal_proved"] = False
         return d
