@@ -107,3 +107,13 @@ def test_the_report_only_draws():
             if any(target == s or target.startswith(s + ".") for s in SEARCHING):
                 bad.append(f"{path.relative_to(PKG)}:{line} imports {target}")
     assert not bad, "\n".join(bad)
+
+
+def test_no_module_is_over_600_lines():
+    """Issue 48: a module past 600 lines is split along the data flow, not grown."""
+    long = {
+        name: n
+        for name, path in _modules().items()
+        if (n := len(path.read_text(encoding="utf-8").splitlines())) > 600
+    }
+    assert not long, long
