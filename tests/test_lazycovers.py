@@ -105,6 +105,19 @@ def test_the_first_growth_refuses_by_the_failed_seeds_cores():
         assert verify_upper(world, r.conflicts)
 
 
+def test_a_refused_first_growth_trial_is_split_by_the_core_that_refused_it():
+    """The 4x4 / 8-colour world, seed 1: a chunk of conflicts whose dropping holds a failed
+    seed's core is split by that core (the conflicts inside its sets come back first), not
+    halved; the list is still the all-sensors engine's, each cover re-checked."""
+    world = world_from_dict(global_localisation(8, seed=1, width=4, height=4))
+    run, got = _lazy(world)
+    assert run.complete and run.stats["growth_blamed"]["cores"] > 0, run.stats
+    want = {tuple(sorted(r.conflicts)) for r in Enumeration(world)}
+    assert {tuple(sorted(r.conflicts)) for r in got} == want
+    for r in got:
+        assert verify_upper(world, r.conflicts)
+
+
 def test_join_and_maximal_sets():
     # {0,1} joins a family whose conflicts are {0,1} and {1,2}: {0,1,2} holds {1,2}, so
     # only {0,1,3} comes in
@@ -203,13 +216,16 @@ def test_coarser_than_a_failed_family_means_every_set_of_it(failed, trials):
 def test_a_family_holds_a_core_when_it_holds_each_of_its_sets(cores, trials):
     """A trial holding every set of a core fails unasked: the test, trial after trial with
     the witnesses kept, is exactly "each set of some core holds no conflict"."""
-    from jpsd.search.lazycovers import _holds_any
+    from jpsd.search.lazycovers import _held, _holds_any
 
     seen: dict = {}
     for b in trials:
-        want = any(all(r in _family(b) for r in core) for core in cores)
+        held = [tuple(c) for c in cores if all(r in _family(b) for r in c)]
+        want = bool(held)
         assert _holds_any(b, cores, seen) == want
         assert _holds_any(b, cores) == want
+        # the core named is the first held: the growth's blame for a refused trial
+        assert _held(b, cores) == (held[0] if held else None)
 
 
 _conflict_lists = st.lists(st.integers(1, 127).filter(lambda k: k.bit_count() >= 2), max_size=9)

@@ -27,7 +27,10 @@ grow
     core (blocked in the map, kept in ``seed_cores``): it has no growth cores yet, and
     its jump and steps would otherwise check and fail on cores already known (the first
     cover sooner on every world measured; 0.71-0.93 of the time on the three farm-benched).
-    Later growths leave them to the map.
+    Later growths leave them to the map. There a refused chunk of conflicts is split by
+    the core that refused it, as a failed one is by its trap's readings (the conflicts
+    inside its sets come back first): 32 colours seed 3's first growth in 60 checks, not
+    83; the shipped room map's first 100 covers in two thirds of the beliefs.
     Then a sufficient family loses conflicts while the lazy check holds: dropped outright
     in halves where they can be, else one conflict k joins alone (k ∪ {y} become
     conflicts).
@@ -271,7 +274,9 @@ class LazyUpperCovers(MapSolver):
         here: list[tuple[int, ...]] = []
         seen: dict[tuple[int, ...], int] = {}  # core -> a conflict that shows it is not held
 
-        blame: list[tuple[int, ...] | None] = [None]  # the last failed trial's trap readings
+        # the last failed trial's blame: its trap's readings ("traps"), or the core that
+        # refused it ("cores", first growth only)
+        blame: list[tuple[Sequence[int], str] | None] = [None]
 
         # the first growth also refuses by the failed seeds' cores: it has no growth cores
         # yet (every world measured reached its first cover sooner: docs/history.md). Later
@@ -283,19 +288,25 @@ class LazyUpperCovers(MapSolver):
         def refusal(trial: Sequence[int]) -> str | None:
             """Why the trial fails with no check, if it does: it holds every set of a core
             met ("cores", or only a failed seed's: "seed cores"), or it is coarser than a
-            family that failed ("cores" too)."""
-            if (
-                _holds_any(trial, self.cores, seen)
-                or _holds_any(trial, here, seen)
-                or self._above_failed(trial)
-            ):
-                return "cores"
-            return "seed cores" if _holds_any(trial, first, seen) else None
+            family that failed ("cores" too). A core held is the blame, as a trap's
+            readings are for a trial checked and failed."""
+            core = _held(trial, self.cores, seen) or _held(trial, here, seen)
+            why = "cores"
+            if core is None and self._above_failed(trial):
+                return why
+            if core is None:
+                core, why = _held(trial, first, seen), "seed cores"
+                if core is None:
+                    return None
+            if not self.upper:
+                blame[0] = (core, "cores")
+            return why
 
         def refuted(trial: Sequence[int]) -> bool:
             return refusal(trial) is not None
 
         refused = self.stats.setdefault("growth_refused", {"cores": 0, "seed cores": 0})
+        blamed = self.stats.setdefault("growth_blamed", {"traps": 0, "cores": 0})
 
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
@@ -314,7 +325,8 @@ class LazyUpperCovers(MapSolver):
                 lost.update(v.lose)
                 proofs.update(drop, new)
             else:
-                blame[0] = v.trap if v.trap is not None else v.readings
+                readings = v.trap if v.trap is not None else v.readings
+                blame[0] = (readings, "traps") if readings else None
                 self._learn(v)  # a trap resting on nothing assumed: a core for good
                 if v.trap is None and v.readings is not None:
                     here.append(tuple(v.readings))
@@ -334,12 +346,16 @@ class LazyUpperCovers(MapSolver):
             if holds(trial):  # (a conflict no belief sees goes here at once: same graph)
                 state["conflicts"] = trial
                 return
-            # the trap's readings name what failed: the dropped conflicts inside one of them
-            # come back first, and the rest are tried again without them (each trial is
-            # still checked: only the order of trials changes)
-            trap = blame[0]
-            back = [k for k in chunk if any(not k & ~r for r in trap)] if trap else []
+            # the trap's readings (or, in the first growth, the core that refused the trial)
+            # name what failed: the dropped conflicts inside one of them come back first,
+            # and the rest are tried again without them (each trial is still checked or
+            # refused: only the order of trials changes). Without a core's blame a refused
+            # chunk halves down to single conflicts, each checked alone (32 colours seed 3:
+            # 83 growth checks, 60 with it); in later growths it made more checks
+            trap, source = blame[0] if blame[0] is not None else ((), "")
+            back = [k for k in chunk if any(not k & ~r for r in trap)]
             if len(chunk) > 1 and 0 < len(back) < len(chunk):
+                blamed[source] += 1
                 kept = set(back)
                 settle([k for k in chunk if k not in kept])
                 settle(back)
@@ -510,12 +526,13 @@ class LazyUpperCovers(MapSolver):
         return tuple(shrink_by_cutting(core, fails))  # (fails checks the clock)
 
 
-def _holds_any(
+def _held(
     conflicts: Sequence[int],
     cores: Sequence[Sequence[int]],
     seen: dict[tuple[int, ...], int] | None = None,
-) -> bool:
-    """Does the family of ``conflicts`` hold every set of one of ``cores``?
+) -> tuple[int, ...] | None:
+    """The first of ``cores`` every set of which the family of ``conflicts`` holds (None:
+    it holds none).
 
     ``seen``: per core, a conflict inside one of its sets (so that set is out of the
     family), from an earlier family: asked first, and kept up to date."""
@@ -527,10 +544,19 @@ def _holds_any(
             continue
         w = next((k for r in core for k in conflicts if not k & ~r), None)
         if w is None:
-            return True
+            return core
         if seen is not None:
             seen[core] = w
-    return False
+    return None
+
+
+def _holds_any(
+    conflicts: Sequence[int],
+    cores: Sequence[Sequence[int]],
+    seen: dict[tuple[int, ...], int] | None = None,
+) -> bool:
+    """Does the family of ``conflicts`` hold every set of one of ``cores``? (:func:`_held`)"""
+    return _held(conflicts, cores, seen) is not None
 
 
 class LazyEnumeration(RunState):
