@@ -216,15 +216,14 @@ def test_coarser_than_a_failed_family_means_every_set_of_it(failed, trials):
 def test_a_family_holds_a_core_when_it_holds_each_of_its_sets(cores, trials):
     """A trial holding every set of a core fails unasked: the test, trial after trial with
     the witnesses kept, is exactly "each set of some core holds no conflict"."""
-    from jpsd.search.lazycovers import _held, _holds_any
+    from jpsd.search.lazycovers import _held
 
     seen: dict = {}
     for b in trials:
         held = [tuple(c) for c in cores if all(r in _family(b) for r in c)]
-        want = bool(held)
-        assert _holds_any(b, cores, seen) == want
-        assert _holds_any(b, cores) == want
-        # the core named is the first held: the growth's blame for a refused trial
+        # the core named is the first held (the growth's blame for a refused trial), with
+        # the witnesses kept or not
+        assert _held(b, cores, seen) == (held[0] if held else None)
         assert _held(b, cores) == (held[0] if held else None)
 
 

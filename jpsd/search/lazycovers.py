@@ -290,7 +290,9 @@ class LazyUpperCovers(MapSolver):
             met ("cores", or only a failed seed's: "seed cores"), or it is coarser than a
             family that failed ("cores" too). A core held is the blame, as a trap's
             readings are for a trial checked and failed."""
-            core = _held(trial, self.cores, seen) or _held(trial, here, seen)
+            core = _held(trial, self.cores, seen)
+            if core is None:
+                core = _held(trial, here, seen)
             why = "cores"
             if core is None and self._above_failed(trial):
                 return why
@@ -548,15 +550,6 @@ def _held(
         if seen is not None:
             seen[core] = w
     return None
-
-
-def _holds_any(
-    conflicts: Sequence[int],
-    cores: Sequence[Sequence[int]],
-    seen: dict[tuple[int, ...], int] | None = None,
-) -> bool:
-    """Does the family of ``conflicts`` hold every set of one of ``cores``? (:func:`_held`)"""
-    return _held(conflicts, cores, seen) is not None
 
 
 class LazyEnumeration(RunState):
