@@ -27,10 +27,11 @@ grow
     core (blocked in the map, kept in ``seed_cores``): it has no growth cores yet, and
     its jump and steps would otherwise check and fail on cores already known (the first
     cover sooner on every world measured; 0.71-0.93 of the time on the three farm-benched).
-    Later growths leave them to the map. There a refused chunk of conflicts is split by
-    the core that refused it, as a failed one is by its trap's readings (the conflicts
-    inside its sets come back first): 32 colours seed 3's first growth in 60 checks, not
-    83; the shipped room map's first 100 covers in two thirds of the beliefs.
+    Later growths leave them to the map. In the first growth, too, a refused chunk of
+    conflicts is split by the core that refused it, as a failed one is by its trap's
+    readings (the conflicts inside its sets come back first): 32 colours seed 3's first
+    growth in 60 checks, not 83; the shipped room map's first 100 covers in two thirds of
+    the beliefs.
     Then a sufficient family loses conflicts while the lazy check holds: dropped outright
     in halves where they can be, else one conflict k joins alone (k ∪ {y} become
     conflicts).
@@ -283,29 +284,25 @@ class LazyUpperCovers(MapSolver):
         # growths do not: refused for free, their trials taught fewer cores of their own,
         # the ones a jump needs (room map: jumps won 0 of 96, covers in 60 s fell from
         # 192 to 78)
-        first = self.seed_cores if not self.upper else ()
+        first_growth = not self.upper
+        first = self.seed_cores if first_growth else ()
 
-        def refusal(trial: Sequence[int]) -> str | None:
+        def refusal(trial: Sequence[int]) -> tuple[str | None, tuple[int, ...] | None]:
             """Why the trial fails with no check, if it does: it holds every set of a core
             met ("cores", or only a failed seed's: "seed cores"), or it is coarser than a
-            family that failed ("cores" too). A core held is the blame, as a trap's
-            readings are for a trial checked and failed."""
+            family that failed ("cores" too); and the core held, if one is."""
             core = _held(trial, self.cores, seen)
             if core is None:
                 core = _held(trial, here, seen)
-            why = "cores"
-            if core is None and self._above_failed(trial):
-                return why
-            if core is None:
-                core, why = _held(trial, first, seen), "seed cores"
-                if core is None:
-                    return None
-            if not self.upper:
-                blame[0] = (core, "cores")
-            return why
+            if core is not None:
+                return "cores", core
+            if self._above_failed(trial):
+                return "cores", None
+            core = _held(trial, first, seen)
+            return ("seed cores", core) if core is not None else (None, None)
 
         def refuted(trial: Sequence[int]) -> bool:
-            return refusal(trial) is not None
+            return refusal(trial)[0] is not None
 
         refused = self.stats.setdefault("growth_refused", {"cores": 0, "seed cores": 0})
         blamed = self.stats.setdefault("growth_blamed", {"traps": 0, "cores": 0})
@@ -313,9 +310,11 @@ class LazyUpperCovers(MapSolver):
         def holds(trial: Sequence[int]) -> bool:
             self.deadline.check("growth")
             blame[0] = None
-            why = refusal(trial)
+            why, core = refusal(trial)
             if why is not None:
                 refused[why] += 1
+                if first_growth and core is not None:  # the core held is the blame
+                    blame[0] = (core, "cores")
                 return False
             try:
                 v, drop, new = self._revise(trial, state["conflicts"], proofs, lost)
