@@ -15,12 +15,12 @@ import contextlib
 import os
 import select
 import signal
-import sys
 import threading
 import time
 from array import array
 from collections.abc import Sequence
 
+from ..runtime.offload import CAN_FORK, prctl
 from .base import Backend, Status
 
 # measured on the grid family (docs/history.md): Glucose 3 was fastest and,
@@ -33,7 +33,6 @@ RACE_AFTER = 0.1
 RACE_SOLVER = "cadical195"
 #: a backend's watch thread ends after this many seconds without a call
 _IDLE = 5.0
-_CAN_FORK = hasattr(os, "fork") and sys.platform.startswith("linux")
 
 
 def _rank_bits(size: int) -> int:
@@ -118,7 +117,7 @@ class PysatBackend(Backend):
         self.interruptible = not self.solver_name.startswith(("cadical", "cd", "lingeling", "lgl"))
         # Linux only: macOS forks a threaded process badly where system frameworks are
         # loaded (its multiprocessing spawns for that reason), Windows cannot fork
-        self.race_after: float | None = RACE_AFTER if self.interruptible and _CAN_FORK else None
+        self.race_after: float | None = RACE_AFTER if self.interruptible and CAN_FORK else None
         self.races = 0  # calls raced
         self.race_wins = 0  # calls the racer answered first
         # every clause the solver holds, for the racer: flat, each ended by 0 (4 bytes a
@@ -225,7 +224,7 @@ class _Watch:
         self.cond = threading.Condition()
         self.call: _Call | None = None
         self.thread: threading.Thread | None = None
-        self.prctl = _prctl() if backend.race_after is not None else None
+        self.prctl = prctl() if backend.race_after is not None else None
 
     def begin(self, assumptions: list[int], limit: float | None) -> _Call:
         call = _Call(assumptions, limit)
@@ -316,19 +315,6 @@ class _Watch:
                     be.s.interrupt()
 
 
-def _prctl():
-    """Linux's prctl, looked up in the parent: a child forked from a threaded process
-    should import nothing."""
-    if not sys.platform.startswith("linux"):
-        return None
-    try:
-        import ctypes
-
-        return ctypes.CDLL(None).prctl
-    except (OSError, AttributeError):
-        return None
-
-
 def _split(flat: array) -> list[list[int]]:
     """Clauses from their flat form (each ended by 0)."""
     out, start = [], 0
@@ -340,13 +326,13 @@ def _split(flat: array) -> list[list[int]]:
     return out
 
 
-def _child(clauses: array, assumptions: list[int], out: int, prctl) -> None:
+def _child(clauses: array, assumptions: list[int], out: int, pr) -> None:
     """The racer's process: never returns, never runs the parent's handlers or atexit."""
     code = 1
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-        if prctl is not None:  # die with the parent, whatever kills it
-            prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        if pr is not None:  # die with the parent, whatever kills it
+            pr(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
         from pysat.solvers import Solver
 
         with Solver(name=RACE_SOLVER, bootstrap_with=_split(clauses)) as s:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import pickle
 import signal
 import sys
 import time
@@ -84,6 +86,7 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         run = EmptyRun(Stop(interrupts.stop_reason()))
         interrupted = True
     n = 0
+    off = None  # the worker re-checking and reporting covers (jpsd.runtime.offload)
     clash = cons.conflicts_in(len(world.observations))
     many = None if args.coarsest or clash else cons.many_note()
     notes = [x for x in (cons.redundant(), many) if x]
@@ -95,16 +98,27 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
         rep.notes(notes)
         if not interrupted:
             it = iter(run)
+            offload_at = _offload_at(run, args)
             try:
                 for item in it:
                     n += 1
+                    if off is not None:
+                        off.submit(pickle.dumps((n, item)))
+                        off.flush(out.write)
+                        continue
                     rep.cover(n, item)
+                    if n == offload_at:
+                        off = _offload(run, rep)
             except KeyboardInterrupt:  # Ctrl-C (or the memory bound) outside a solver call
                 interrupted = True
                 it.close()  # finishes the run's bookkeeping (stats, solver cleanup)
                 run.stop = Stop(interrupts.stop_reason())
     except KeyboardInterrupt:
         interrupted = True
+    except BaseException:
+        if off is not None:
+            off.close()
+        raise
     if run.stop_reason == "interrupted" or (
         run.stop_reason == "memory" and interrupts.memory_hit()
     ):
@@ -112,6 +126,8 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
     progress.close()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the closing bytes always get out
     out.pending = False
+    if off is not None:  # the covers found are all written, whatever stopped the run
+        off.finish(out.write)
     why = _why_empty(world, run, cons, bool(custom)) if n == 0 and run.complete else ""
     from ..search.lazycovers import LazyEnumeration
 
@@ -155,6 +171,45 @@ def _cheap_partition_count(world, run, cons: Constraints, custom, args) -> str:
         return ""
     k = sum(1 for p in set_partitions(n_obs) if suffices(run.graph, p))
     return f"{k} sufficient {'partition' if k == 1 else 'partitions'} in all"
+
+
+#: past this many covers a long list's re-checks and reports go to a second core (a fork
+#: costs milliseconds; short lists stay in one process)
+OFFLOAD_AFTER = 32
+
+
+def _offload_at(run, args: argparse.Namespace) -> int | None:
+    """After which cover the worker takes over (None: never): only where the run can
+    defer its re-checks (the local and general engines), the platform forks and there are
+    two cores (``--jobs 2`` asks for it from the first cover on, ``--jobs 1`` never)."""
+    from ..runtime.offload import CAN_FORK
+
+    if args.jobs == 1 or not hasattr(run, "deferred") or not CAN_FORK:
+        return None
+    if args.jobs == 2:
+        return 1  # (the first cover in this process: every module the work needs loads)
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:
+        cores = os.cpu_count() or 1
+    return OFFLOAD_AFTER if cores >= 2 else None
+
+
+def _offload(run, rep):
+    """A forked worker that re-checks (:meth:`~jpsd.search.engine.Enumeration.finish`)
+    and reports each cover the run now yields unchecked, in the reporter's words."""
+    from ..runtime.offload import Offload
+
+    def work(payload: bytes) -> str:  # (in the child: its own copy of run and rep)
+        i, found = pickle.loads(payload)
+        texts: list[str] = []
+        rep.w = texts.append
+        rep.cover(i, run.finish(found))
+        return "".join(texts)
+
+    off = Offload(work)
+    run.deferred = True
+    return off
 
 
 def _why_empty(world, run, cons: Constraints, custom: bool) -> str:

@@ -337,6 +337,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="JSON: list every set of each cover even above |Y| = 16 (streamed)",
     )
     p.add_argument(
+        "--jobs",
+        type=int,
+        choices=[1, 2],
+        default=None,
+        help="processes: 2 re-checks and reports each cover beside the search (default: 2 "
+        "past 32 covers where there are two cores; the local and general engines)",
+    )
+    p.add_argument(
         "--engine",
         choices=["auto", "local", "general", "oracle"],
         default="auto",

@@ -31,7 +31,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 from ..backends import Status, make_backend
 from ..encode.encoding import MAX_EXPLICIT_Y, Constraints, Encoding, LocalEncoding
@@ -47,6 +47,16 @@ from ..world.model import World
 from .grow import Grower
 
 CustomConstraint = Callable[[Encoding], None]
+
+
+class Found(NamedTuple):
+    """A cover the loop found, not re-checked yet (:attr:`Enumeration.deferred`): the
+    grower's certificate (ranks per belief; None: the checker ranks it) and when it came.
+    Small and picklable: it crosses to a worker process whole."""
+
+    cover: tuple[int, ...]
+    rank: list[int] | None
+    seconds: float
 
 
 class MapSolver:
@@ -171,6 +181,10 @@ class Enumeration(RunState):
         self.engine = self._choose(engine)
         self.stats: dict[str, Any] = {"engine": self.engine}
         self._used = False
+        #: set by a front end that re-checks and reports each cover elsewhere (a second
+        #: core: jpsd.runtime.offload): from then on the loop yields a :class:`Found`, not
+        #: checked yet, and :meth:`finish` makes its report
+        self.deferred = False
         self.progress = progress
         if grow not in ("auto", "checker", "solver"):
             raise ValueError(f"grow must be auto, checker or solver, not {grow!r}")
@@ -316,8 +330,19 @@ class Enumeration(RunState):
             self.stop = loop.stop
             self.stats["seconds"] = round(time.perf_counter() - self.t0, 4)
 
+    def finish(self, found: Found) -> CoverResult:
+        """The report of a cover the loop yielded unchecked (:attr:`deferred`): the
+        solver-free re-check :meth:`_verify` makes, wherever it runs (a forked worker of
+        :mod:`jpsd.runtime.offload` shares this run)."""
+        ls = getattr(self.enc, "local_sets", None)
+        return self._verify(found.cover, ls, found.rank, found.seconds)
+
     def _verify(
-        self, cover: tuple[int, ...], ls: LocalSets | None, rank: list[int] | None
+        self,
+        cover: tuple[int, ...],
+        ls: LocalSets | None,
+        rank: list[int] | None,
+        seconds: float | None = None,
     ) -> CoverResult:
         """Re-decide a reported cover without a solver, and keep its plan.
 
@@ -341,7 +366,8 @@ class Enumeration(RunState):
             plan = res.plan
         if small is None:
             plan.list_readings = False
-        seconds = round(time.perf_counter() - self.t0, 4)
+        if seconds is None:
+            seconds = round(time.perf_counter() - self.t0, 4)
         return CoverResult(graph, cover=small, local=local, plan=plan, seconds=seconds)
 
 
@@ -362,7 +388,7 @@ class UpperCovers:
         self.ls = getattr(maps.enc, "local_sets", None)
         self.stats = run.stats
         self.deadline = run.deadline
-        self._last: CoverResult | None = None
+        self._conflicts: tuple[int, ...] | None = None  # the last cover's, for its block
 
     def next_seed(self, left: float | None) -> tuple[Status, tuple[int, ...]]:
         return self.maps.seed()
@@ -378,15 +404,20 @@ class UpperCovers:
             raise TimeLimit("growth")
         # a grown cover contains the model's, so its sufficiency implies the model's
         rank = self.maps.grower.last_rank if self.maps.grower is not None else None
-        self._last = self.run._verify(cover, self.ls, rank)
-        return cover, self._last
+        if self.run.deferred:  # checked and reported elsewhere (Enumeration.finish)
+            local = None if self.ls is None else ConflictFamily.of(self.ls, cover)
+            self._conflicts = None if local is None else local.conflicts
+            seconds = round(time.perf_counter() - self.run.t0, 4)
+            return cover, Found(cover, rank, seconds)
+        found = self.run._verify(cover, self.ls, rank)
+        self._conflicts = found.local.conflicts if found.local else None
+        return cover, found
 
     def shrink(self, point: tuple[int, ...], verdict) -> object:
         raise RuntimeError("encoding bug: the encoding proposed an insufficient cover")
 
     def block_down(self, point: tuple[int, ...]) -> bool:
-        last = self._last
-        return self.maps.block(point, last.local.conflicts if last and last.local else None)
+        return self.maps.block(point, self._conflicts)
 
     def block_up(self, core: object) -> bool:
         return True
