@@ -144,40 +144,52 @@ class Grower:
         still loses.
         """
         new = rank.copy()
-        act_succ = self.act_succ
+        act_succ, act_preds = self.act_succ, self.act_preds
         lost: list[int] = []
         for b, t in extra:
-            if new[b] >= 0 and not 0 <= new[t] < new[b]:
+            rb = new[b]
+            if rb >= 0 and not 0 <= new[t] < rb:
                 new[b] = -1
                 lost.append(b)
         k = 0
-        while k < len(lost):
+        while k < len(lost):  # (each belief joins ``lost`` once: when its rank goes)
             x = lost[k]
             k += 1
             for p in obs_preds[x]:
                 if new[p] >= 0:
                     new[p] = -1
                     lost.append(p)
-            for p in self.act_preds[x]:
+            for p in act_preds[x]:
                 r = new[p]
-                if r >= 0 and not any(0 <= new[t] < r for t in act_succ[p]):
-                    new[p] = -1
-                    lost.append(p)
+                if r >= 0:
+                    for t in act_succ[p]:
+                        if 0 <= new[t] < r:
+                            break
+                    else:
+                        new[p] = -1
+                        lost.append(p)
         # the one attractor, over the beliefs that lost their rank only (every other one
-        # needs nothing: it joins only as a seed, so a belief unranked before stays so)
+        # needs nothing: it joins only as a seed, so a belief unranked before stays so);
+        # the seeds need none of their successors again, and join above every kept rank
         is_obs, need, seeds = self.is_obs, {}, []
-        for u in set(lost):
+        for u in lost:
             if is_obs[u]:
-                need[u] = left = sum(1 for t in req[u] if new[t] < 0)
+                left = 0
+                for t in req[u]:
+                    if new[t] < 0:
+                        left += 1
             else:
-                need[u] = 1
-                left = not any(new[t] >= 0 for t in act_succ[u])
+                left = 1
+                for t in act_succ[u]:
+                    if new[t] >= 0:
+                        left = 0
+                        break
+            need[u] = left
             if not left:
                 seeds.append(u)
-        att = Attractor.resume(_Both(obs_preds, self.act_preds), new, need)
+        att = Attractor.resume(_Both(obs_preds, act_preds), new, need)
         att.add(seeds, max(rank) + 1)  # above every kept rank: the ranks stay a plan
-        init = self.g.initial
-        return new if new[init] >= 0 else None
+        return new if new[self.g.initial] >= 0 else None
 
     def _compatible(self, cover: list[int], m: int) -> bool:
         k = self.pair_bound
@@ -200,9 +212,10 @@ class Grower:
             """Record set m; return the (belief, successor) and (mask, projection) it adds."""
             pairs, marked = [], []
             for mask, s, forced in self._projections(m, every_mask):
-                if s in seen[mask]:
+                got = seen[mask]
+                if s in got:
                     continue  # the same projection forces the same successors
-                seen[mask].add(s)
+                got.add(s)
                 marked.append((mask, s))
                 for b, t in forced:
                     rb = req[b]
@@ -235,7 +248,13 @@ class Grower:
             extra, marked = add(m)
             rank = state["rank"]
             # fast path: the current certificate still proves the initial belief wins
-            if all(rank[b] < 0 or 0 <= rank[t] < rank[b] for b, t in extra):
+            broken = False
+            for b, t in extra:
+                rb = rank[b]
+                if rb >= 0 and not 0 <= rank[t] < rb:
+                    broken = True
+                    break
+            if not broken:
                 ok = True
             else:
                 new_rank = self._repair(rank, extra, req, obs_preds)
