@@ -356,7 +356,11 @@ class Enumeration(RunState):
         local = None if ls is None else ConflictFamily.of(ls, cover)
         small = cover if local is None else None
         if local is not None and local.n <= EXPANDED_Y:
-            small = local.expand(MAX_LISTED_READINGS)  # reading numbers match these sets
+            # counted first (the report reads the count too): a cover of more members is
+            # not listed only to be thrown away (a ninth of a 1,721-cover list's time)
+            size = local.size_and_width()[0]
+            if size is None or size <= MAX_LISTED_READINGS:
+                small = local.expand(MAX_LISTED_READINGS)  # reading numbers match these sets
         judged = small if small is not None else cover
         plan = certified_plan(graph, judged, rank) if rank is not None else None
         if plan is None:
