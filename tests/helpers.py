@@ -7,6 +7,7 @@ one yes/no question per cover, and the simulator walks the world itself.
 from __future__ import annotations
 
 import json
+import os
 from itertools import combinations
 from pathlib import Path
 
@@ -195,3 +196,12 @@ def jpsd_cli(*args, timeout: float | None = 120, process: bool = False, **kw):
         except SystemExit as exc:  # argparse: --help, a bad flag
             rc = exc.code if isinstance(exc.code, int) else 2
     return subprocess.CompletedProcess(["jpsd", *argv], rc, out.getvalue(), err.getvalue())
+
+
+def process_gone(pid: int) -> bool:
+    """Is there no process ``pid`` any more (a forked child reaped)?"""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False

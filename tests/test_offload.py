@@ -2,27 +2,18 @@
 raised in the parent, no child left behind, and the same list as one process writes."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
 import time
 
 import pytest
-from helpers import jpsd_cli
+from helpers import jpsd_cli, process_gone
 
 from jpsd.runtime.offload import CAN_FORK, Offload, OffloadError
 from jpsd.world.generators import grid_localisation
 
 pytestmark = pytest.mark.skipif(not CAN_FORK, reason="the worker is forked (Linux)")
-
-
-def _gone(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    return False
 
 
 def test_texts_come_back_in_order_and_large_ones_do_not_deadlock():
@@ -37,7 +28,7 @@ def test_texts_come_back_in_order_and_large_ones_do_not_deadlock():
     pid = off.pid
     off.finish(got.append)
     assert got == [s[::-1] * 3 for s in sent]
-    assert off.pid is None and _gone(pid)
+    assert off.pid is None and process_gone(pid)
 
 
 def test_an_error_in_the_work_is_raised_in_the_parent():
@@ -61,7 +52,7 @@ def test_close_ends_the_child_at_once():
     pid = off.pid
     t0 = time.monotonic()
     off.close()
-    assert time.monotonic() - t0 < 5 and _gone(pid)
+    assert time.monotonic() - t0 < 5 and process_gone(pid)
 
 
 @pytest.fixture(scope="module")
@@ -121,3 +112,23 @@ def test_ctrl_c_with_two_processes_keeps_every_cover_found(tmp_path):
     assert [c["index"] for c in covers] == list(range(1, len(covers) + 1))
     assert lines[-1]["type"] == "summary" and lines[-1]["covers"] == len(covers)
     assert lines[-1]["complete"] is False and "Traceback" not in err
+
+
+def test_a_cover_failing_its_recheck_in_the_worker_is_one_line_and_exit_70(long_world):
+    # the worker's re-check is the solver-free one: planted to fail, it stops the run as
+    # the re-check in one process does (an unexpected error), not as a hang or a traceback
+    code = (
+        "import sys\n"
+        "from jpsd.search import engine\n"
+        "def finish(self, found):\n"
+        "    raise RuntimeError('encoding bug: insufficient cover (planted)')\n"
+        "engine.Enumeration.finish = finish\n"
+        "sys.argv = ['jpsd', *sys.argv[1:]]\n"
+        "from jpsd._entry import main\n"
+        "main()\n"
+    )
+    cmd = ["enumerate", str(long_world), "--format", "json", "--jobs", "2"]
+    p = subprocess.run([sys.executable, "-c", code, *cmd], capture_output=True, text=True,
+                       timeout=120)  # fmt: skip
+    assert p.returncode == 70, p.stderr[-500:]
+    assert "planted" in p.stderr and "Traceback" not in p.stderr

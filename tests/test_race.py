@@ -6,7 +6,6 @@ outlives its call.
 
 from __future__ import annotations
 
-import os
 import sys
 import threading
 import time
@@ -14,6 +13,7 @@ import types
 from array import array
 
 import pytest
+from helpers import process_gone
 
 pytestmark = pytest.mark.skipif(
     not sys.platform.startswith("linux"), reason="the race forks (Linux only)"
@@ -40,14 +40,6 @@ def _backend(clauses: list[list[int]], top: int):
         clauses=clauses, cards=[], orders=[], pool=IDPool(start_from=top + 1), user_vars=set()
     )
     return PysatBackend(enc)
-
-
-def _gone(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    return False
 
 
 def test_every_call_raced_gives_the_same_covers(monkeypatch):
@@ -92,7 +84,7 @@ def test_the_racer_answer_is_taken_when_it_comes_first():
     call = watch.begin([-4], None)  # Glucose "runs" until the racer interrupts it
     assert stopped.wait(30)
     watch.end(call)
-    assert call.won is not None and be.race_wins == 1 and _gone(call.pid)
+    assert call.won is not None and be.race_wins == 1 and process_gone(call.pid)
     sat, model = call.won
     true = {v for v in model if v > 0}
     assert sat and all(any((x > 0) == (abs(x) in true) for x in c) for c in clauses + [[-4]])
@@ -112,7 +104,7 @@ def test_time_limit_stops_both_and_kills_the_child():
     st, _ = be.solve(time_limit=0.6)
     assert st is Status.UNKNOWN and time.monotonic() - t0 < 5
     assert be.races == 1 and be.race_wins == 0
-    assert be.last_race is not None and be.last_race.fired and _gone(be.last_race.pid)
+    assert be.last_race is not None and be.last_race.fired and process_gone(be.last_race.pid)
     be.race_after = None
     assert be.solve([1, -1])[0] is Status.UNSAT  # the solver is usable after the race
     be.close()
@@ -126,5 +118,5 @@ def test_ctrl_c_stops_both_and_kills_the_child():
     threading.Timer(0.5, lambda: interrupts._stop and interrupts._stop()).start()  # the watchdog
     with pytest.raises(KeyboardInterrupt):
         be.solve()
-    assert be.races == 1 and _gone(be.last_race.pid)
+    assert be.races == 1 and process_gone(be.last_race.pid)
     be.close()
