@@ -4,9 +4,11 @@ cannot cut mid-value, the time left of ``--time-limit`` and the finest sensor fi
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import time
+from collections.abc import Iterator
 
 from ..encode.encoding import Constraints
 from ..errors import InputError
@@ -43,6 +45,19 @@ class _DeferredInterrupt:
         if self.depth:
             self.pending = True
         else:
+            raise KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def held(self) -> Iterator[None]:
+        """Ctrl-C waits until the block is done, as during a write (handing covers to
+        the worker: a KeyboardInterrupt inside would lose or repeat one)."""
+        self.depth += 1
+        try:
+            yield
+        finally:
+            self.depth -= 1
+        if self.pending and not self.depth:
+            self.pending = False
             raise KeyboardInterrupt
 
     def write(self, text: str) -> None:

@@ -103,12 +103,14 @@ def cmd_enumerate(args: argparse.Namespace) -> int:
                 for item in it:
                     n += 1
                     if off is not None:
-                        off.submit(pickle.dumps((n, item)))
-                        off.flush(out.write)
+                        with out.held():  # (the next Ctrl-C waits until both are done)
+                            off.submit(pickle.dumps((n, item)))
+                            off.flush(out.write)
                         continue
                     rep.cover(n, item)
                     if n == offload_at:
-                        off = _offload(run, rep)
+                        with out.held():  # (a Ctrl-C mid-fork would leave a worker unseen)
+                            off = _offload(run, rep)
             except KeyboardInterrupt:  # Ctrl-C (or the memory bound) outside a solver call
                 interrupted = True
                 it.close()  # finishes the run's bookkeeping (stats, solver cleanup)

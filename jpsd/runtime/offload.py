@@ -28,7 +28,6 @@ import select
 import signal
 import struct
 import sys
-import threading
 from collections import deque
 from collections.abc import Callable
 
@@ -36,7 +35,6 @@ from collections.abc import Callable
 #: badly where system frameworks are loaded, Windows cannot fork)
 CAN_FORK = hasattr(os, "fork") and sys.platform.startswith("linux")
 _HEAD = struct.Struct("<I")
-_CAN_MASK = hasattr(signal, "pthread_sigmask")
 
 
 class OffloadError(RuntimeError):
@@ -89,7 +87,8 @@ class Offload:
 
     def flush(self, write: Callable[[str], None]) -> None:
         """Write the texts that are back, in order. A text leaves :attr:`done` before its
-        write, so one that raises (a deferred Ctrl-C, after the text is out) loses none."""
+        write, so one that raises (a deferred Ctrl-C, after the text is out) loses none;
+        a caller holds Ctrl-C around this as around :meth:`_pump`."""
         while self.done:
             write(self.done.popleft())
 
@@ -123,19 +122,9 @@ class Offload:
 
     def _pump(self, wait: int) -> None:
         """Write what is pending and read what is back, until nothing is left to write
-        and ``wait`` more texts came back (0: take only what is there). Ctrl-C waits
-        until it returns: a KeyboardInterrupt between a write and its bookkeeping would
-        send bytes twice."""
-        block = _CAN_MASK and threading.current_thread() is threading.main_thread()
-        if block:
-            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        try:
-            self._pump_now(wait)
-        finally:
-            if block:
-                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-
-    def _pump_now(self, wait: int) -> None:
+        and ``wait`` more texts came back (0: take only what is there). A caller that
+        turns Ctrl-C into KeyboardInterrupt holds it around this (the CLI's output
+        guard does): raised between a write and its bookkeeping, bytes would go twice."""
         got = len(self.done)
         while True:
             if not self._out and len(self.done) - got >= wait:
