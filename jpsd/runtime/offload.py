@@ -5,8 +5,8 @@ An enumeration's search (seeds, growth, blocking) must stay in one process, but 
 does with each answer once found (the solver-free re-check, the plan, the report text)
 steers nothing. :class:`Offload` forks a child that does that part: the parent hands it
 one payload per answer (bytes, in order) and reads back one text per payload, in the
-same order. On the local engine's long lists that work is about two fifths of the run
-(docs/benchmarks.md), so the list comes out that much sooner on two cores.
+same order. On the local engine's long lists that work was two fifths of the run: the
+1,721-cover list comes in 0.62 of the time on two cores (docs/history.md, stop 62).
 
 Invariants
 ----------
