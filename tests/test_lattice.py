@@ -8,7 +8,9 @@ from hypothesis import strategies as st
 
 from jpsd.backends import Status
 from jpsd.search.lattice import (
+    build_up,
     cheapest_hitting_set,
+    coarsen_unchecked,
     grow_greedy,
     shrink_by_cutting,
     shrink_by_deletion,
@@ -154,3 +156,65 @@ def test_cheapest_hitting_set_finds_the_cheapest_sufficient_point(cores, cost):
     st_, point, verdict = cheapest_hitting_set(cheapest, Verdict, learn)
     best = min(price(p) for p in every if all(p & c for c in cores))
     assert st_ is Status.SAT and verdict.sufficient and price(point) == best
+
+
+@settings(max_examples=300)
+@given(_cores, st.sets(st.integers(0, 9), max_size=10))
+def test_build_up_answers_every_piece_its_trials_are_blamed_for(traps, pool):
+    """A trial suffices when it holds an element of every hidden trap, and a failing one
+    is blamed for the traps it misses: the result suffices and each element answered a
+    piece of the blame it joined under; None only where a trap has no element in the pool."""
+    order = sorted(pool)
+    blamed = []
+
+    def blame(trial):
+        missed = [t for t in traps if not t & set(trial)]
+        blamed.append(missed)
+        return missed or None
+
+    got = build_up(order, blame, lambda e, piece: e in piece)
+    if got is None:
+        assert any(not t & pool for t in traps)
+        return
+    assert all(t & set(got) for t in traps)
+    assert len(set(got)) == len(got)
+    for i, e in enumerate(got):
+        assert any(e in piece for piece in blamed[i])
+
+
+_needs = st.lists(
+    st.tuples(st.frozensets(st.integers(0, 7), min_size=1), st.integers(1, 6)), max_size=4
+)
+
+
+@settings(max_examples=300)
+@given(
+    _needs,
+    st.sets(st.integers(0, 7)),
+)
+def test_coarsen_unchecked_stops_where_every_drop_and_join_is_refused(needs, skip):
+    """Constraints 0..7 held strong (worth 2) or joined to weak (x + 100, worth 1); a point
+    is refused where some hidden group of constraints is worth less than it needs (the
+    coarser, the more refused: monotone). From the finest point, the result is not
+    refused, and every drop or join of a constraint not skipped is."""
+
+    def worth(point, group):
+        return sum(2 if x in group else 1 if x >= 100 and x - 100 in group else 0 for x in point)
+
+    def refuted(point):
+        return any(worth(point, g) < need for g, need in needs)
+
+    def join(now, c):
+        rest = tuple(k for k in now if k != c)
+        return (*rest, c + 100) if c < 100 else rest
+
+    start = tuple(range(8))
+    if refuted(start):
+        return
+    got = coarsen_unchecked(start, refuted, join, skip)
+    assert not refuted(got)
+    for c in got:
+        if c in skip:
+            continue
+        assert refuted(tuple(k for k in got if k != c)), (got, c)
+        assert refuted(join(got, c)), (got, c)

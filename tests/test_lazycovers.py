@@ -71,18 +71,43 @@ def test_small_global_localisation_worlds_equal_the_all_sensors_engine():
 def test_growth_jumps_to_the_coarsest_family_its_cores_allow():
     """Among harmful walls (24 upper covers), growths jump straight to the coarsest family
     the known cores allow and often win (so this test can fail if jumps break), and
-    traps resting on assumed losers are checked alone into cores for later growths: the
-    list is still the all-sensors engine's, each cover re-checked."""
+    traps resting on assumed losers are checked alone into cores for later growths;
+    growths from many conflicts first build a sufficient family up from the traps of
+    coarser ones. The list is still the all-sensors engine's, each cover re-checked."""
     world = world_from_dict(global_localisation(12, seed=1, width=5, height=4, harmful_walls=True))
     run, got = _lazy(world)
     assert run.complete
     jumps = run.stats["growth_jumps"]
     assert 0 < jumps["won"] <= jumps["tried"], jumps
     assert run.stats["cores_alone"] > 0, run.stats
+    assert run.stats["progress"]["checks"] > 0, run.stats
     want = {tuple(sorted(r.conflicts)) for r in Enumeration(world)}
     assert {tuple(sorted(r.conflicts)) for r in got} == want
     for r in got:
         assert verify_upper(world, r.conflicts)
+
+
+@settings(max_examples=30)
+@given(random_worlds(labels=(2, 4)))
+def test_building_up_before_every_growth_keeps_the_answers(world):
+    """With build-up before every growth (not only from many conflicts), the answers are
+    the local engine's, each re-checked sufficient and maximal: a growth started from a
+    family that does not suffice would report one that fails."""
+    import jpsd.search.lazycovers as lc
+
+    saved = lc.PROGRESS_FROM
+    lc.PROGRESS_FROM = -1
+    try:
+        run, got = _lazy(world)
+    finally:
+        lc.PROGRESS_FROM = saved
+    assert run.complete
+    if got:
+        assert run.stats["progress"]["checks"] + run.stats["progress"]["refused"] > 0
+    for r in got:
+        assert verify_upper(world, r.conflicts)
+    local = {tuple(sorted(r.conflicts)) for r in Enumeration(world)}
+    assert {tuple(sorted(r.conflicts)) for r in got} == local
 
 
 def test_the_first_growth_refuses_by_the_failed_seeds_cores():
@@ -201,14 +226,14 @@ def test_coarser_than_a_failed_family_means_every_set_of_it(failed, trials):
     """Growth skips a trial coarser than a family that failed: the test on conflicts is
     exactly "every set the failed family allows, this one allows" (|Y| = 5, all sets),
     trial after trial, with the witnesses kept from one trial to the next."""
-    from jpsd.search.lazycovers import LazyUpperCovers
+    from jpsd.search.refusals import FailedFamilies
 
-    setting = LazyUpperCovers.__new__(LazyUpperCovers)
-    setting.failed = [(tuple(a), frozenset(a)) for a in failed]
-    setting._not_above = {}
+    known = FailedFamilies()
+    for a in failed:
+        known.add(a)
     for b in trials:
         want = any(_family(a) <= _family(b) for a in failed)
-        assert setting._above_failed(b) == want
+        assert known.below(b) == want
 
 
 @settings(max_examples=200)
@@ -216,7 +241,7 @@ def test_coarser_than_a_failed_family_means_every_set_of_it(failed, trials):
 def test_a_family_holds_a_core_when_it_holds_each_of_its_sets(cores, trials):
     """A trial holding every set of a core fails unasked: the test, trial after trial with
     the witnesses kept, is exactly "each set of some core holds no conflict"."""
-    from jpsd.search.lazycovers import _held
+    from jpsd.search.refusals import held_core as _held
 
     seen: dict = {}
     for b in trials:

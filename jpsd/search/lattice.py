@@ -24,6 +24,14 @@ are such lattices, and three algorithms serve them all:
     A maximal sufficient point: try each move once, keep the ones that hold; a
     move that fails at a point fails at every larger one (monotone), so one
     pass over a fixed list of moves gives a maximal point.
+:func:`build_up`
+    A sufficient set of elements built up from none, each failing trial's *blame* (the
+    pieces its failure names, such as a trap's readings) choosing the element that
+    answers most of it: a trial too weak fails cheaply, where deleting elements from a
+    sufficient set proves each smaller one sufficient again.
+:func:`coarsen_unchecked`
+    A point moved up, with no check, by every drop or join that a refusal (known cores)
+    allows: from the result each one is refused.
 :func:`cheapest_hitting_set`
     The implicit-hitting-set loop: propose the cheapest point that holds no
     core found so far, check it, and either accept it (it is optimal) or learn
@@ -42,6 +50,9 @@ raises :class:`~jpsd.errors.TimeLimit` when the run's deadline has passed.
 >>> holds = lambda point, c: point | {c} if sum(point | {c}) <= 5 else None
 >>> sorted(grow_greedy(set(), [4, 3, 1, 2], holds))
 [1, 4]
+>>> blame = lambda trial: None if {2, 3} <= set(trial) else [{2, 3} - set(trial)]
+>>> build_up([1, 2, 3, 4], blame, lambda e, piece: e in piece)
+[2, 3]
 """
 
 from __future__ import annotations
@@ -189,6 +200,67 @@ def grow_greedy(
         if bigger is not None:
             point = bigger
     return point
+
+
+def build_up(
+    pool: Sequence[T],
+    blame: Callable[[list[T]], Sequence[Any] | None],
+    answers: Callable[[T, Any], bool],
+    *,
+    prefer: Callable[[T], Any] = lambda e: 0,
+    tick: Callable[[], None] = _no_tick,
+) -> list[T] | None:
+    """A sufficient list of elements of ``pool``, in the order they joined (None: a
+    failure named nothing the pool answers, or ``blame`` named nothing).
+
+    ``blame(trial)`` is None if ``trial`` suffices, else the pieces its failure names;
+    ``answers(e, piece)``: adding ``e`` answers ``piece``. The element answering most
+    pieces joins (ties: the largest ``prefer``, then pool order). Not minimal: a caller
+    that needs that shrinks or grows the result."""
+    chosen: list[T] = []
+    while True:
+        tick()
+        pieces = blame(list(chosen))
+        if pieces is None:
+            return chosen
+        taken = set(chosen)
+        score = {e: sum(1 for p in pieces if answers(e, p)) for e in pool if e not in taken}
+        best = max(score, key=lambda e: (score[e], prefer(e)), default=None)
+        if best is None or not score[best]:
+            return None
+        chosen.append(best)
+
+
+def coarsen_unchecked(
+    start: Sequence[T],
+    refuted: Callable[[Sequence[T]], bool],
+    join: Callable[[tuple[T, ...], T], tuple[T, ...]],
+    skip: Iterable[T] = (),
+    *,
+    tick: Callable[[], None] = _no_tick,
+) -> tuple[T, ...]:
+    """``start`` (a point by its constraints, e.g. a family's conflicts) coarsened with
+    no check: each constraint dropped, else replaced by ``join(point, c)``, while
+    ``refuted`` says no. Each refusal stands for every coarser point too (monotone), so
+    from the result every drop and join is refused. ``skip``: constraints left as they
+    are."""
+    now = tuple(start)
+    has = set(now)
+    left = set(skip)
+    queue = [c for c in now if c not in left]
+    while queue:
+        tick()
+        c = queue.pop()
+        if c not in has:
+            continue
+        trial = tuple(k for k in now if k != c)
+        if refuted(trial):
+            trial = join(now, c)
+            if refuted(trial):
+                continue
+            queue.extend(k for k in trial if k not in has)
+        now, has = trial, set(trial)
+    return now
 
 
 def cheapest_hitting_set(

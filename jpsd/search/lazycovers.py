@@ -13,41 +13,29 @@ map solver
     in). A model's point is the coarsest family it allows: its conflicts are the
     minimal sets that are out.
 grow
-    A growth first *jumps*: the family coarsened with no check, each conflict dropped or
-    else joined while the result holds every set of no known core and is coarser than
-    no family that failed (:meth:`LazyUpperCovers._allowed`), then checked once. A win
-    is an upper cover already: every drop and join from it holds a core (monotone), and
-    the steps below confirm that with no check. A failure leaves a core (the trap's
-    readings), and the next jump avoids it; past a few failures the steps below go on.
-    A trap that rests on beliefs assumed lost is checked again alone, on the finest
-    family holding its readings: where that fails, its readings are a core for every
-    later growth, not this one only (room map with harmful walls: 327 upper covers in
-    100 s, was 106; a jump wins about one time in two there).
-    The first growth also refuses, with no check, every trial that holds a failed seed's
-    core (blocked in the map, kept in ``seed_cores``): it has no growth cores yet, and
-    its jump and steps would otherwise check and fail on cores already known (the first
-    cover sooner on every world measured; 0.71-0.93 of the time on the three farm-benched).
-    Later growths leave them to the map. In the first growth, too, a refused chunk of
-    conflicts is split by the core that refused it, as a failed one is by its trap's
-    readings (the conflicts inside its sets come back first): 32 colours seed 3's first
-    growth in 60 checks, not 83; the shipped room map's first 100 covers in two thirds of
-    the beliefs.
-    Then a sufficient family loses conflicts while the lazy check holds: dropped outright
-    in halves where they can be, else one conflict k joins alone (k ∪ {y} become
-    conflicts).
-    A conflict no belief of the sensor's own graph can see drops at the first try
-    (the graph is the same); a conflict whose joining fails stays, and fails under
-    every later growth (monotone), so it is tried once. The result is maximal: a larger down-closed
-    family holds some conflict k, and the family with k already fails.
-    Each trial keeps what it can of the current family's proofs (:class:`Proofs`): a
-    family's readings at B depend only on its conflicts inside Y(B), so a proof none of
-    whose beliefs sees a changed conflict holds unchanged and is assumed; the others'
-    choices are tried first. (32 colours, hard seed 3: growth from its first sufficient
-    seed in 23-26 s instead of 36-37 s, a third of the beliefs.) A seed's check keeps
-    the last seed's proofs the same way: consecutive seeds differ in a few conflicts.
-    A proof that must be found again only because one below it must, and reads
-    readings no change reaches, is searched on the successors it lists (replayed):
-    its readings are not listed again.
+    A growth from a family of more than ``PROGRESS_FROM`` conflicts first *builds up*:
+    from none of them, the conflict inside most readings of each failing family's trap
+    joins until the family suffices (:meth:`LazyUpperCovers._progress`; coarse families
+    fail cheaply, where proving each finer one sufficient is a whole plan). Then it
+    *jumps*: the family coarsened with no check while no known core or failed family
+    refuses (:func:`~jpsd.search.lattice.coarsen_unchecked`), checked once. A win is an
+    upper cover already (every drop and join from it is refused, monotone); a failure
+    leaves a core, and past a few failures the steps below go on. A trap that rests on
+    beliefs assumed lost is checked alone on the finest family holding its readings:
+    where that fails, its readings are a core for every later growth.
+    The first growth also refuses every trial that holds a failed seed's core (kept in
+    ``seed_cores``: it has no growth cores yet), and splits a refused chunk of conflicts
+    by the core that refused it, as a failed one by its trap's readings.
+    The steps: conflicts dropped in halves while the check holds, else one conflict k
+    joins alone (k ∪ {y} become conflicts). A conflict no belief sees drops at the first
+    try; one whose joining fails stays for good (monotone), so it is tried once. The
+    result is maximal: a larger down-closed family holds some conflict k, and the family
+    with k already fails.
+    Each trial assumes the current family's proofs that no changed conflict reaches
+    (:class:`Proofs`: readings at B depend only on the conflicts inside Y(B)) and
+    replays those above a change that read no changed readings (their readings are not
+    listed again); a seed's check keeps the last seed's the same way. The measurements
+    behind each step are in ``docs/history.md``.
 shrink
     The trap of a failing check names the merged readings it uses: every family
     holding them fails too (SPEC section 10, monotonicity). Deletion makes that
@@ -83,9 +71,10 @@ from ..sensing.families import ConflictFamily, join, maximal_sets, partition_bel
 from ..sensing.oracle import Oracle, Proof, Undecided, Verdict
 from ..sensing.results import LazyResult
 from ..world.model import World, require_plain
-from .lattice import shrink_by_cutting
+from .lattice import build_up, coarsen_unchecked, shrink_by_cutting
 from .mapsolver import MapSolver
 from .proofs import Proofs  # noqa: F401  (the growth's proof table; tests import it here)
+from .refusals import FailedFamilies, held_core
 
 #: one check's plan search past this many beliefs is undecided: a near-blind noisy
 #: sensor at a 39-start root can take seconds each, and one seed must not hold the run
@@ -102,6 +91,11 @@ SEED_PROOFS = 200_000
 #: seed 3 never, and there each failure is a check for little
 JUMPS = 3
 MAX_JUMPS = 30
+#: a growth from a family of more conflicts than this first builds a sufficient family up
+#: from none of them (:meth:`LazyUpperCovers._progress`). 32 colours seed 3's first cover
+#: in 15.9 s instead of 31.6 s, the room map with harmful walls' first 40 in 0.84 of the
+#: beliefs; from every family (0), 32 colours seed 0's 96 covers took twice the beliefs
+PROGRESS_FROM = 16
 
 
 class LazyUpperCovers(MapSolver):
@@ -125,8 +119,7 @@ class LazyUpperCovers(MapSolver):
         self.known: list[int] = []  # the sets with a variable, in order of arrival
         # self.cores: readings whose presence fails, each set
         #: growth trials that failed: their conflicts, as a tuple and as a set
-        self.failed: list[tuple[tuple[int, ...], frozenset[int]]] = []
-        self._not_above: dict[int, int] = {}  # index in ``failed`` -> its witness (below)
+        self.failed = FailedFamilies()
         # an undecided seed and the partition below it that was decided instead
         self._instead: tuple[tuple[int, ...], tuple[int, ...]] | None = None
         # the last seed checked and the proofs of what won under it
@@ -291,14 +284,14 @@ class LazyUpperCovers(MapSolver):
             """Why the trial fails with no check, if it does: it holds every set of a core
             met ("cores", or only a failed seed's: "seed cores"), or it is coarser than a
             family that failed ("cores" too); and the core held, if one is."""
-            core = _held(trial, self.cores, seen)
+            core = held_core(trial, self.cores, seen)
             if core is None:
-                core = _held(trial, here, seen)
+                core = held_core(trial, here, seen)
             if core is not None:
                 return "cores", core
-            if self._above_failed(trial):
+            if self.failed.below(trial):
                 return "cores", None
-            core = _held(trial, first, seen)
+            core = held_core(trial, first, seen)
             return ("seed cores", core) if core is not None else (None, None)
 
         def refuted(trial: Sequence[int]) -> bool:
@@ -334,7 +327,7 @@ class LazyUpperCovers(MapSolver):
                     self._learn_alone(v.readings)
                 # it fails outright (its assumed losers lose under it: it is coarser
                 # than the family they lost under), whatever its trap rests on
-                self.failed.append((tuple(trial), frozenset(trial)))
+                self.failed.add(trial)
             return bool(v.sufficient)
 
         def settle(chunk: list[int]) -> None:
@@ -372,13 +365,17 @@ class LazyUpperCovers(MapSolver):
                     tried.add(chunk[0])
 
         try:
+            if len(point) > PROGRESS_FROM:
+                self._progress(state, proofs, lost, refusal, here)
             # jump: the coarsest family the known cores allow, checked once. A win is an
             # upper cover already (every drop and join from it holds a core: the loop
             # below only confirms that, with no check); a failure is a new core
             failures = 0
             jumps = self.stats.setdefault("growth_jumps", {"tried": 0, "won": 0})
             while failures < min(MAX_JUMPS, JUMPS + jumps["won"]):
-                target = self._allowed(state["conflicts"], refuted, tried)
+                target = coarsen_unchecked(state["conflicts"], refuted,
+                                           lambda now, k: join(now, k, self.full), tried,
+                                           tick=lambda: self.deadline.check("growth"))  # fmt: skip
                 if target == state["conflicts"]:
                     break
                 undecided = len(unproved)
@@ -406,32 +403,54 @@ class LazyUpperCovers(MapSolver):
         conflicts = state["conflicts"]
         return conflicts, ConflictFamily(conflicts, self.full, proved=not unproved)
 
-    def _allowed(
+    def _progress(
         self,
-        start: tuple[int, ...],
-        refuted: Callable[[Sequence[int]], bool],
-        tried: set[int],
-    ) -> tuple[int, ...]:
-        """``start`` coarsened with no check: each conflict dropped, else joined, while
-        ``refuted`` (a known core held, or coarser than a family that failed) says no.
-        Each refusal stands for every coarser family too, so from the result every drop
-        and join is refused (monotone)."""
-        now = tuple(start)
-        has = set(now)
-        queue = [k for k in now if k not in tried]
-        while queue:
+        state: dict[str, tuple[int, ...]],
+        proofs: Proofs,
+        lost: set[int],
+        refusal: Callable[[Sequence[int]], tuple[str | None, tuple[int, ...] | None]],
+        here: list[tuple[int, ...]],
+    ) -> None:
+        """Start the growth at a sufficient family built up from none of the conflicts
+        (:func:`~jpsd.search.lattice.build_up`): the conflict inside most readings of
+        each failing family's trap, or of the known core it holds, joins (the smallest
+        first). A family too coarse fails in a few hundred beliefs, where dropping
+        conflicts one by one proves each coarser family sufficient over again (32 colours
+        seed 3: 42 such checks of about 9 000 beliefs). Each family tried is coarser than
+        the seed, so the seed's lost beliefs lose in it, and what one wins the later
+        (finer) ones win. Each trap is a core for the rest of the growth (``here``),
+        which only goes coarser still. An undecided check leaves the growth as it was."""
+        won: set[int] = set()
+        done: list[Verdict] = []
+        stats = self.stats.setdefault("progress", {"checks": 0, "refused": 0})
+
+        def blame(chosen: list[int]) -> Sequence[int] | None:
+            trial = tuple(sorted(chosen))
+            why, core = refusal(trial)
+            if why is not None and core is not None:
+                stats["refused"] += 1
+                return core
             self.deadline.check("growth")
-            k = queue.pop()
-            if k not in has:
-                continue
-            trial = tuple(c for c in now if c != k)
-            if refuted(trial):
-                trial = join(now, k, self.full)
-                if refuted(trial):
-                    continue
-                queue.extend(c for c in trial if c not in has)
-            now, has = trial, set(trial)
-        return now
+            v = self.decide(trial, assume_lose=lost, assume_win=won)
+            stats["checks"] += 1
+            if v.sufficient:
+                done.append(v)
+                return None
+            won.update(v.win)
+            named = v.trap if v.trap is not None else v.readings
+            if named:
+                here.append(tuple(named))
+            return named or ()
+
+        try:
+            got = build_up(state["conflicts"], blame, lambda k, r: not k & ~r,
+                           prefer=lambda k: -k.bit_count())  # fmt: skip
+        except Undecided:
+            return
+        if got is not None:
+            state["conflicts"] = tuple(sorted(got))
+            lost.update(done[0].lose)
+            proofs.update(set(proofs.rests), done[0].proved())  # (the seed's: finer)
 
     def _learn_alone(self, readings: Sequence[int]) -> None:
         """A failed trial's trap that rests on beliefs assumed lost names a core for this
@@ -459,24 +478,6 @@ class LazyUpperCovers(MapSolver):
         v = self.decide(trial, assume_lose=lost, assume_win=proofs.rests.keys() - drop,
                         hints=proofs.rests, replay=replay)  # fmt: skip
         return v, drop, v.proved() if v.sufficient else {}
-
-    def _above_failed(self, conflicts: Sequence[int]) -> bool:
-        """Is the family of ``conflicts`` coarser than one that failed? (Every set of that
-        family is in this one: each of these conflicts holds one of its conflicts.)"""
-        # each failed family keeps its witness: a conflict of a trial that holds none of
-        # its conflicts, so a trial keeping it is not coarser. Growth trials share most
-        # conflicts, so it is asked first (the scan of every family per trial took a
-        # seventh of a 32-colour growth)
-        has = conflicts if isinstance(conflicts, set | frozenset) else set(conflicts)
-        for i, (ff, fs) in enumerate(self.failed):
-            w = self._not_above.get(i)
-            if w is not None and w in has:
-                continue
-            w = next((k for k in conflicts if k not in fs and all(c & ~k for c in ff)), None)
-            if w is None:
-                return True
-            self._not_above[i] = w
-        return False
 
     def _learn(self, verdict: Verdict) -> None:
         """Keep (and block) the core a failed trial's trap names, when it stands alone: every
@@ -525,30 +526,6 @@ class LazyUpperCovers(MapSolver):
             return sorted(trap) if v.trap is not None and len(trap) <= len(rest) else rest
 
         return tuple(shrink_by_cutting(core, fails))  # (fails checks the clock)
-
-
-def _held(
-    conflicts: Sequence[int],
-    cores: Sequence[Sequence[int]],
-    seen: dict[tuple[int, ...], int] | None = None,
-) -> tuple[int, ...] | None:
-    """The first of ``cores`` every set of which the family of ``conflicts`` holds (None:
-    it holds none).
-
-    ``seen``: per core, a conflict inside one of its sets (so that set is out of the
-    family), from an earlier family: asked first, and kept up to date."""
-    has = set(conflicts) if seen is not None else ()
-    for core in cores:
-        core = tuple(core)
-        w = seen.get(core) if seen is not None else None
-        if w is not None and w in has:
-            continue
-        w = next((k for r in core for k in conflicts if not k & ~r), None)
-        if w is None:
-            return core
-        if seen is not None:
-            seen[core] = w
-    return None
 
 
 class LazyEnumeration(RunState):
