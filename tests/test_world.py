@@ -68,3 +68,17 @@ def test_yaml_world(tmp_path):
         "initial: [p]\ngoal: [G]\n"
     )
     assert load_world(p).observations == ("x",)
+
+
+def test_seeded_grid_worlds_always_have_a_start_and_are_valid():
+    """A small map whose random walls leave only the charger free is drawn again, so the
+    generator's every world validates (4x2, seed 1990 came out '####' / '###C', with no
+    start, before); a draw that was already valid comes out as before."""
+    from jpsd.world.generators import grid_localisation
+
+    doc = grid_localisation(3, seed=1990, width=4, height=2, n_starts=3)
+    assert doc["initial"] and world_from_dict(doc).initial
+    for seed in range(300):
+        assert world_from_dict(grid_localisation(3, seed=seed, width=4, height=2)).initial
+    with pytest.raises(ValueError, match="free cells"):
+        grid_localisation(3, seed=0, width=2, height=1, n_stairs=2)

@@ -161,14 +161,25 @@ def random_world(
     return doc
 
 
-def _random_map(rng: random.Random, width: int, height: int, wall_density: float, n_stairs: int):
-    """(cells, grid, the free cells after the charger): random walls, a charger, stairs."""
+def _random_map(
+    rng: random.Random, width: int, height: int, wall_density: float, n_stairs: int, need: int = 1
+):
+    """(cells, grid, the free cells after the charger): random walls, a charger, stairs.
+
+    Walls are drawn again (from the same generator) until at least ``need`` cells are
+    free, so a small map never comes out without a start or a charger; a draw that has
+    them is the one returned, as it always was."""
     cells = [(x, y) for y in range(height) for x in range(width)]
-    grid = {c: "." for c in cells}
-    for c in cells:
-        if rng.random() < wall_density:
-            grid[c] = "#"
-    free = [c for c in cells if grid[c] == "."]
+    if len(cells) < need:
+        raise ValueError(f"a {width}x{height} map has fewer than the {need} free cells it needs")
+    while True:
+        grid = {c: "." for c in cells}
+        for c in cells:
+            if rng.random() < wall_density:
+                grid[c] = "#"
+        free = [c for c in cells if grid[c] == "."]
+        if len(free) >= need:
+            break
     rng.shuffle(free)
     charger, *rest = free
     grid[charger] = "C"
@@ -216,7 +227,8 @@ def grid_localisation(
     need solvable worlds check the finest sensor and try the next seed.
     """
     rng = random.Random(seed)
-    cells, grid, rest = _random_map(rng, width, height, wall_density, n_stairs)
+    # (a charger, the stairs and at least one start)
+    cells, grid, rest = _random_map(rng, width, height, wall_density, n_stairs, n_stairs + 2)
     starts = rest[n_stairs : n_stairs + n_starts]
     for i, c in enumerate(starts):
         grid[c] = str(i + 1)
