@@ -430,7 +430,6 @@ class LazyUpperCovers(MapSolver):
             if why is not None and core is not None:
                 stats["refused"] += 1
                 return core
-            self.deadline.check("growth")
             v = self.decide(trial, assume_lose=lost, assume_win=won)
             stats["checks"] += 1
             if v.sufficient:
@@ -444,7 +443,8 @@ class LazyUpperCovers(MapSolver):
 
         try:
             got = build_up(state["conflicts"], blame, lambda k, r: not k & ~r,
-                           prefer=lambda k: -k.bit_count())  # fmt: skip
+                           prefer=lambda k: -k.bit_count(),
+                           tick=lambda: self.deadline.check("growth"))  # fmt: skip
         except Undecided:
             return
         if got is not None:
